@@ -1,0 +1,12 @@
+//! The point-based engine: approximate ambient occlusion, colour bleeding, environment light
+//! and bent normals from a cloud of disks (Christensen, "Point-Based Approximate Ambient
+//! Occlusion and Color Bleeding", 2005–2008), and an exact ray-traced reference.
+//!
+//! The engine does no I/O. Callers hand it flat arrays of disks ([`Disks`]), build an octree of
+//! spherical-harmonic clusters once, and query it per receiver from any number of threads.
+
+pub mod settings;
+pub mod types;
+
+pub use settings::{FalloffMode, HitSides, OcclusionSettings};
+pub use types::{Disks, EngineError, OcclusionResult, Receiver};

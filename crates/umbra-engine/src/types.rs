@@ -1,0 +1,92 @@
+//! Plain data shared by the point-based method and the ray-traced reference.
+
+use glam::Vec3;
+
+/// The source disks: parallel arrays, one entry per disk.
+#[derive(Debug, Clone, Copy)]
+pub struct Disks<'a> {
+    pub positions: &'a [Vec3],
+    /// Unit normals (the disk's front side).
+    pub normals: &'a [Vec3],
+    /// Disk areas (`_area`, or π·radius²); every one > 0 and finite.
+    pub areas: &'a [f32],
+}
+
+impl Disks<'_> {
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// Checks lengths and values; the first bad disk is named by index.
+    pub fn validate(&self) -> Result<(), EngineError> {
+        let n = self.positions.len();
+        if self.normals.len() != n || self.areas.len() != n {
+            return Err(EngineError::LengthMismatch);
+        }
+        for i in 0..n {
+            if !self.positions[i].is_finite() {
+                return Err(EngineError::BadDisk {
+                    index: i,
+                    what: "non-finite position",
+                });
+            }
+            let l = self.normals[i].length();
+            if !l.is_finite() || (l - 1.0).abs() > 1e-2 {
+                return Err(EngineError::BadDisk {
+                    index: i,
+                    what: "normal is not unit length",
+                });
+            }
+            let a = self.areas[i];
+            if !(a.is_finite() && a > 0.0) {
+                return Err(EngineError::BadDisk {
+                    index: i,
+                    what: "area is not positive and finite",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One shading point at which occlusion is computed.
+#[derive(Debug, Clone, Copy)]
+pub struct Receiver {
+    pub position: Vec3,
+    /// Unit normal.
+    pub normal: Vec3,
+    /// The receiver's own radius (for `samplebase` jitter, and near-disk handling).
+    pub radius: f32,
+    /// Index of a source disk to skip (the receiver itself), or `u32::MAX` for none.
+    pub skip: u32,
+    /// Seed for deterministic per-receiver jitter (usually the point index).
+    pub seed: u32,
+}
+
+impl Receiver {
+    pub const NO_SKIP: u32 = u32::MAX;
+}
+
+/// What a query returns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OcclusionResult {
+    /// Cosine-weighted fraction of the hemisphere that is blocked, in [0, 1].
+    pub occlusion: f32,
+    /// Normalised cosine-weighted mean unoccluded direction (the normal when all is blocked);
+    /// only computed when `OcclusionSettings::envdirs` is set, else the normal.
+    pub envdir: Vec3,
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum EngineError {
+    #[error("the disks' positions, normals and areas differ in length")]
+    LengthMismatch,
+    #[error("disk {index}: {what}")]
+    BadDisk { index: usize, what: &'static str },
+    #[error("there are no source disks")]
+    Empty,
+}
