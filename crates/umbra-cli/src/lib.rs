@@ -1,8 +1,29 @@
-//! The `umbra` command: parses arguments and wires the crates together.
+//! The `umbra` command: parses arguments and wires the crates together. No algorithm lives
+//! here; every command is a thin layer over `umbra-pointcloud` and `umbra-engine`.
+
+pub mod cmd;
+pub mod progress;
+
+use std::path::Path;
 
 /// Runs `umbra` with the full argument vector (`args[0]` is the program name); returns the
-/// exit status.
+/// exit status: 0 on success, 1 on any error (printed as one line on stderr).
 pub fn main_with(args: Vec<String>) -> i32 {
-    let _ = args;
-    0
+    // Installed under an alias (`ptfilter`), the program name selects the command.
+    let prog = args.first().map(|a| a.as_str()).unwrap_or("umbra");
+    let stem = Path::new(prog).file_stem().and_then(|s| s.to_str()).unwrap_or("umbra");
+    let (cmd, rest): (&str, &[String]) = match stem {
+        "ptfilter" => ("ptfilter", args.get(1..).unwrap_or(&[])),
+        _ => match args.get(1) {
+            Some(c) => (c.as_str(), &args[2..]),
+            None => ("demo", &[]),
+        },
+    };
+    match cmd::run(cmd, rest) {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("umbra {cmd}: error: {e:#}");
+            1
+        }
+    }
 }

@@ -1,0 +1,125 @@
+//! `ptfilter -filter occlusion`: point-based (or, with `-raytrace n`, ray-traced) occlusion of
+//! the positions' points from the source disks, written as a new point cloud with
+//! `_occlusion` (and `_environmentdir` with `-envdirs 1`) added to the positions' channels.
+
+use super::ptfilter_args::{self, Filter, PtfilterArgs};
+use crate::progress;
+use anyhow::{bail, Context, Result};
+use glam::Vec3;
+use std::time::Instant;
+use umbra_engine::{Disks, OcclusionResult, Receiver};
+use umbra_pointcloud::{ChannelType, PointCloud};
+
+pub fn run(args: &[String]) -> Result<()> {
+    let Some(a) = ptfilter_args::parse(args)? else {
+        println!("{}", ptfilter_args::HELP);
+        return Ok(());
+    };
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build().context("thread pool")?;
+    pool.install(|| filter(&a))
+}
+
+/// Source disks as the engine wants them: flat glam arrays, validated with file context.
+pub struct SourceDisks {
+    pub positions: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    pub areas: Vec<f32>,
+}
+
+impl SourceDisks {
+    /// Checks what the engine needs of a source cloud and gathers it; errors name the file(s).
+    pub fn from_cloud(cloud: &PointCloud, what: &str) -> Result<SourceDisks> {
+        if cloud.is_empty() {
+            bail!("{what}: the source point cloud is empty");
+        }
+        let areas = cloud.areas();
+        let positions: Vec<Vec3> = cloud.positions.iter().map(|p| Vec3::from_array(*p)).collect();
+        let mut normals = Vec::with_capacity(cloud.len());
+        for (i, n) in cloud.normals.iter().enumerate() {
+            let n = Vec3::from_array(*n);
+            let l = n.length();
+            if !(l.is_finite() && l > 0.5) {
+                bail!("{what}: point {i}: the normal is zero or not finite; occlusion needs oriented disks");
+            }
+            normals.push(n / l);
+            let ar = areas[i];
+            if !(ar.is_finite() && ar > 0.0) {
+                bail!("{what}: point {i}: area {ar} is not positive (needs `_area` > 0 or a radius > 0)");
+            }
+        }
+        Ok(SourceDisks { positions, normals, areas })
+    }
+
+    pub fn disks(&self) -> Disks<'_> {
+        Disks { positions: &self.positions, normals: &self.normals, areas: &self.areas }
+    }
+}
+
+/// Receivers from a positions cloud; `skip_self` when the positions are the sources.
+pub fn receivers(cloud: &PointCloud, what: &str, skip_self: bool) -> Result<Vec<Receiver>> {
+    let mut out = Vec::with_capacity(cloud.len());
+    for i in 0..cloud.len() {
+        let n = Vec3::from_array(cloud.normals[i]);
+        let l = n.length();
+        if !(l.is_finite() && l > 0.5) {
+            bail!("{what}: point {i}: the receiver has no normal (zero or not finite)");
+        }
+        out.push(Receiver {
+            position: Vec3::from_array(cloud.positions[i]),
+            normal: n / l,
+            radius: cloud.radii[i],
+            skip: if skip_self { i as u32 } else { Receiver::NO_SKIP },
+            seed: i as u32,
+        });
+    }
+    Ok(out)
+}
+
+fn filter(a: &PtfilterArgs) -> Result<()> {
+    if a.filter == Filter::ColorBleeding {
+        bail!("-filter colorbleeding is not available yet in this version; use -filter occlusion");
+    }
+    let t0 = Instant::now();
+    let sources = umbra_pointcloud::read_clouds(&a.sources)?;
+    let src_name = a.sources.join(", ");
+    let disks = SourceDisks::from_cloud(&sources, &src_name)?;
+    let same = a.positions.is_empty() || a.positions == a.sources;
+    let mut positions = if same { sources } else { umbra_pointcloud::read_clouds(&a.positions)? };
+    let pos_name = if same { src_name } else { a.positions.join(", ") };
+    let recv = receivers(&positions, &pos_name, same)?;
+    let t_read = t0.elapsed();
+
+    let pb = progress::bar(recv.len(), if a.raytrace.is_some() { "ray tracing" } else { "occlusion" }, a.progress);
+    let tick = |k: usize| pb.inc(k as u64);
+    let t1 = Instant::now();
+    let results: Vec<OcclusionResult> = match a.raytrace {
+        Some(rays) => {
+            let bvh = umbra_engine::DiskBvh::build(&disks.disks())?;
+            umbra_engine::raytrace_batch(&bvh, &recv, &a.settings, rays, &tick)
+        }
+        None => {
+            let octree = umbra_engine::Octree::build(&disks.disks(), &umbra_engine::OctreeSettings::default())?;
+            umbra_engine::occlusion_batch(&octree, &recv, &a.settings, &tick)
+        }
+    };
+    pb.finish_and_clear();
+    let t_compute = t1.elapsed();
+
+    let occ: Vec<f32> = results.iter().map(|r| r.occlusion).collect();
+    positions.set_channel("_occlusion", ChannelType::Float, &occ);
+    if a.settings.envdirs {
+        let dirs: Vec<f32> = results.iter().flat_map(|r| r.envdir.to_array()).collect();
+        positions.set_channel("_environmentdir", ChannelType::Vector, &dirs);
+    }
+    umbra_pointcloud::write_cloud(&a.output, &positions)?;
+    eprintln!(
+        "ptfilter: {} receivers from {} disks in {:.2} s ({:.0} receivers/s; reading {:.2} s) -> {}",
+        recv.len(),
+        disks.positions.len(),
+        t_compute.as_secs_f64(),
+        recv.len() as f64 / t_compute.as_secs_f64().max(1e-9),
+        t_read.as_secs_f64(),
+        a.output
+    );
+    Ok(())
+}
