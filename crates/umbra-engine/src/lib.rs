@@ -5,8 +5,11 @@
 //! The engine does no I/O. Callers hand it flat arrays of disks ([`Disks`]), build an octree of
 //! spherical-harmonic clusters once, and query it per receiver from any number of threads.
 
+pub mod raytrace;
+pub mod sampling;
 pub mod settings;
 pub mod types;
 
+pub use raytrace::{raytrace_batch, DiskBvh, Hit};
 pub use settings::{FalloffMode, HitSides, OcclusionSettings};
 pub use types::{Disks, EngineError, OcclusionResult, Receiver};

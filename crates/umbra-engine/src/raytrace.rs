@@ -1,0 +1,920 @@
+//! The exact ray-traced reference (`ptfilter -raytrace n`, SPEC §3 and §5).
+//!
+//! Occlusion `occ = (1/π) ∫ V(ω) max(0, n·ω) dω` is estimated by Monte Carlo integration with
+//! `n` **stratified, cosine-weighted** rays per receiver: the unit square is split into an
+//! `a × b` grid (`a·b = n`, as square as possible), one sample is jittered inside each stratum,
+//! and the sample is carried to the hemisphere by **Malley's method** (the Shirley–Chiu
+//! concentric map to the unit disk, lifted to the hemisphere). With pdf `cos θ / π` each ray's
+//! estimate is simply its visibility (times the `falloff` weight of the hit distance), and the
+//! occlusion is their mean. The jitter comes from a PCG32 generator seeded by the receiver's
+//! `seed`, so results are reproducible and independent of the number of threads.
+//!
+//! Rays are traced against the source disks through a **compressed wide BVH8** (CWBVH, Ylitie et
+//! al. 2017) built with `obvhs`: PLOC clustering, full-batch reinsertion optimisation, then
+//! collapse to the 8-wide quantised layout; node tests are SIMD. The disks are stored compactly
+//! (32 bytes: centre, r², normal, original index) in the BVH's primitive order, so a leaf's
+//! disks are adjacent in memory. Without falloff an occlusion ray stops at the first accepted
+//! hit (any-hit); with falloff the closest hit is found.
+//!
+//! Ray/disk test: `t = ((c − o)·n)/(d·n)`, a hit when `t ∈ (tmin, tmax)` and
+//! `|o + t·d − c|² ≤ r²`. Disks that `hitsides` rejects are transparent.
+//!
+//! **Self-intersection.** Receivers lie on the surface that the disks make up, so (besides the
+//! receiver's own disk, `Receiver::skip`) the neighbouring disks of a flat region pass through
+//! the ray origin up to rounding. A ray from a point can meet a plane through that point only
+//! at `t = 0`, so such a disk can never be a real occluder; it is recognised by its geometry,
+//! not by the hit distance (which for a grazing ray is rounding error divided by a small
+//! cosine, and can be large):
+//! - every hit needs `t > ε`, with `ε = 1e-6 · max|coordinate|` of the scene and the origin
+//!   (about 8 ulps of f32 at that magnitude: the rounding of positions and of the dot products);
+//! - a disk whose plane passes within `ε + 0.01 · receiver radius` of the origin **and** whose
+//!   normal is within 2.6° of the receiver's (`|n_d · n_r| ≥ 0.999`) is the receiver's own
+//!   surface and is ignored. The angular and 1 %-of-radius slack absorbs normals quantised by
+//!   the `.ptc` encoding (up to ~0.5° near the poles): a neighbour that overlaps the receiver
+//!   and is tilted by that much passes within `2r·sin 0.5° ≈ 0.017·r`… of the origin only at
+//!   its far rim, and the tilt makes it block rays only for "both" sides. Requiring parallel
+//!   normals keeps a perpendicular wall at a corner a full occluder however close the receiver
+//!   is to it.
+//!
+//! `samplebase` moves the ray origin once per receiver, by [`samplebase_offset`] (a
+//! deterministic function of the seed), like the point-based method.
+
+use std::sync::Mutex;
+
+use glam::{UVec2, Vec3, Vec3A};
+use obvhs::{
+    aabb::Aabb, bvh2::reinsertion::ReinsertionOptimizer, cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh, cwbvh::CwBvh,
+    ploc::PlocBuilder, ray::Ray, BvhBuildParams,
+};
+use rayon::prelude::*;
+
+use crate::sampling::{
+    cmj_sample, cosine_hemisphere, hash2, orthonormal_basis, samplebase_offset, strata_dims,
+};
+use crate::settings::{HitSides, OcclusionSettings};
+use crate::types::{Disks, EngineError, OcclusionResult, Receiver};
+
+/// Relative scene-magnitude epsilon for hit distances and plane tests (≈ 8 f32 ulps).
+const EPS_REL: f32 = 1e-6;
+/// A disk whose plane passes within this fraction of the receiver radius of the origin (and
+/// that is parallel to the receiver) is the receiver's own surface.
+const COPLANAR_RADIUS_FRACTION: f32 = 1e-2;
+/// `|n_disk · n_receiver|` at or above this counts as parallel (2.6°).
+const COPLANAR_COS: f32 = 0.999;
+/// PCG stream of the ray jitter.
+const RAY_STREAM: u32 = 0x0ccf_0001;
+
+/// A disk as the traversal reads it, in BVH primitive order (32 bytes, one half cache line).
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(32))]
+struct PrimDisk {
+    center: Vec3,
+    r2: f32,
+    normal: Vec3,
+    /// Index of the disk in the caller's arrays.
+    index: u32,
+}
+
+/// The closest accepted intersection along a ray.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hit {
+    /// Index of the disk in the arrays the BVH was built from.
+    pub disk: u32,
+    /// Distance along the (unit) ray direction.
+    pub t: f32,
+}
+
+/// A bounding volume hierarchy over disks, for exact ray queries.
+pub struct DiskBvh {
+    bvh: CwBvh,
+    prims: Vec<PrimDisk>,
+    /// Largest absolute coordinate of the scene bound (for the rounding epsilon).
+    magnitude: f32,
+}
+
+impl std::fmt::Debug for DiskBvh {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("DiskBvh")
+            .field("disks", &self.prims.len())
+            .field("nodes", &self.bvh.nodes.len())
+            .finish()
+    }
+}
+
+/// The per-ray constants of a query.
+struct Query {
+    o: Vec3,
+    d: Vec3,
+    sides: HitSides,
+    skip: u32,
+    /// Hits need `t > eps_t`.
+    eps_t: f32,
+    /// Disks parallel to `n` whose plane is within this of `o` are ignored (0: no such test).
+    plane_eps: f32,
+    n: Vec3,
+}
+
+impl Query {
+    #[inline(always)]
+    fn ray(&self, tmax: f32) -> Ray {
+        // `+ 0.0` turns −0 into +0: obvhs takes the octant from `d < 0` but the slab sign from
+        // the inverse, and the two disagree for −0 (an axis-aligned ray would miss everything).
+        Ray::new(Vec3A::from(self.o), Vec3A::from(self.d + Vec3::ZERO), 0.0, tmax)
+    }
+
+    /// Distance to `p` along the ray if it is an accepted hit before `tmax`, else infinity.
+    #[inline(always)]
+    fn intersect(&self, p: &PrimDisk, tmax: f32) -> f32 {
+        let den = p.normal.dot(self.d);
+        if !self.sides.accepts(den) {
+            return f32::INFINITY;
+        }
+        let num = (p.center - self.o).dot(p.normal);
+        let t = num / den;
+        if !(t > self.eps_t && t < tmax) {
+            return f32::INFINITY;
+        }
+        let h = self.o + self.d * t - p.center;
+        if h.length_squared() > p.r2 || p.index == self.skip {
+            return f32::INFINITY;
+        }
+        if num.abs() <= self.plane_eps && p.normal.dot(self.n).abs() >= COPLANAR_COS {
+            return f32::INFINITY;
+        }
+        t
+    }
+}
+
+/// Axis-aligned bound of a disk: `c ± r·√(1 − n_k²)` per axis, padded by rounding slack.
+fn disk_aabb(c: Vec3, n: Vec3, r: f32) -> Aabb {
+    let e = (Vec3::ONE - n * n).max(Vec3::ZERO).map(f32::sqrt) * r;
+    let pad = (c.abs() + Vec3::splat(r)) * 1e-6;
+    let e = e + pad;
+    Aabb::new(Vec3A::from(c - e), Vec3A::from(c + e))
+}
+
+impl DiskBvh {
+    /// Builds the BVH (the highest-quality obvhs preset). Fails on invalid disks
+    /// ([`Disks::validate`]) or when there are none.
+    pub fn build(disks: &Disks) -> Result<DiskBvh, EngineError> {
+        disks.validate()?;
+        if disks.is_empty() {
+            return Err(EngineError::Empty);
+        }
+        let n = disks.len();
+        let data: Vec<(Vec3, Vec3, f32)> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let r = (disks.areas[i] / std::f32::consts::PI).sqrt();
+                (disks.positions[i], disks.normals[i].normalize(), r)
+            })
+            .collect();
+        let aabbs: Vec<Aabb> = data.par_iter().map(|&(c, nn, r)| disk_aabb(c, nn, r)).collect();
+        let mut total = Aabb::empty();
+        for b in &aabbs {
+            total = total.union(b);
+        }
+        let magnitude = total.min.abs().max(total.max.abs()).max_element();
+
+        let params = BvhBuildParams::very_slow_build();
+        let mut bvh2 = PlocBuilder::with_capacity(n).build(
+            params.ploc_search_distance,
+            &aabbs,
+            (0..n as u32).collect(),
+            params.sort_precision,
+            params.search_depth_threshold,
+        );
+        ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
+        let bvh = bvh2_to_cwbvh(&bvh2, params.max_prims_per_leaf.clamp(1, 3), true, false);
+
+        let prims = bvh
+            .primitive_indices
+            .iter()
+            .map(|&i| {
+                let (c, nn, r) = data[i as usize];
+                PrimDisk {
+                    center: c,
+                    r2: r * r,
+                    normal: nn,
+                    index: i,
+                }
+            })
+            .collect();
+        Ok(DiskBvh {
+            bvh,
+            prims,
+            magnitude,
+        })
+    }
+
+    /// Number of disks.
+    pub fn len(&self) -> usize {
+        self.prims.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.prims.is_empty()
+    }
+
+    fn rounding_eps(&self, origin: Vec3) -> f32 {
+        EPS_REL * self.magnitude.max(origin.abs().max_element())
+    }
+
+    fn query(&self, origin: Vec3, dir: Vec3, sides: HitSides, skip: u32) -> Query {
+        Query {
+            o: origin,
+            d: dir,
+            sides,
+            skip,
+            eps_t: self.rounding_eps(origin),
+            plane_eps: 0.0,
+            n: Vec3::ZERO,
+        }
+    }
+
+    /// A query from a point on the disks' surface with normal `normal` and radius `radius`:
+    /// disks of that surface through the origin are ignored (see the module notes).
+    fn surface_query(
+        &self,
+        origin: Vec3,
+        normal: Vec3,
+        radius: f32,
+        dir: Vec3,
+        sides: HitSides,
+        skip: u32,
+    ) -> Query {
+        let eps = self.rounding_eps(origin);
+        Query {
+            o: origin,
+            d: dir,
+            sides,
+            skip,
+            eps_t: eps,
+            plane_eps: eps + COPLANAR_RADIUS_FRACTION * radius.max(0.0),
+            n: normal,
+        }
+    }
+
+    fn closest_impl(&self, q: &Query, tmax: f32) -> Option<Hit> {
+        let mut ray = q.ray(tmax);
+        let mut state = self.bvh.new_traversal(ray.direction);
+        let mut best = u32::MAX;
+        let mut node;
+        obvhs::traverse!(self.bvh, node, state, node.intersect_ray(&ray, state.oct_inv4), {
+            // SAFETY-free: primitive ids index `primitive_indices`, which `prims` mirrors.
+            let id = state.primitive_id as usize;
+            let t = q.intersect(&self.prims[id], ray.tmax);
+            if t < ray.tmax {
+                ray.tmax = t;
+                best = id as u32;
+            }
+        });
+        (best != u32::MAX).then(|| Hit {
+            disk: self.prims[best as usize].index,
+            t: ray.tmax,
+        })
+    }
+
+    fn occluded_impl(&self, q: &Query, tmax: f32) -> bool {
+        let ray = q.ray(tmax);
+        let mut state = self.bvh.new_traversal(ray.direction);
+        let mut node;
+        let mut hit = false;
+        'outer: {
+            obvhs::traverse!(self.bvh, node, state, node.intersect_ray(&ray, state.oct_inv4), {
+                if q.intersect(&self.prims[state.primitive_id as usize], tmax) < tmax {
+                    hit = true;
+                    break 'outer;
+                }
+            });
+        }
+        hit
+    }
+
+    /// The closest disk that `dir` (unit) from `origin` meets before `tmax`. Disks that `sides`
+    /// rejects are transparent; the disk `skip` (`u32::MAX` for none) is ignored. Hits need
+    /// `t` above a rounding epsilon of the scene's magnitude.
+    pub fn closest_hit(&self, origin: Vec3, dir: Vec3, tmax: f32, sides: HitSides, skip: u32) -> Option<Hit> {
+        self.closest_impl(&self.query(origin, dir, sides, skip), tmax)
+    }
+
+    /// Whether any accepted disk lies along `dir` from `origin` before `tmax` (any-hit; stops at
+    /// the first). Same rules as [`DiskBvh::closest_hit`].
+    pub fn occluded(&self, origin: Vec3, dir: Vec3, tmax: f32, sides: HitSides, skip: u32) -> bool {
+        self.occluded_impl(&self.query(origin, dir, sides, skip), tmax)
+    }
+
+    /// [`DiskBvh::closest_hit`] from a point on the disks' surface (unit `normal`, receiver
+    /// `radius`): the disks of that surface that pass through the origin are ignored as well, so a
+    /// point on a flat region is not occluded by its neighbours. For colour bleeding.
+    #[allow(clippy::too_many_arguments)]
+    pub fn closest_hit_from_surface(
+        &self,
+        origin: Vec3,
+        normal: Vec3,
+        radius: f32,
+        dir: Vec3,
+        tmax: f32,
+        sides: HitSides,
+        skip: u32,
+    ) -> Option<Hit> {
+        self.closest_impl(
+            &self.surface_query(origin, normal, radius, dir, sides, skip),
+            tmax,
+        )
+    }
+
+    /// The ray origin of a receiver: its position moved `bias` along the normal and jittered by
+    /// `samplebase` in the tangent plane.
+    pub fn ray_origin(r: &Receiver, s: &OcclusionSettings) -> Vec3 {
+        let n = r.normal.normalize_or_zero();
+        r.position + n * s.bias + samplebase_offset(n, r.radius, s.samplebase, r.seed)
+    }
+
+    /// The reference occlusion of one receiver with `rays` stratified cosine-weighted rays (see
+    /// the module notes). A receiver with a zero normal, or `rays == 0`, gets occlusion 0.
+    pub fn raytrace_occlusion(&self, r: &Receiver, s: &OcclusionSettings, rays: u32) -> OcclusionResult {
+        let n = r.normal.normalize_or_zero();
+        let unoccluded = OcclusionResult {
+            occlusion: 0.0,
+            envdir: r.normal,
+        };
+        if n == Vec3::ZERO || rays == 0 {
+            return unoccluded;
+        }
+        let tmax = if s.maxdist.is_nan() {
+            f32::INFINITY
+        } else {
+            s.maxdist
+        };
+        if tmax <= 0.0 {
+            return unoccluded;
+        }
+        let origin = Self::ray_origin(r, s);
+        let (tx, ty) = orthonormal_basis(n);
+        let (sa, sb) = strata_dims(rays);
+        let pattern = hash2(r.seed, RAY_STREAM);
+        let mut q = self.surface_query(origin, n, r.radius, n, s.hitsides, r.skip);
+        let closest = s.falloff != 0.0;
+
+        let mut occ = 0.0f32;
+        let mut free_dir = Vec3::ZERO;
+        for k in 0..sa * sb {
+            let uv = cmj_sample(k, sa, sb, pattern);
+            let l = cosine_hemisphere(uv.x, uv.y);
+            let d = (tx * l.x + ty * l.y + n * l.z).normalize_or(n);
+            q.d = d;
+            let w = if closest {
+                self.closest_impl(&q, tmax).map_or(0.0, |h| s.falloff_weight(h.t))
+            } else if self.occluded_impl(&q, tmax) {
+                1.0
+            } else {
+                0.0
+            };
+            occ += w;
+            if s.envdirs {
+                free_dir += d * (1.0 - w);
+            }
+        }
+        let occlusion = (occ / rays as f32).clamp(0.0, 1.0);
+        let envdir = if s.envdirs {
+            free_dir.try_normalize().unwrap_or(r.normal)
+        } else {
+            r.normal
+        };
+        OcclusionResult { occlusion, envdir }
+    }
+}
+
+/// [`DiskBvh::raytrace_occlusion`] for every receiver, in parallel (rayon's current pool).
+/// Results are identical for any number of threads. `progress` is called with the number of
+/// receivers done so far, increasing, one call at a time.
+pub fn raytrace_batch(
+    bvh: &DiskBvh,
+    receivers: &[Receiver],
+    s: &OcclusionSettings,
+    rays: u32,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Vec<OcclusionResult> {
+    let chunk = (65_536 / rays.max(1) as usize).clamp(1, 256);
+    let done = Mutex::new(0usize);
+    let mut out = vec![
+        OcclusionResult {
+            occlusion: 0.0,
+            envdir: Vec3::ZERO,
+        };
+        receivers.len()
+    ];
+    out.par_chunks_mut(chunk)
+        .zip(receivers.par_chunks(chunk))
+        .for_each(|(o, r)| {
+            for (oo, rr) in o.iter_mut().zip(r) {
+                *oo = bvh.raytrace_occlusion(rr, s, rays);
+            }
+            let mut d = done.lock().unwrap_or_else(|e| e.into_inner());
+            *d += r.len();
+            progress(*d);
+        });
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Pcg32;
+    use crate::settings::FalloffMode;
+    use std::f32::consts::PI;
+
+    /// Owned disk arrays for tests.
+    #[derive(Default)]
+    struct Scene {
+        p: Vec<Vec3>,
+        n: Vec<Vec3>,
+        a: Vec<f32>,
+    }
+
+    impl Scene {
+        fn add(&mut self, p: Vec3, n: Vec3, radius: f32) {
+            self.p.push(p);
+            self.n.push(n.normalize());
+            self.a.push(PI * radius * radius);
+        }
+        fn bvh(&self) -> DiskBvh {
+            DiskBvh::build(&Disks {
+                positions: &self.p,
+                normals: &self.n,
+                areas: &self.a,
+            })
+            .unwrap()
+        }
+        /// A disk of radius `big_r` centred at `c` with normal `n`, tiled by overlapping disks
+        /// of radius `0.75·g` on a grid of spacing `g` (centres within `big_r − g/2`, so the
+        /// union's rim is `big_r` on average); returns the count.
+        fn tiled_disk(&mut self, c: Vec3, n: Vec3, big_r: f32, g: f32) -> usize {
+            let (t, b) = orthonormal_basis(n.normalize());
+            let k = (big_r / g).ceil() as i32 + 1;
+            let mut count = 0;
+            for i in -k..=k {
+                for j in -k..=k {
+                    let (x, y) = (i as f32 * g, j as f32 * g);
+                    if (x * x + y * y).sqrt() <= big_r - 0.5 * g {
+                        self.add(c + t * x + b * y, n, 0.75 * g);
+                        count += 1;
+                    }
+                }
+            }
+            count
+        }
+    }
+
+    fn receiver(p: Vec3, n: Vec3, seed: u32) -> Receiver {
+        Receiver {
+            position: p,
+            normal: n,
+            radius: 0.01,
+            skip: Receiver::NO_SKIP,
+            seed,
+        }
+    }
+
+    fn sides(h: HitSides) -> OcclusionSettings {
+        OcclusionSettings {
+            hitsides: h,
+            ..Default::default()
+        }
+    }
+
+    /// Occlusion of an on-axis disk of radius r at height h: the disk subtends the cone of
+    /// half-angle θ₀ = atan(r/h), and (1/π)∫cone cos θ dω = sin²θ₀ = r²/(r²+h²).
+    fn disk_occ(r: f32, h: f32) -> f32 {
+        r * r / (r * r + h * h)
+    }
+
+    /// (1/π)∫ w(h/cos θ) cos θ dω over the cone of an on-axis disk = ∫₀^θ₀ w(h/cos θ)·2 sin θ cos θ dθ
+    /// (midpoint rule).
+    fn disk_occ_weighted(r: f32, h: f32, w: impl Fn(f32) -> f32) -> f32 {
+        let th0 = (r / h).atan() as f64;
+        let m = 100_000;
+        let mut s = 0.0f64;
+        for k in 0..m {
+            let th = (k as f64 + 0.5) / m as f64 * th0;
+            s += w((h as f64 / th.cos()) as f32) as f64 * 2.0 * th.sin() * th.cos();
+        }
+        (s * th0 / m as f64) as f32
+    }
+
+    #[test]
+    fn single_large_disk_matches_r2_over_r2_plus_h2() {
+        for (r, h) in [(1.0, 1.0), (2.0, 0.5), (0.3, 1.0)] {
+            let mut sc = Scene::default();
+            sc.add(Vec3::new(0.0, 0.0, h), -Vec3::Z, r);
+            let bvh = sc.bvh();
+            let res =
+                bvh.raytrace_occlusion(&receiver(Vec3::ZERO, Vec3::Z, 5), &sides(HitSides::Front), 4096);
+            assert!(
+                (res.occlusion - disk_occ(r, h)).abs() < 0.01,
+                "r {r} h {h}: {} vs {}",
+                res.occlusion,
+                disk_occ(r, h)
+            );
+        }
+    }
+
+    #[test]
+    fn tiled_disk_matches_analytic() {
+        let mut sc = Scene::default();
+        let count = sc.tiled_disk(Vec3::new(0.0, 0.0, 1.0), -Vec3::Z, 1.0, 0.04);
+        assert!(count >= 1000, "{count}");
+        let bvh = sc.bvh();
+        let want = disk_occ(1.0, 1.0);
+        for seed in 0..4 {
+            let p = Vec3::new(0.0, 0.0, 0.0);
+            let res = bvh.raytrace_occlusion(&receiver(p, Vec3::Z, seed), &sides(HitSides::Both), 4096);
+            assert!((res.occlusion - want).abs() < 0.01, "{} vs {want}", res.occlusion);
+        }
+    }
+
+    #[test]
+    fn hitsides_on_a_one_sided_disk() {
+        let want = disk_occ(1.0, 1.0);
+        // Facing the receiver (normal −z seen from below: n·d < 0, the front).
+        let mut facing = Scene::default();
+        facing.add(Vec3::Z, -Vec3::Z, 1.0);
+        // Facing away (the receiver sees its back).
+        let mut away = Scene::default();
+        away.add(Vec3::Z, Vec3::Z, 1.0);
+        let rc = receiver(Vec3::ZERO, Vec3::Z, 1);
+        for (sc, front, back) in [(&facing, want, 0.0), (&away, 0.0, want)] {
+            let bvh = sc.bvh();
+            let f = bvh
+                .raytrace_occlusion(&rc, &sides(HitSides::Front), 4096)
+                .occlusion;
+            let b = bvh
+                .raytrace_occlusion(&rc, &sides(HitSides::Back), 4096)
+                .occlusion;
+            let both = bvh
+                .raytrace_occlusion(&rc, &sides(HitSides::Both), 4096)
+                .occlusion;
+            assert!((f - front).abs() < 0.01, "front {f} vs {front}");
+            assert!((b - back).abs() < 0.01, "back {b} vs {back}");
+            assert!((both - want).abs() < 0.01, "both {both} vs {want}");
+        }
+    }
+
+    #[test]
+    fn flat_plane_of_disks_does_not_occlude_itself() {
+        // A tilted plane far from the origin (rounding in every coordinate), tiled by
+        // overlapping disks; receivers at disk centres (skipping their own) and between disks.
+        let c = Vec3::new(120.0, -45.0, 33.0);
+        let n = Vec3::new(0.3, -0.5, 0.8).normalize();
+        let mut sc = Scene::default();
+        sc.tiled_disk(c, n, 1.0, 0.05);
+        let bvh = sc.bvh();
+        let (t, b) = orthonormal_basis(n);
+        for h in [HitSides::Front, HitSides::Both, HitSides::Back] {
+            for k in 0..20u32 {
+                let i = (k * 37) as usize % sc.p.len();
+                let on_disk = Receiver {
+                    position: sc.p[i],
+                    normal: n,
+                    radius: 0.04,
+                    skip: i as u32,
+                    seed: k,
+                };
+                let between = Receiver {
+                    position: c + t * (0.013 * k as f32 - 0.2) + b * (0.021 * k as f32 - 0.2),
+                    skip: Receiver::NO_SKIP,
+                    ..on_disk
+                };
+                for rc in [on_disk, between] {
+                    let o = bvh.raytrace_occlusion(&rc, &sides(h), 256).occlusion;
+                    assert!(o < 1e-3, "{h:?} receiver {k}: {o}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn plane_with_quantised_normals_does_not_occlude_itself() {
+        // Normals tilted by up to ~0.5° (the .ptc encoding's error near the poles).
+        let mut sc = Scene::default();
+        sc.tiled_disk(Vec3::ZERO, Vec3::Z, 1.0, 0.05);
+        let mut rng = Pcg32::new(11, 2);
+        for nn in &mut sc.n {
+            let tilt = Vec3::new(rng.next_f32() - 0.5, rng.next_f32() - 0.5, 0.0) * 0.016;
+            *nn = (*nn + tilt).normalize();
+        }
+        let bvh = sc.bvh();
+        for k in 0..20u32 {
+            let i = (k * 53) as usize % sc.p.len();
+            if sc.p[i].length() > 0.7 {
+                continue;
+            }
+            let rc = Receiver {
+                position: sc.p[i],
+                normal: sc.n[i],
+                radius: 0.0375,
+                skip: i as u32,
+                seed: k,
+            };
+            let o = bvh
+                .raytrace_occlusion(&rc, &sides(HitSides::Both), 1024)
+                .occlusion;
+            assert!(o < 5e-3, "receiver {k}: {o}");
+        }
+    }
+
+    /// A closed sphere of radius `big_r`: Fibonacci-lattice disks, overlapping (twice the
+    /// equal-area radius), normals outward or inward.
+    fn sphere(sc: &mut Scene, c: Vec3, big_r: f32, count: usize, inward: bool) {
+        let golden = PI * (3.0 - 5f32.sqrt());
+        let r = 2.0 * (4.0 * big_r * big_r / count as f32).sqrt();
+        for i in 0..count {
+            let z = 1.0 - (2.0 * i as f32 + 1.0) / count as f32;
+            let s = (1.0 - z * z).sqrt();
+            let phi = golden * i as f32;
+            let d = Vec3::new(s * phi.cos(), s * phi.sin(), z);
+            sc.add(c + d * big_r, if inward { -d } else { d }, r);
+        }
+    }
+
+    #[test]
+    fn inside_a_closed_sphere_everything_is_occluded() {
+        let mut outward = Scene::default();
+        sphere(&mut outward, Vec3::ZERO, 1.0, 4000, false);
+        let mut inward = Scene::default();
+        sphere(&mut inward, Vec3::ZERO, 1.0, 4000, true);
+        let (bo, bi) = (outward.bvh(), inward.bvh());
+        let mut s = sides(HitSides::Both);
+        s.envdirs = true;
+        for k in 0..10u32 {
+            let p = Vec3::new(0.05 * k as f32 - 0.2, 0.3 - 0.04 * k as f32, 0.1);
+            let n = Vec3::new(k as f32 - 4.5, 1.0, 2.0).normalize();
+            let rc = receiver(p, n, k);
+            let both = bo.raytrace_occlusion(&rc, &s, 1024);
+            assert_eq!(both.occlusion, 1.0);
+            assert_eq!(both.envdir, n, "all blocked: envdir is the normal");
+            assert_eq!(
+                bi.raytrace_occlusion(&rc, &sides(HitSides::Front), 1024)
+                    .occlusion,
+                1.0
+            );
+            // Seen from inside, outward disks show their backs.
+            assert_eq!(
+                bo.raytrace_occlusion(&rc, &sides(HitSides::Front), 1024)
+                    .occlusion,
+                0.0
+            );
+        }
+    }
+
+    #[test]
+    fn maxdist_cuts_the_disk_at_the_analytic_radius() {
+        // With maxdist D the visible part of an on-axis disk at height h is the inner radius ρ,
+        // h² + ρ² ≤ D², so occ = ρ²/(ρ²+h²) = (D² − h²)/D².
+        let (r, h, dmax) = (1.0f32, 0.5f32, 0.8f32);
+        let mut sc = Scene::default();
+        sc.tiled_disk(Vec3::new(0.0, 0.0, h), -Vec3::Z, r, 0.02);
+        let bvh = sc.bvh();
+        let rho2 = dmax * dmax - h * h;
+        let want = rho2 / (rho2 + h * h);
+        let s = OcclusionSettings {
+            maxdist: dmax,
+            ..Default::default()
+        };
+        let got = bvh
+            .raytrace_occlusion(&receiver(Vec3::ZERO, Vec3::Z, 3), &s, 4096)
+            .occlusion;
+        assert!((got - want).abs() < 0.01, "{got} vs {want}");
+        let s0 = OcclusionSettings { maxdist: 0.4, ..s };
+        assert_eq!(
+            bvh.raytrace_occlusion(&receiver(Vec3::ZERO, Vec3::Z, 3), &s0, 256)
+                .occlusion,
+            0.0
+        );
+    }
+
+    #[test]
+    fn falloff_modes_weight_by_distance() {
+        let (r, h) = (1.5f32, 0.5f32);
+        let mut sc = Scene::default();
+        sc.add(Vec3::new(0.0, 0.0, h), -Vec3::Z, r);
+        let bvh = sc.bvh();
+        let rc = receiver(Vec3::ZERO, Vec3::Z, 9);
+        let exp = OcclusionSettings {
+            falloff: 2.0,
+            falloffmode: FalloffMode::Exponential,
+            ..Default::default()
+        };
+        let want = disk_occ_weighted(r, h, |d| (-2.0 * d).exp());
+        let got = bvh.raytrace_occlusion(&rc, &exp, 4096).occlusion;
+        assert!((got - want).abs() < 0.01, "mode 0: {got} vs {want}");
+        for f in [1.0f32, 2.0] {
+            let pow = OcclusionSettings {
+                falloff: f,
+                falloffmode: FalloffMode::Power,
+                maxdist: 1.2,
+                ..Default::default()
+            };
+            let want = disk_occ_weighted(r, h, |d| if d > 1.2 { 0.0 } else { (1.0 - d / 1.2).powf(f) });
+            let got = bvh.raytrace_occlusion(&rc, &pow, 4096).occlusion;
+            assert!((got - want).abs() < 0.01, "mode 1 falloff {f}: {got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn stratification_beats_independent_sampling() {
+        // One unstratified cosine-weighted estimate at N rays has standard deviation
+        // √(occ(1−occ)/N) = 0.031 for occ = 0.5, N = 256. Stratified must be far below.
+        let mut sc = Scene::default();
+        sc.add(Vec3::Z, -Vec3::Z, 1.0);
+        let bvh = sc.bvh();
+        let front = sides(HitSides::Front);
+        let want = disk_occ(1.0, 1.0);
+        let n = 400;
+        let mut se = 0.0f64;
+        for seed in 0..n {
+            let res = bvh.raytrace_occlusion(&receiver(Vec3::ZERO, Vec3::Z, seed), &front, 256);
+            se += ((res.occlusion - want) as f64).powi(2);
+        }
+        let rmse = (se / n as f64).sqrt();
+        let unstratified = (want * (1.0 - want) / 256.0).sqrt() as f64;
+        assert!(
+            rmse < 0.01 && rmse < 0.3 * unstratified,
+            "on axis: rmse {rmse} (unstratified {unstratified})"
+        );
+
+        // Off-axis receivers with tilted normals (the disk's outline is a general curve in the
+        // sample square), against a 65536-ray estimate of each.
+        let mut se = 0.0f64;
+        let m = 60;
+        for k in 0..m {
+            let a = k as f32 * 2.4;
+            let p = Vec3::new(a.cos(), a.sin(), 0.0) * (0.02 * k as f32);
+            let nn = Vec3::new((a * 1.7).sin() * 0.6, (a * 0.9).cos() * 0.6, 1.0).normalize();
+            let rc = receiver(p, nn, k);
+            let reference = bvh.raytrace_occlusion(
+                &Receiver {
+                    seed: 1_000_000 + k,
+                    ..rc
+                },
+                &front,
+                65536,
+            );
+            let res = bvh.raytrace_occlusion(&rc, &front, 256);
+            se += ((res.occlusion - reference.occlusion) as f64).powi(2);
+        }
+        let rmse = (se / m as f64).sqrt();
+        assert!(rmse < 0.01, "off axis: rmse {rmse}");
+    }
+
+    #[test]
+    fn batch_is_deterministic_for_any_thread_count() {
+        let mut sc = Scene::default();
+        sphere(&mut sc, Vec3::new(0.0, 0.0, 0.6), 0.5, 2000, false);
+        sc.tiled_disk(Vec3::ZERO, Vec3::Z, 1.5, 0.1);
+        let bvh = sc.bvh();
+        let receivers: Vec<Receiver> = (0..300u32)
+            .map(|k| {
+                let a = k as f32 * 0.37;
+                receiver(
+                    Vec3::new(a.cos(), a.sin(), 0.0) * (0.5 + 0.002 * k as f32),
+                    Vec3::Z,
+                    k,
+                )
+            })
+            .collect();
+        let s = OcclusionSettings {
+            envdirs: true,
+            samplebase: 1.0,
+            falloff: 0.5,
+            ..Default::default()
+        };
+        let run = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let last = Mutex::new(Vec::new());
+            let res =
+                pool.install(|| raytrace_batch(&bvh, &receivers, &s, 64, &|d| last.lock().unwrap().push(d)));
+            let calls = last.into_inner().unwrap();
+            assert!(calls.windows(2).all(|w| w[0] < w[1]));
+            assert_eq!(calls.last(), Some(&receivers.len()));
+            res
+        };
+        let one = run(1);
+        assert_eq!(one, run(2));
+        assert_eq!(one, run(3));
+        assert!(one.iter().any(|r| r.occlusion > 0.1));
+        for (r, rc) in one.iter().zip(&receivers) {
+            assert_eq!(*r, bvh.raytrace_occlusion(rc, &s, 64));
+        }
+    }
+
+    #[test]
+    fn envdir_beside_a_wall_points_away_from_it() {
+        // Floor receiver at the origin, a large wall at x = 0.1 facing −x. The open half
+        // hemisphere x < 0 has cosine-weighted mean direction ∝ (−4/(3π), 0, 2/3), i.e.
+        // (−0.54, 0, 0.84) normalised.
+        let mut sc = Scene::default();
+        sc.add(Vec3::new(0.1, 0.0, 0.0), -Vec3::X, 50.0);
+        let bvh = sc.bvh();
+        let s = OcclusionSettings {
+            envdirs: true,
+            ..Default::default()
+        };
+        let res = bvh.raytrace_occlusion(&receiver(Vec3::ZERO, Vec3::Z, 4), &s, 1024);
+        assert!((res.occlusion - 0.5).abs() < 0.02, "{}", res.occlusion);
+        let e = res.envdir;
+        assert!((e.length() - 1.0).abs() < 1e-4);
+        assert!(e.x < -0.45 && e.z > 0.75 && e.y.abs() < 0.05, "{e}");
+        // Without envdirs the normal comes back.
+        let plain = bvh.raytrace_occlusion(&receiver(Vec3::ZERO, Vec3::Z, 4), &sides(HitSides::Front), 64);
+        assert_eq!(plain.envdir, Vec3::Z);
+    }
+
+    #[test]
+    fn closest_hit_sides_and_skip() {
+        let mut sc = Scene::default();
+        sc.add(Vec3::new(0.0, 0.0, 1.0), Vec3::Z, 0.5); // 0: back seen from below
+        sc.add(Vec3::new(0.0, 0.0, 2.0), -Vec3::Z, 0.5); // 1: front seen from below
+        sc.add(Vec3::new(0.0, 0.0, 3.0), -Vec3::Z, 0.5); // 2: front
+        let bvh = sc.bvh();
+        let o = Vec3::new(0.1, -0.1, 0.0);
+        let hit = |sides, skip| bvh.closest_hit(o, Vec3::Z, 1e30, sides, skip);
+        assert_eq!(hit(HitSides::Both, u32::MAX).map(|h| h.disk), Some(0));
+        assert!((hit(HitSides::Both, u32::MAX).unwrap().t - 1.0).abs() < 1e-6);
+        assert_eq!(hit(HitSides::Front, u32::MAX).map(|h| h.disk), Some(1));
+        assert_eq!(hit(HitSides::Front, 1).map(|h| h.disk), Some(2));
+        assert_eq!(hit(HitSides::Back, u32::MAX).map(|h| h.disk), Some(0));
+        assert_eq!(hit(HitSides::Back, 0), None);
+        assert_eq!(bvh.closest_hit(o, Vec3::Z, 1.5, HitSides::Front, u32::MAX), None);
+        assert!(bvh.occluded(o, Vec3::Z, 2.5, HitSides::Front, u32::MAX));
+        assert!(!bvh.occluded(o, Vec3::Z, 1.5, HitSides::Front, u32::MAX));
+        assert!(!bvh.occluded(o, -Vec3::Z, 1e30, HitSides::Both, u32::MAX));
+        assert_eq!(
+            bvh.closest_hit(Vec3::new(0.6, 0.0, 0.0), Vec3::Z, 1e30, HitSides::Both, u32::MAX),
+            None
+        );
+        // A ray from a point on disk 1's plane is not stopped by disk 1 from the surface query.
+        let on = Vec3::new(0.0, 0.0, 2.0);
+        let h = bvh.closest_hit_from_surface(on, -Vec3::Z, 0.1, -Vec3::Z, 1e30, HitSides::Both, u32::MAX);
+        assert_eq!(h.map(|h| h.disk), Some(0));
+    }
+
+    #[test]
+    fn build_rejects_bad_input_and_zero_normals_are_unoccluded() {
+        let d = Disks {
+            positions: &[],
+            normals: &[],
+            areas: &[],
+        };
+        assert_eq!(DiskBvh::build(&d).unwrap_err(), EngineError::Empty);
+        let d = Disks {
+            positions: &[Vec3::ZERO],
+            normals: &[Vec3::Z],
+            areas: &[0.0],
+        };
+        assert!(matches!(
+            DiskBvh::build(&d),
+            Err(EngineError::BadDisk { index: 0, .. })
+        ));
+        let mut sc = Scene::default();
+        sc.add(Vec3::Z, -Vec3::Z, 1.0);
+        let bvh = sc.bvh();
+        assert_eq!(bvh.len(), 1);
+        let r = bvh.raytrace_occlusion(&receiver(Vec3::ZERO, Vec3::ZERO, 0), &Default::default(), 64);
+        assert_eq!(r.occlusion, 0.0);
+        let r = bvh.raytrace_occlusion(&receiver(Vec3::ZERO, Vec3::Z, 0), &Default::default(), 0);
+        assert_eq!(r.occlusion, 0.0);
+    }
+
+    #[test]
+    fn samplebase_and_bias_move_the_origin() {
+        let rc = Receiver {
+            position: Vec3::ZERO,
+            normal: Vec3::Z,
+            radius: 0.5,
+            skip: Receiver::NO_SKIP,
+            seed: 17,
+        };
+        let s = OcclusionSettings {
+            bias: 0.25,
+            samplebase: 1.0,
+            ..Default::default()
+        };
+        let o = DiskBvh::ray_origin(&rc, &s);
+        assert!((o.z - 0.25).abs() < 1e-6);
+        assert!(o.truncate().length() <= 0.5 + 1e-6 && o.truncate().length() > 0.0);
+        // Bias lifts the receiver towards an occluder: occ = r²/(r² + (h − bias)²).
+        let mut sc = Scene::default();
+        sc.add(Vec3::new(0.0, 0.0, 1.0), -Vec3::Z, 1.0);
+        let s = OcclusionSettings {
+            bias: 0.5,
+            ..Default::default()
+        };
+        let got = sc.bvh().raytrace_occlusion(&rc, &s, 4096).occlusion;
+        assert!((got - disk_occ(1.0, 0.5)).abs() < 0.01, "{got}");
+    }
+}
