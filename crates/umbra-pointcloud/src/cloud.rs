@@ -79,6 +79,12 @@ pub struct PtcMeta {
     pub eye_to_screen: [f32; 16],
     /// Image width, height, depth (640 480 300 when unknown).
     pub format: [f32; 3],
+    /// The 4 floats of unknown meaning after the bounding box in `.ptc` version ≥ 1 files.
+    pub v1_header: [f32; 4],
+    /// The 32 padding floats after the max radius in `.ptc` version 2 files.
+    pub v2_padding: [f32; 32],
+    /// The 2 floats of unknown meaning after the channel lines in `.ptc` version ≥ 1 files.
+    pub v1_trailer: [f32; 2],
 }
 
 impl Default for PtcMeta {
@@ -91,6 +97,9 @@ impl Default for PtcMeta {
             world_to_eye: id,
             eye_to_screen: id,
             format: [640.0, 480.0, 300.0],
+            v1_header: [0.0; 4],
+            v2_padding: [0.0; 32],
+            v1_trailer: [0.0; 2],
         }
     }
 }
@@ -292,6 +301,12 @@ impl PointCloud {
             }
         }
         (lo, hi)
+    }
+
+    /// The point arrays for bulk filling by the readers: positions, normals, radii, channel data.
+    /// The caller keeps them the same length (and `floats_per_point` floats per point).
+    pub(crate) fn raw_mut(&mut self) -> (&mut Vec<[f32; 3]>, &mut Vec<[f32; 3]>, &mut Vec<f32>, &mut Vec<f32>) {
+        (&mut self.positions, &mut self.normals, &mut self.radii, &mut self.data)
     }
 
     /// Bytes the points occupy in memory (positions, normals, radii, channel data).

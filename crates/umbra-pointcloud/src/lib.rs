@@ -1,6 +1,31 @@
 //! Point clouds of disks and their files: the data model ([`PointCloud`]), RenderMan-compatible
-//! `.ptc` files, PLY files, and meshes turned into disks.
+//! `.ptc` files ([`ptc`]), PLY files ([`ply`]), meshes turned into disks ([`mesh`]), reading and
+//! writing by file name with atomic output ([`read_cloud`], [`write_cloud`], [`atomic_write`]),
+//! and summary statistics ([`CloudStats`]).
+//!
+//! Every reader validates what it reads and reports problems as a [`PointCloudError`] whose
+//! message names the file and the byte offset, point index or line; no input makes it panic.
 
+pub mod check;
 pub mod cloud;
+pub mod error;
+pub mod io;
+pub mod mesh;
+pub mod normal;
+pub mod ply;
+mod ply_format;
+pub mod ptc;
+mod source;
+pub mod stats;
 
+pub use check::{ReadOptions, ReadStats};
 pub use cloud::{Channel, ChannelType, PointCloud, PtcMeta};
+pub use error::{Location, PointCloudError};
+pub use io::{
+    atomic_write, detect_format, format_from_name, read_cloud, read_cloud_with, read_clouds, read_clouds_with,
+    write_cloud, write_cloud_with, CloudFormat, WriteOptions,
+};
+pub use mesh::{load_mesh, mesh_to_cloud, Mesh};
+pub use ply::{read_ply, write_ply, PlyFormat};
+pub use ptc::{read_ptc, read_ptc_with, write_ptc};
+pub use stats::CloudStats;
