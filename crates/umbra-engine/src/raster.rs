@@ -1,0 +1,426 @@
+//! The cube raster of `clamp 1` in Christensen's point-based occlusion (Pixar Technical Memo
+//! #08-01, 2008, §4.2): occluders are rasterised into a small cube around the receiver, each
+//! pixel's coverage is clamped to 1, and
+//! `occ = Σ_pixels min(1, cov)·∫_pixel max(0, cos θ) dω / π`.
+//!
+//! **Orientation.** The cube is aligned with the receiver's frame `(t, b, n)`, so only the
+//! hemicube above the tangent plane exists: the top face (`res²` pixels) and the upper halves of
+//! the four side faces (`⌈res/2⌉` rows each), 432 pixels at `res = 12` against 864 for a world
+//! cube. The horizon runs along pixel rows (for even `res`), so no pixel straddles it, and the
+//! cosine weight of every pixel is a constant of the table; the price is three dot products a
+//! contribution to move its direction into the frame.
+//!
+//! **Tables** ([`RasterTables`], built once per resolution and shared through an `Arc`): per
+//! pixel the cosine-weighted solid angle `w = ∫ max(0, cos θ) dω / π` (integrated on 16×16
+//! sub-samples with `dω = du dv / (1 + u² + v²)^{3/2}`, normalised so that `Σ w = 1` exactly),
+//! the cosine-weighted direction `∫ max(0, cos θ) ω dω / π` (for the environment direction), the
+//! centre direction and the angular size `√dω`.
+//!
+//! **Squares.** A cluster or mid-range disk of solid angle `Ω` in the unit direction `d` becomes
+//! an axis-aligned square on the face of `d`'s largest component `m`: a face area `s²` at face
+//! coordinates `(u, v)` subtends `s²·m³`, so the side is `s = √(Ω/m³)`. Pixels get the
+//! fractional overlap area (integer pixel ranges). A square smaller than a pixel is widened to one
+//! pixel with its coverage scaled down (mass kept), which smooths the coverage of finely tiled
+//! surfaces so clamping does not open gaps. A square crossing a face edge is also rasterised on
+//! the neighbouring face(s) from the same direction and solid angle, each part clipped to its
+//! face. **Near disks** are rasterised exactly: every pixel inside the disk's bounding cone
+//! intersects its ray with the disk's plane and gets the coverage `clamp(½ + (r − dist)/f, 0, 1)`
+//! with `f` the pixel's footprint on the plane (an anti-aliased ray/disk test).
+
+use std::sync::{Arc, Mutex, OnceLock};
+
+use glam::Vec3;
+
+/// An orthonormal basis `(t, b)` completing the unit `n` (Duff et al., "Building an
+/// Orthonormal Basis, Revisited", 2017); `(t, b, n)` is the receiver frame of the raster.
+#[inline]
+pub fn tangent_frame(n: Vec3) -> (Vec3, Vec3) {
+    let s = 1f32.copysign(n.z);
+    let a = -1.0 / (s + n.z);
+    let b = n.x * n.y * a;
+    (
+        Vec3::new(1.0 + s * n.x * n.x * a, s * b, -s * n.x),
+        Vec3::new(b, s + n.y * n.y * a, -n.y),
+    )
+}
+
+/// Per-resolution pixel tables, shared by all threads.
+#[derive(Debug)]
+pub struct RasterTables {
+    /// Face resolution.
+    pub res: usize,
+    /// First row kept on the side faces (`res / 2`).
+    pub side_row0: usize,
+    /// Rows kept on the side faces.
+    pub side_rows: usize,
+    /// `∫_pixel max(0, cos θ) dω / π`, summing to 1.
+    pub weight: Vec<f32>,
+    /// `∫_pixel max(0, cos θ)·ω dω / π` in the receiver frame (x, y, z arrays).
+    pub wdir: [Vec<f32>; 3],
+    /// Unit centre direction of each pixel in the receiver frame (x, y, z arrays).
+    pub dir: [Vec<f32>; 3],
+    /// Angular size `√dω` of each pixel.
+    pub width: Vec<f32>,
+    /// Cosine of the largest angle between a pixel's centre and its corners.
+    cos_pixel: f32,
+    sin_pixel: f32,
+}
+
+/// Face 0 is the top (+n); 1..=4 are the side faces +t, −t, +b, −b.
+const SIDE_FACES: usize = 4;
+
+/// The direction through face coordinates `(u, v)` of `face` (unnormalised).
+fn face_dir(face: usize, u: f64, v: f64) -> [f64; 3] {
+    match face {
+        0 => [u, v, 1.0],
+        1 => [1.0, u, v],
+        2 => [-1.0, u, v],
+        3 => [u, 1.0, v],
+        _ => [u, -1.0, v],
+    }
+}
+
+impl RasterTables {
+    /// The shared tables for resolution `res` (built on first use).
+    pub fn shared(res: usize) -> Arc<RasterTables> {
+        static CACHE: OnceLock<Mutex<Vec<Arc<RasterTables>>>> = OnceLock::new();
+        let mut cache = CACHE.get_or_init(|| Mutex::new(Vec::new())).lock().unwrap();
+        if let Some(t) = cache.iter().find(|t| t.res == res) {
+            return t.clone();
+        }
+        let t = Arc::new(RasterTables::new(res));
+        cache.push(t.clone());
+        t
+    }
+
+    /// Builds the tables for resolution `res` (at least 2).
+    pub fn new(res: usize) -> RasterTables {
+        let res = res.max(2);
+        let side_row0 = res / 2;
+        let side_rows = res - side_row0;
+        let n = res * res + SIDE_FACES * side_rows * res;
+        let mut t = RasterTables {
+            res,
+            side_row0,
+            side_rows,
+            weight: Vec::with_capacity(n),
+            wdir: [
+                Vec::with_capacity(n),
+                Vec::with_capacity(n),
+                Vec::with_capacity(n),
+            ],
+            dir: [
+                Vec::with_capacity(n),
+                Vec::with_capacity(n),
+                Vec::with_capacity(n),
+            ],
+            width: Vec::with_capacity(n),
+            cos_pixel: 1.0,
+            sin_pixel: 0.0,
+        };
+        let ps = 2.0 / res as f64;
+        let sub = 16;
+        let mut min_cos = 1.0f64;
+        for face in 0..=SIDE_FACES {
+            let row0 = if face == 0 { 0 } else { side_row0 };
+            for j in row0..res {
+                for i in 0..res {
+                    let (u0, v0) = (-1.0 + i as f64 * ps, -1.0 + j as f64 * ps);
+                    let (mut w, mut wd, mut sa) = (0.0, [0.0; 3], 0.0);
+                    for sj in 0..sub {
+                        for si in 0..sub {
+                            let u = u0 + (si as f64 + 0.5) * ps / sub as f64;
+                            let v = v0 + (sj as f64 + 0.5) * ps / sub as f64;
+                            let d = face_dir(face, u, v);
+                            let l2 = 1.0 + u * u + v * v;
+                            let l = l2.sqrt();
+                            let domega = (ps / sub as f64).powi(2) / (l2 * l);
+                            let cos = (d[2] / l).max(0.0);
+                            sa += domega;
+                            w += cos * domega;
+                            for k in 0..3 {
+                                wd[k] += cos * domega * d[k] / l;
+                            }
+                        }
+                    }
+                    let (uc, vc) = (u0 + 0.5 * ps, v0 + 0.5 * ps);
+                    let c = face_dir(face, uc, vc);
+                    let lc = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+                    for (cu, cv) in [(u0, v0), (u0 + ps, v0), (u0, v0 + ps), (u0 + ps, v0 + ps)] {
+                        let e = face_dir(face, cu, cv);
+                        let le = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
+                        min_cos = min_cos.min((c[0] * e[0] + c[1] * e[1] + c[2] * e[2]) / (lc * le));
+                    }
+                    t.weight.push((w / std::f64::consts::PI) as f32);
+                    for k in 0..3 {
+                        t.wdir[k].push((wd[k] / std::f64::consts::PI) as f32);
+                        t.dir[k].push((c[k] / lc) as f32);
+                    }
+                    t.width.push(sa.sqrt() as f32);
+                }
+            }
+        }
+        let total: f64 = t.weight.iter().map(|&w| w as f64).sum();
+        let s = (1.0 / total) as f32;
+        t.weight.iter_mut().for_each(|w| *w *= s);
+        t.wdir.iter_mut().for_each(|a| a.iter_mut().for_each(|w| *w *= s));
+        t.cos_pixel = min_cos as f32;
+        t.sin_pixel = (1.0 - min_cos * min_cos).max(0.0).sqrt() as f32;
+        t
+    }
+
+    /// Number of pixels.
+    pub fn pixels(&self) -> usize {
+        self.weight.len()
+    }
+
+    #[inline(always)]
+    fn face_offset(&self, face: usize) -> usize {
+        if face == 0 {
+            0
+        } else {
+            self.res * self.res + (face - 1) * self.side_rows * self.res
+        }
+    }
+}
+
+/// A per-thread coverage buffer over shared [`RasterTables`].
+#[derive(Debug, Clone)]
+pub struct Raster {
+    tables: Arc<RasterTables>,
+    cov: Vec<f32>,
+    span: Vec<f32>,
+}
+
+impl Raster {
+    /// A cleared raster of resolution `res`.
+    pub fn new(res: usize) -> Raster {
+        let tables = RasterTables::shared(res);
+        let n = tables.pixels();
+        let span = vec![0.0; tables.res + 2];
+        Raster {
+            tables,
+            cov: vec![0.0; n],
+            span,
+        }
+    }
+
+    /// The tables.
+    pub fn tables(&self) -> &RasterTables {
+        &self.tables
+    }
+
+    /// The coverage of each pixel (unclamped).
+    pub fn coverage(&self) -> &[f32] {
+        &self.cov
+    }
+
+    /// Clears the coverage.
+    #[inline]
+    pub fn clear(&mut self) {
+        self.cov.fill(0.0);
+    }
+
+    /// Adds an occluder of solid angle `omega` in the unit direction `d` (receiver frame) as a
+    /// square of equal solid angle, with coverage scaled by `weight` (the falloff).
+    #[inline]
+    pub fn splat(&mut self, d: Vec3, omega: f32, weight: f32) {
+        let (ax, ay) = (d.x.abs(), d.y.abs());
+        let mx = ax.max(ay);
+        // Components along each face's axis: top, ±x, ±y (the bottom face does not exist).
+        let fx = if d.x >= 0.0 { 1 } else { 2 };
+        let fy = if d.y >= 0.0 { 3 } else { 4 };
+        let (primary, m) = if d.z >= mx {
+            (0, d.z)
+        } else if ax >= ay {
+            (fx, ax)
+        } else {
+            (fy, ay)
+        };
+        if m <= 0.0 || d.z < -mx {
+            return;
+        }
+        if !self.face(primary, d, m, omega, weight) {
+            return;
+        }
+        // The square crosses an edge: the other faces with a positive component get their part.
+        let lim = 0.2 * m;
+        if primary != 0 && d.z > lim {
+            self.face(0, d, d.z, omega, weight);
+        }
+        if primary != fx && ax > lim {
+            self.face(fx, d, ax, omega, weight);
+        }
+        if primary != fy && ay > lim {
+            self.face(fy, d, ay, omega, weight);
+        }
+    }
+
+    /// Rasterises the square on `face` (`m`: `d`'s component along the face axis); returns
+    /// whether it extends beyond the face.
+    #[inline(always)]
+    fn face(&mut self, face: usize, d: Vec3, m: f32, omega: f32, mut weight: f32) -> bool {
+        let t = &*self.tables;
+        let inv = 1.0 / m;
+        let (a, b) = match face {
+            0 => (d.x, d.y),
+            1 | 2 => (d.y, d.z),
+            _ => (d.x, d.z),
+        };
+        let half_res = 0.5 * t.res as f32;
+        let x = (a * inv + 1.0) * half_res;
+        let y = (b * inv + 1.0) * half_res;
+        // Side s = √(Ω/m³) in face units; half of it in pixels.
+        let mut h = 0.5 * (omega * inv * inv * inv).sqrt() * half_res;
+        if h < 0.5 {
+            weight *= 4.0 * h * h;
+            h = 0.5;
+        }
+        let res = t.res as f32;
+        let row0 = if face == 0 { 0 } else { t.side_row0 };
+        let (x0, x1) = ((x - h).max(0.0), (x + h).min(res));
+        let (y0, y1) = ((y - h).max(row0 as f32), (y + h).min(res));
+        let crossed = x - h < 0.0 || x + h > res || y + h > res || (face == 0 && y - h < 0.0);
+        if x0 >= x1 || y0 >= y1 {
+            return crossed;
+        }
+        let (ix0, ix1) = (x0 as usize, (x1.ceil() as usize).min(t.res));
+        let (iy0, iy1) = (y0 as usize, (y1.ceil() as usize).min(t.res));
+        for ix in ix0..ix1 {
+            let lo = x0.max(ix as f32);
+            let hi = x1.min((ix + 1) as f32);
+            self.span[ix - ix0] = weight * (hi - lo);
+        }
+        let off = t.face_offset(face);
+        let w = ix1 - ix0;
+        for iy in iy0..iy1 {
+            let oy = y1.min((iy + 1) as f32) - y0.max(iy as f32);
+            let base = off + (iy - row0) * t.res + ix0;
+            let row = &mut self.cov[base..base + w];
+            for (c, s) in row.iter_mut().zip(&self.span[..w]) {
+                *c += oy * s;
+            }
+        }
+        crossed
+    }
+
+    /// Rasterises a near disk exactly: centre `c` relative to the receiver and unit normal `m`,
+    /// both in the receiver frame, radius `r`, coverage scaled by `weight`.
+    pub fn disk_exact(&mut self, c: Vec3, m: Vec3, r: f32, weight: f32) {
+        let t = &*self.tables;
+        let d = c.length();
+        if d <= 0.0 {
+            return;
+        }
+        let dir = c / d;
+        // Bounding cone of the disk widened by a pixel: cos(α + δ).
+        let cos_lim = if d > r {
+            let sa = r / d;
+            let ca = (1.0 - sa * sa).sqrt();
+            ca * t.cos_pixel - sa * t.sin_pixel
+        } else {
+            -1.0
+        };
+        let num = m.dot(c);
+        let min_t = 1e-5 * r;
+        let [dx, dy, dz] = &t.dir;
+        for i in 0..self.cov.len() {
+            let u = Vec3::new(dx[i], dy[i], dz[i]);
+            if u.dot(dir) < cos_lim {
+                continue;
+            }
+            let den = m.dot(u);
+            let th = num / den;
+            if !(th > min_t) {
+                continue;
+            }
+            let dist = (u * th - c).length();
+            let foot = (th * t.width[i] / den.abs()).min(r);
+            let cov = (0.5 + (r - dist) / foot).clamp(0.0, 1.0);
+            self.cov[i] += weight * cov;
+        }
+    }
+
+    /// `(occlusion, Σ (1 − min(1, cov))·∫ cos ω dω / π)`: the clamped, cosine-weighted coverage and
+    /// the unnormalised mean unoccluded direction (receiver frame).
+    #[inline]
+    pub fn resolve(&self, envdir: bool) -> (f32, Vec3) {
+        let t = &*self.tables;
+        let mut occ = 0.0f32;
+        for (c, w) in self.cov.iter().zip(&t.weight) {
+            occ += c.min(1.0) * w;
+        }
+        let mut e = Vec3::ZERO;
+        if envdir {
+            let [wx, wy, wz] = &t.wdir;
+            for i in 0..self.cov.len() {
+                let f = 1.0 - self.cov[i].min(1.0);
+                e += f * Vec3::new(wx[i], wy[i], wz[i]);
+            }
+        }
+        (occ.min(1.0), e)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tables_integrate_the_hemisphere() {
+        // Σ w = 1 by normalisation; the raw integrals must be close: Σ dω over the hemicube is
+        // 2π and Σ w·ω = (2/3)·n (the cosine-weighted mean direction of the hemisphere).
+        for res in [4, 12, 13] {
+            let t = RasterTables::new(res);
+            let s: f32 = t.weight.iter().sum();
+            assert!((s - 1.0).abs() < 1e-5);
+            let wz: f32 = t.wdir[2].iter().sum();
+            assert!((wz - 2.0 / 3.0).abs() < 2e-3, "{wz}");
+            let wx: f32 = t.wdir[0].iter().sum();
+            assert!(wx.abs() < 1e-5);
+            let sa: f32 = t.width.iter().map(|w| w * w).sum();
+            let full = if res % 2 == 0 {
+                2.0 * std::f32::consts::PI
+            } else {
+                sa
+            };
+            assert!((sa - full).abs() < 1e-3, "{sa}");
+        }
+    }
+
+    #[test]
+    fn a_square_keeps_its_mass() {
+        // A small occluder anywhere above the horizon adds coverage Ω/dω_pixel in total
+        // (approximately: Σ cov·dω ≈ Ω).
+        let mut r = Raster::new(12);
+        for d in [
+            Vec3::Z,
+            Vec3::new(0.3, 0.2, 0.9),
+            Vec3::new(0.7, 0.69, 0.3),
+            Vec3::new(0.98, 0.0, 0.2),
+        ] {
+            r.clear();
+            let d = d.normalize();
+            r.splat(d, 0.01, 1.0);
+            let t = r.tables();
+            let m: f32 = r.coverage().iter().zip(&t.width).map(|(c, w)| c * w * w).sum();
+            assert!((m - 0.01).abs() < 0.0015, "{d}: {m}");
+        }
+    }
+
+    #[test]
+    fn full_cover_gives_one() {
+        // A disk of radius 100 at height 1 covers the whole raster but the horizon band:
+        // occ = r²/(r² + h²) = 1 − 1e-4.
+        let mut r = Raster::new(12);
+        r.disk_exact(Vec3::Z, -Vec3::Z, 100.0, 1.0);
+        let (o, _) = r.resolve(false);
+        assert!((o - 1.0).abs() < 0.01, "{o}");
+        // An on-axis disk of radius 1 at height 1: occ = 1/2.
+        r.clear();
+        r.disk_exact(Vec3::Z, -Vec3::Z, 1.0, 1.0);
+        let (o, e) = r.resolve(true);
+        assert!((o - 0.5).abs() < 0.01, "{o}");
+        assert!(e.x.abs() < 1e-4 && e.y.abs() < 1e-4);
+    }
+}

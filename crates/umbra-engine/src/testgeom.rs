@@ -1,0 +1,135 @@
+//! Test and benchmark geometry: clouds of disks tiling simple shapes whose occlusion is known in
+//! closed form (a disk tiled by small disks on a hexagonal grid, a sphere on a Fibonacci
+//! lattice, planes and walls on square grids).
+
+use glam::Vec3;
+
+pub use crate::raster::tangent_frame;
+use crate::types::{Disks, Receiver};
+
+/// An owned cloud of disks.
+#[derive(Debug, Clone, Default)]
+pub struct Geometry {
+    pub positions: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    pub areas: Vec<f32>,
+}
+
+impl Geometry {
+    /// Borrowed view for the engine.
+    pub fn disks(&self) -> Disks<'_> {
+        Disks {
+            positions: &self.positions,
+            normals: &self.normals,
+            areas: &self.areas,
+        }
+    }
+
+    /// Number of disks.
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Whether there are no disks.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// Appends `other`.
+    pub fn append(&mut self, other: &Geometry) {
+        self.positions.extend_from_slice(&other.positions);
+        self.normals.extend_from_slice(&other.normals);
+        self.areas.extend_from_slice(&other.areas);
+    }
+
+    /// Receivers at the disks themselves (each skipping its own disk), seeded by index.
+    pub fn self_receivers(&self) -> Vec<Receiver> {
+        (0..self.len())
+            .map(|i| Receiver {
+                position: self.positions[i],
+                normal: self.normals[i],
+                radius: (self.areas[i] / std::f32::consts::PI).sqrt(),
+                skip: i as u32,
+                seed: i as u32,
+            })
+            .collect()
+    }
+}
+
+/// A disk of `radius` around `center` with normal `normal`, tiled by about `n` small disks on
+/// a hexagonal grid; their areas are equal and sum to `π·radius²` exactly.
+pub fn tiled_disk(center: Vec3, normal: Vec3, radius: f32, n: usize) -> Geometry {
+    let (t, b) = tangent_frame(normal);
+    // A hexagonal cell of spacing s has area (√3/2)s²; n cells fill the disk.
+    let s = (std::f32::consts::PI * radius * radius / (n as f32 * 0.866_025_4)).sqrt();
+    let rows = (radius / (s * 0.866_025_4)).ceil() as i32 + 1;
+    let cols = (radius / s).ceil() as i32 + 1;
+    let mut g = Geometry::default();
+    for j in -rows..=rows {
+        let y = j as f32 * s * 0.866_025_4;
+        let off = if j.rem_euclid(2) == 1 { 0.5 * s } else { 0.0 };
+        for i in -cols..=cols {
+            let x = i as f32 * s + off;
+            if x * x + y * y <= radius * radius {
+                g.positions.push(center + x * t + y * b);
+                g.normals.push(normal);
+            }
+        }
+    }
+    let a = std::f32::consts::PI * radius * radius / g.positions.len() as f32;
+    g.areas = vec![a; g.positions.len()];
+    g
+}
+
+/// A sphere of `n` disks on a Fibonacci lattice, each of area `4πr²/n`; normals outward, or
+/// inward when `inward`.
+pub fn sphere(center: Vec3, radius: f32, n: usize, inward: bool) -> Geometry {
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let mut g = Geometry::default();
+    for i in 0..n {
+        let z = 1.0 - (2 * i + 1) as f64 / n as f64;
+        let r = (1.0 - z * z).sqrt();
+        let phi = golden * i as f64;
+        let d = Vec3::new((r * phi.cos()) as f32, (r * phi.sin()) as f32, z as f32).normalize();
+        g.positions.push(center + radius * d);
+        g.normals.push(if inward { -d } else { d });
+    }
+    g.areas = vec![4.0 * std::f32::consts::PI * radius * radius / n as f32; n];
+    g
+}
+
+/// A rectangle of `nu × nv` disks on a square grid: `origin + (i+½)/nu·u + (j+½)/nv·v`, with
+/// normal `normalize(u × v)`, each disk the area of its grid cell.
+pub fn rectangle(origin: Vec3, u: Vec3, v: Vec3, nu: usize, nv: usize) -> Geometry {
+    let normal = u.cross(v).normalize();
+    let area = u.cross(v).length() / (nu * nv) as f32;
+    let mut g = Geometry::default();
+    for j in 0..nv {
+        for i in 0..nu {
+            let p = origin + (i as f32 + 0.5) / nu as f32 * u + (j as f32 + 0.5) / nv as f32 * v;
+            g.positions.push(p);
+            g.normals.push(normal);
+        }
+    }
+    g.areas = vec![area; g.positions.len()];
+    g
+}
+
+/// A horizontal square plane `z = height` of side `2·half`, normal +z, `n × n` disks.
+pub fn plane(height: f32, half: f32, n: usize) -> Geometry {
+    rectangle(
+        Vec3::new(-half, -half, height),
+        Vec3::X * 2.0 * half,
+        Vec3::Y * 2.0 * half,
+        n,
+        n,
+    )
+}
+
+/// A unit sphere of `n_sphere` disks resting on the plane `z = 0` (touching at the origin),
+/// and the plane (side `2·half`, `n_side²` disks), as in the benchmark scenes.
+pub fn sphere_on_plane(n_sphere: usize, half: f32, n_side: usize) -> Geometry {
+    let mut g = sphere(Vec3::Z, 1.0, n_sphere, false);
+    g.append(&plane(0.0, half, n_side));
+    g
+}
