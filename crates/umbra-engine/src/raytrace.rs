@@ -49,7 +49,7 @@ use obvhs::{
 use rayon::prelude::*;
 
 use crate::sampling::{
-    cmj_sample, cosine_hemisphere, hash2, orthonormal_basis, samplebase_offset, strata_dims,
+    cosine_hemisphere, for_each_cmj, hash2, orthonormal_basis, samplebase_offset, strata_dims,
 };
 use crate::settings::{HitSides, OcclusionSettings};
 use crate::types::{Disks, EngineError, OcclusionResult, Receiver};
@@ -327,19 +327,20 @@ impl DiskBvh {
     /// The ray origin of a receiver: its position moved `bias` along the normal and jittered by
     /// `samplebase` in the tangent plane.
     pub fn ray_origin(r: &Receiver, s: &OcclusionSettings) -> Vec3 {
-        let n = r.normal.normalize_or_zero();
+        let n = r.normal.normalize_or(Vec3::Z);
         r.position + n * s.bias + samplebase_offset(n, r.radius, s.samplebase, r.seed)
     }
 
     /// The reference occlusion of one receiver with `rays` stratified cosine-weighted rays (see
-    /// the module notes). A receiver with a zero normal, or `rays == 0`, gets occlusion 0.
+    /// the module notes). `rays == 0` gives occlusion 0. A zero normal is taken as +z, as the
+    /// point-based method does.
     pub fn raytrace_occlusion(&self, r: &Receiver, s: &OcclusionSettings, rays: u32) -> OcclusionResult {
-        let n = r.normal.normalize_or_zero();
+        let n = r.normal.normalize_or(Vec3::Z);
         let unoccluded = OcclusionResult {
             occlusion: 0.0,
             envdir: r.normal,
         };
-        if n == Vec3::ZERO || rays == 0 {
+        if rays == 0 {
             return unoccluded;
         }
         let tmax = if s.maxdist.is_nan() {
@@ -359,11 +360,10 @@ impl DiskBvh {
 
         let mut occ = 0.0f32;
         let mut free_dir = Vec3::ZERO;
-        for k in 0..sa * sb {
-            let uv = cmj_sample(k, sa, sb, pattern);
+        for_each_cmj(sa, sb, pattern, |uv| {
             let l = cosine_hemisphere(uv.x, uv.y);
-            let d = (tx * l.x + ty * l.y + n * l.z).normalize_or(n);
-            q.d = d;
+            // Unit up to rounding: (t, b, n) is orthonormal and |l| = 1.
+            q.d = tx * l.x + ty * l.y + n * l.z;
             let w = if closest {
                 self.closest_impl(&q, tmax).map_or(0.0, |h| s.falloff_weight(h.t))
             } else if self.occluded_impl(&q, tmax) {
@@ -373,9 +373,9 @@ impl DiskBvh {
             };
             occ += w;
             if s.envdirs {
-                free_dir += d * (1.0 - w);
+                free_dir += q.d * (1.0 - w);
             }
-        }
+        });
         let occlusion = (occ / rays as f32).clamp(0.0, 1.0);
         let envdir = if s.envdirs {
             free_dir.try_normalize().unwrap_or(r.normal)
@@ -864,7 +864,7 @@ mod tests {
     }
 
     #[test]
-    fn build_rejects_bad_input_and_zero_normals_are_unoccluded() {
+    fn build_rejects_bad_input_and_zero_normals_face_up() {
         let d = Disks {
             positions: &[],
             normals: &[],
@@ -884,8 +884,11 @@ mod tests {
         sc.add(Vec3::Z, -Vec3::Z, 1.0);
         let bvh = sc.bvh();
         assert_eq!(bvh.len(), 1);
-        let r = bvh.raytrace_occlusion(&receiver(Vec3::ZERO, Vec3::ZERO, 0), &Default::default(), 64);
-        assert_eq!(r.occlusion, 0.0);
+        let r = bvh.raytrace_occlusion(&receiver(Vec3::ZERO, Vec3::ZERO, 0), &Default::default(), 4096);
+        assert!(
+            (r.occlusion - disk_occ(1.0, 1.0)).abs() < 0.01,
+            "zero normal is +z"
+        );
         let r = bvh.raytrace_occlusion(&receiver(Vec3::ZERO, Vec3::Z, 0), &Default::default(), 0);
         assert_eq!(r.occlusion, 0.0);
     }

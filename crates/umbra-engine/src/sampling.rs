@@ -68,7 +68,7 @@ pub fn strata_dims(n: u32) -> (u32, u32) {
         return (0, 0);
     }
     let mut a = (n as f64).sqrt() as u32;
-    while a > 1 && n % a != 0 {
+    while a > 1 && (n / a) * a != n {
         a -= 1;
     }
     let a = a.max(1);
@@ -146,6 +146,29 @@ pub fn cmj_sample(s: u32, m: u32, n: u32, pattern: u32) -> Vec2 {
     Vec2::new(x.min(ONE_MINUS_EPS), y.min(ONE_MINUS_EPS))
 }
 
+/// All `m·n` samples of the pattern of [`cmj_sample`], in order `s = 0, 1, …`, computing each
+/// row's and column's permutation once (the same samples, bit for bit, as `cmj_sample`).
+#[inline]
+pub fn for_each_cmj(m: u32, n: u32, pattern: u32, mut f: impl FnMut(Vec2)) {
+    let pcol = pattern.wrapping_mul(0xa511_e9b3);
+    let px: Vec<u32> = (0..m).map(|sx| permute(sx, m, pcol)).collect();
+    let (pjx, pjy) = (
+        pattern.wrapping_mul(0xa399_d265),
+        pattern.wrapping_mul(0x711a_d6a5),
+    );
+    for sy in 0..n {
+        let py = permute(sy, n, pattern.wrapping_mul(0x63d8_3595)) as f32;
+        for (sx, &pxx) in px.iter().enumerate() {
+            let s = sy * m + sx as u32;
+            let jx = rand_float(s, pjx);
+            let jy = rand_float(s, pjy);
+            let x = (sx as f32 + (py + jx) / n as f32) / m as f32;
+            let y = (sy as f32 + (pxx as f32 + jy) / m as f32) / n as f32;
+            f(Vec2::new(x.min(ONE_MINUS_EPS), y.min(ONE_MINUS_EPS)));
+        }
+    }
+}
+
 /// The largest f32 below 1.
 const ONE_MINUS_EPS: f32 = 1.0 - f32::EPSILON / 2.0;
 
@@ -166,8 +189,30 @@ pub fn concentric_disk(u: f32, v: f32) -> Vec2 {
             std::f32::consts::FRAC_PI_2 - std::f32::consts::FRAC_PI_4 * (a / b),
         )
     };
-    let (s, c) = phi.sin_cos();
-    Vec2::new(r * c, r * s)
+    let _ = phi;
+    // φ = π/4·q with |q| ≤ 1 in the first case, π/2 − π/4·q in the second; sin and cos of
+    // π/4·q by their Taylor polynomials (error < 4e-7 for |x| ≤ π/4), avoiding libm's sincos.
+    let (q, swap) = if a * a > b * b {
+        (b / a, false)
+    } else {
+        (a / b, true)
+    };
+    let (s, c) = sin_cos_quarter(std::f32::consts::FRAC_PI_4 * q);
+    if swap {
+        Vec2::new(r * s, r * c)
+    } else {
+        Vec2::new(r * c, r * s)
+    }
+}
+
+/// `(sin x, cos x)` for `|x| ≤ π/4`, by polynomials (absolute error below 4e-7).
+#[inline(always)]
+fn sin_cos_quarter(x: f32) -> (f32, f32) {
+    let x2 = x * x;
+    let s =
+        x * (1.0 + x2 * (-1.0 / 6.0 + x2 * (1.0 / 120.0 + x2 * (-1.0 / 5040.0 + x2 * (1.0 / 362_880.0)))));
+    let c = 1.0 + x2 * (-0.5 + x2 * (1.0 / 24.0 + x2 * (-1.0 / 720.0 + x2 * (1.0 / 40_320.0))));
+    (s, c)
 }
 
 /// Malley's method: a uniform point on the unit disk lifted to the hemisphere gives a
@@ -221,6 +266,38 @@ mod tests {
         assert_eq!(strata_dims(12), (3, 4));
         assert_eq!(strata_dims(13), (1, 13));
         assert_eq!(strata_dims(200), (10, 20));
+    }
+
+    #[test]
+    fn concentric_map_matches_the_trigonometric_form() {
+        let mut rng = Pcg32::new(1, 1);
+        for _ in 0..10_000 {
+            let (u, v) = (rng.next_f32(), rng.next_f32());
+            let (a, b) = (2.0 * u - 1.0, 2.0 * v - 1.0);
+            let (r, phi) = if a * a > b * b {
+                (a, std::f32::consts::FRAC_PI_4 * (b / a))
+            } else {
+                (
+                    b,
+                    std::f32::consts::FRAC_PI_2 - std::f32::consts::FRAC_PI_4 * (a / b),
+                )
+            };
+            let want = Vec2::new(r * phi.cos(), r * phi.sin());
+            assert!((concentric_disk(u, v) - want).length() < 1e-6);
+        }
+        assert_eq!(concentric_disk(0.5, 0.5), Vec2::ZERO);
+    }
+
+    #[test]
+    fn for_each_cmj_matches_cmj_sample() {
+        for (m, n) in [(8u32, 8u32), (3, 4), (1, 13), (32, 32)] {
+            let mut s = 0;
+            for_each_cmj(m, n, 99, |p| {
+                assert_eq!(p, cmj_sample(s, m, n, 99));
+                s += 1;
+            });
+            assert_eq!(s, m * n);
+        }
     }
 
     #[test]
