@@ -1,40 +1,41 @@
 //! The exact ray-traced reference (`ptfilter -raytrace n`, SPEC §3 and §5).
 //!
-//! Occlusion `occ = (1/π) ∫ V(ω) max(0, n·ω) dω` is estimated by Monte Carlo integration with
-//! `n` **stratified, cosine-weighted** rays per receiver: the unit square is split into an
-//! `a × b` grid (`a·b = n`, as square as possible), one sample is jittered inside each stratum,
-//! and the sample is carried to the hemisphere by **Malley's method** (the Shirley–Chiu
-//! concentric map to the unit disk, lifted to the hemisphere). With pdf `cos θ / π` each ray's
-//! estimate is simply its visibility (times the `falloff` weight of the hit distance), and the
-//! occlusion is their mean. The jitter comes from a PCG32 generator seeded by the receiver's
-//! `seed`, so results are reproducible and independent of the number of threads.
+//! Occlusion `occ = (1/π) ∫ V(ω) max(0, n·ω) dω` is estimated by **Monte Carlo** integration
+//! with `n` **stratified, cosine-weighted** rays per receiver. The unit square is split into an
+//! `a × b` grid (`a·b = n`, as square as possible, [`strata_dims`]) and one sample is jittered
+//! inside each cell; the jitter is Kensler's correlated multi-jittered pattern, which also puts
+//! the `n` x and the `n` y coordinates one per 1/n interval ([`for_each_cmj`]). Each sample is
+//! carried to the hemisphere by **Malley's method**: the Shirley–Chiu concentric map to the unit
+//! disk, lifted to the hemisphere ([`cosine_hemisphere`]). With pdf `cos θ / π` a ray's estimate
+//! is its visibility (times the `falloff` weight of the hit distance), and the occlusion is the
+//! mean. The pattern is a hash of the receiver's `seed`, so results are reproducible and
+//! independent of the number of threads.
 //!
 //! Rays are traced against the source disks through a **compressed wide BVH8** (CWBVH, Ylitie et
-//! al. 2017) built with `obvhs`: PLOC clustering, full-batch reinsertion optimisation, then
-//! collapse to the 8-wide quantised layout; node tests are SIMD. The disks are stored compactly
-//! (32 bytes: centre, r², normal, original index) in the BVH's primitive order, so a leaf's
-//! disks are adjacent in memory. Without falloff an occlusion ray stops at the first accepted
-//! hit (any-hit); with falloff the closest hit is found.
+//! al. 2017) built with `obvhs`: PLOC clustering, reinsertion optimisation, then a cost-driven
+//! collapse to the 8-wide quantised layout (leaves of up to 3 disks); node tests are SIMD. The
+//! disks are stored compactly (32 bytes: centre, r², normal, original index) in the BVH's
+//! primitive order, so a leaf's disks are adjacent in memory. Without falloff an occlusion ray
+//! stops at the first accepted hit (any-hit); with falloff the closest hit is found.
 //!
 //! Ray/disk test: `t = ((c − o)·n)/(d·n)`, a hit when `t ∈ (tmin, tmax)` and
 //! `|o + t·d − c|² ≤ r²`. Disks that `hitsides` rejects are transparent.
 //!
 //! **Self-intersection.** Receivers lie on the surface that the disks make up, so (besides the
 //! receiver's own disk, `Receiver::skip`) the neighbouring disks of a flat region pass through
-//! the ray origin up to rounding. A ray from a point can meet a plane through that point only
-//! at `t = 0`, so such a disk can never be a real occluder; it is recognised by its geometry,
-//! not by the hit distance (which for a grazing ray is rounding error divided by a small
-//! cosine, and can be large):
-//! - every hit needs `t > ε`, with `ε = 1e-6 · max|coordinate|` of the scene and the origin
-//!   (about 8 ulps of f32 at that magnitude: the rounding of positions and of the dot products);
+//! the ray origin up to rounding. A ray from a point meets a plane through that point only at
+//! `t = 0`, so such a disk is never a real occluder. It is recognised by its geometry, not by the
+//! hit distance (which for a grazing ray is rounding error over a small cosine, and can be
+//! large):
+//! - every hit needs `t > ε`, `ε = 1e-6 · max|coordinate|` of the scene and the origin (about 8
+//!   f32 ulps at that magnitude: the rounding of positions and of the dot products);
 //! - a disk whose plane passes within `ε + 0.01 · receiver radius` of the origin **and** whose
 //!   normal is within 2.6° of the receiver's (`|n_d · n_r| ≥ 0.999`) is the receiver's own
-//!   surface and is ignored. The angular and 1 %-of-radius slack absorbs normals quantised by
-//!   the `.ptc` encoding (up to ~0.5° near the poles): a neighbour that overlaps the receiver
-//!   and is tilted by that much passes within `2r·sin 0.5° ≈ 0.017·r`… of the origin only at
-//!   its far rim, and the tilt makes it block rays only for "both" sides. Requiring parallel
-//!   normals keeps a perpendicular wall at a corner a full occluder however close the receiver
-//!   is to it.
+//!   surface and is ignored. The slack absorbs normals quantised by the `.ptc` encoding (up to
+//!   ~0.5° near the poles): a neighbour centred about one receiver radius `r` away and tilted by
+//!   0.5° has its plane within `r·sin 0.5° ≈ 0.009·r` of the origin, and would otherwise block
+//!   most of the hemisphere with "both" sides. Requiring parallel normals keeps a perpendicular
+//!   wall a full occluder however close to it a receiver at a corner is.
 //!
 //! `samplebase` moves the ray origin once per receiver, by [`samplebase_offset`] (a
 //! deterministic function of the seed), like the point-based method.
@@ -154,7 +155,8 @@ fn disk_aabb(c: Vec3, n: Vec3, r: f32) -> Aabb {
 }
 
 impl DiskBvh {
-    /// Builds the BVH (the highest-quality obvhs preset). Fails on invalid disks
+    /// Builds the BVH (a high-quality obvhs preset; single-threaded, about 0.7 s for 500k disks).
+    /// Fails on invalid disks
     /// ([`Disks::validate`]) or when there are none.
     pub fn build(disks: &Disks) -> Result<DiskBvh, EngineError> {
         disks.validate()?;
@@ -176,7 +178,10 @@ impl DiskBvh {
         }
         let magnitude = total.min.abs().max(total.max.abs()).max_element();
 
-        let params = BvhBuildParams::very_slow_build();
+        // obvhs's `slow_build` preset (PLOC search distance 24, 128-bit Morton sort, reinsertion of
+        // 20 % of the nodes): on the rt_speed scene its traversal is as fast as `very_slow_build`
+        // (full reinsertion) at half the build time, and ~10 % faster than `medium_build`.
+        let params = BvhBuildParams::slow_build();
         let mut bvh2 = PlocBuilder::with_capacity(n).build(
             params.ploc_search_distance,
             &aabbs,
