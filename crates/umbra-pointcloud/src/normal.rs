@@ -95,9 +95,10 @@ pub fn encode_normal(n: [f32; 3]) -> (u16, u16) {
         let inv = 1.0 / l2.sqrt();
         (n[0] * inv, n[1] * inv, n[2] * inv)
     };
-    let z16 = ((z + 1.0) * 0.5 * 65535.0).round().clamp(0.0, 65535.0) as u16;
+    // `as u16` saturates (NaN gives 0); adding 0.5 and truncating rounds these non-negative values.
+    let z16 = ((z + 1.0) * (0.5 * 65535.0) + 0.5) as u16;
     let phi = x.atan2(y) * (0.5 / std::f32::consts::PI) + 0.5;
-    let mut phi16 = (phi * 65535.0).round().clamp(0.0, 65535.0) as u16;
+    let mut phi16 = (phi * 65535.0 + 0.5) as u16;
     if phi16 == 65535 && z16 == 65535 {
         phi16 = 0;
     }

@@ -244,6 +244,7 @@ fn read_ply_source(src: &mut Source, opts: &ReadOptions) -> Result<(PointCloud, 
         }
         cloud.push(p, n, r, &data);
     }
+    src.finish()?;
     Ok((cloud, stats))
 }
 

@@ -146,7 +146,7 @@ pub(crate) fn read_header(src: &mut Source) -> Result<PlyHeader, PointCloudError
     let mut comments = Vec::new();
     loop {
         let at = src.pos;
-        let Some(raw) = src.read_line(4096, "PLY header line")? else {
+        let Some((raw, true)) = src.read_line(4096, "PLY header line")? else {
             let note = src.size_note(src.pos);
             return Err(src.err(Location::Byte(at), format!("truncated PLY header: no `end_header` ({note})")));
         };
@@ -282,7 +282,7 @@ impl RecordReader {
 
     fn token(&mut self, src: &mut Source, t: Scalar, what: &str) -> Result<f64, PointCloudError> {
         while self.next_tok >= self.tokens.len() {
-            let Some(line) = src.read_line(1 << 20, "PLY data line")? else {
+            let Some((line, _)) = src.read_line(1 << 20, "PLY data line")? else {
                 return Err(src.err(
                     Location::Line(self.line_no + 1),
                     format!("truncated PLY data: {what} is missing (the file ends)"),

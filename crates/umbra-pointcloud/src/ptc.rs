@@ -20,6 +20,7 @@ use crate::error::{Location, PointCloudError};
 use crate::normal::{encode_normal, NormalDecoder};
 use crate::source::Source;
 use std::io::{self, Write};
+use std::sync::mpsc;
 use std::path::Path;
 
 /// The magic bytes of a `.ptc` file.
@@ -131,9 +132,13 @@ fn read_header(src: &mut Source) -> Result<Header, PointCloudError> {
     for k in 0..nch {
         let at = src.pos;
         let what = format!("channel line {} of {nch}", k + 1);
-        let Some(line) = src.read_line(MAX_CHANNEL_LINE, &what)? else {
-            let note = src.size_note(src.pos);
-            return Err(src.err(Location::Byte(at), format!("truncated header: missing {what} ({note})")));
+        let line = match src.read_line(MAX_CHANNEL_LINE, &what)? {
+            Some((line, true)) => line,
+            cut => {
+                let note = src.size_note(src.pos);
+                let how = if cut.is_some() { "cut" } else { "missing" };
+                return Err(src.err(Location::Byte(at), format!("truncated header: {what} {how} ({note})")));
+            }
         };
         let text = String::from_utf8_lossy(&line);
         let mut words = text.split_whitespace();
@@ -234,6 +239,7 @@ fn read_ptc_source(src: &mut Source, opts: &ReadOptions) -> Result<(PointCloud, 
             .map_err(|(i, at, msg)| src.err(Location::PointAtByte(i, at), msg))?;
         index += todo as u64;
     }
+    src.finish()?;
     Ok((cloud, stats))
 }
 
@@ -352,24 +358,48 @@ pub fn write_ptc_version(w: &mut dyn Write, cloud: &PointCloud, version: i32) ->
     let fpp = cloud.floats_per_point();
     let rs = FIXED_POINT_BYTES + 4 * fpp;
     let block = (BLOCK_BYTES / rs).max(1);
-    let mut buf = vec![0u8; block.min(cloud.len()) * rs];
-    let data = cloud.data();
-    let mut i = 0;
-    while i < cloud.len() {
-        let n = block.min(cloud.len() - i);
-        let out = &mut buf[..n * rs];
+    let nblocks = cloud.len().div_ceil(block);
+    let encode = |b: usize, buf: &mut Vec<u8>| {
+        let (i, n) = (b * block, block.min(cloud.len() - b * block));
+        buf.resize(n * rs, 0);
         encode_block(
-            out,
+            buf,
             rs,
             &cloud.positions[i..i + n],
             &cloud.normals[i..i + n],
             &cloud.radii[i..i + n],
-            &data[i * fpp..(i + n) * fpp],
+            &cloud.data()[i * fpp..(i + n) * fpp],
         );
-        w.write_all(out)?;
-        i += n;
+    };
+    if nblocks <= 2 {
+        let mut buf = Vec::new();
+        for b in 0..nblocks {
+            encode(b, &mut buf);
+            w.write_all(&buf)?;
+        }
+        return Ok(());
     }
-    Ok(())
+    // Large clouds: a second thread encodes the next blocks while this one writes.
+    let (full_tx, full_rx) = mpsc::sync_channel::<Vec<u8>>(2);
+    let (empty_tx, empty_rx) = mpsc::channel::<Vec<u8>>();
+    std::thread::scope(|scope| {
+        scope.spawn(move || {
+            for b in 0..nblocks {
+                let mut buf = empty_rx.try_recv().unwrap_or_default();
+                encode(b, &mut buf);
+                if full_tx.send(buf).is_err() {
+                    return; // the writer failed
+                }
+            }
+        });
+        // Owned here, so that an error below drops it and unblocks the encoder before the join.
+        let full_rx = full_rx;
+        for buf in full_rx.iter() {
+            w.write_all(&buf)?;
+            let _ = empty_tx.send(buf);
+        }
+        Ok(())
+    })
 }
 
 #[inline(never)]

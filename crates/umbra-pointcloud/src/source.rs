@@ -88,7 +88,9 @@ impl<'a> Source<'a> {
     }
 
     fn read_error(&self, e: io::Error) -> PointCloudError {
-        if self.gzip.is_some() && matches!(e.kind(), io::ErrorKind::InvalidInput | io::ErrorKind::InvalidData) {
+        if self.gzip.is_some() && e.kind() == io::ErrorKind::UnexpectedEof {
+            self.err(Location::Byte(self.pos), format!("truncated gzip data: {e}"))
+        } else if self.gzip.is_some() && matches!(e.kind(), io::ErrorKind::InvalidInput | io::ErrorKind::InvalidData) {
             self.err(Location::Byte(self.pos), format!("corrupt gzip data: {e}"))
         } else {
             PointCloudError::io(&self.path, "read", e)
@@ -127,9 +129,10 @@ impl<'a> Source<'a> {
         Ok(())
     }
 
-    /// Reads a line up to `\n` (not included; a trailing `\r` is removed too). Returns `None`
-    /// at the end of the stream; a line longer than `max` bytes is an error.
-    pub fn read_line(&mut self, max: usize, what: &str) -> Result<Option<Vec<u8>>, PointCloudError> {
+    /// Reads a line up to `\n` (not included; a trailing `\r` is removed too), and whether the
+    /// `\n` was there (false for a last line cut by the end of the stream). Returns `None` at the
+    /// end of the stream; a line longer than `max` bytes is an error.
+    pub fn read_line(&mut self, max: usize, what: &str) -> Result<Option<(Vec<u8>, bool)>, PointCloudError> {
         let start = self.pos;
         let mut line = Vec::new();
         loop {
@@ -159,12 +162,24 @@ impl<'a> Source<'a> {
                 break;
             }
         }
-        if line.last() == Some(&b'\n') {
+        let terminated = line.last() == Some(&b'\n');
+        if terminated {
             line.pop();
         }
         if line.last() == Some(&b'\r') {
             line.pop();
         }
-        Ok(Some(line))
+        Ok(Some((line, terminated)))
+    }
+
+    /// For gzip streams, reads (and discards) the rest, so that a damaged or missing gzip
+    /// trailer (CRC, length) is an error even when all the data needed was there.
+    pub fn finish(&mut self) -> Result<(), PointCloudError> {
+        if self.gzip.is_none() {
+            return Ok(());
+        }
+        let mut buf = vec![0u8; BUF];
+        while self.fill(&mut buf)? > 0 {}
+        Ok(())
     }
 }
