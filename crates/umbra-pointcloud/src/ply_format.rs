@@ -241,9 +241,11 @@ impl RecordReader {
     /// The location of what is read next: the byte offset (binary) or line (ASCII), with the
     /// point index when given.
     pub fn location(&self, src: &Source, index: Option<u64>) -> Location {
+        // ASCII: the line of the next token (the current line while it has tokens left).
+        let line = if self.next_tok < self.tokens.len() { self.line_no } else { self.line_no + 1 };
         match (self.format, index) {
-            (PlyFormat::Ascii, None) => Location::Line(self.line_no.max(1)),
-            (PlyFormat::Ascii, Some(i)) => Location::PointAtLine(i, self.line_no.max(1)),
+            (PlyFormat::Ascii, None) => Location::Line(line),
+            (PlyFormat::Ascii, Some(i)) => Location::PointAtLine(i, line),
             (_, None) => Location::Byte(self.offset(src)),
             (_, Some(i)) => Location::PointAtByte(i, self.offset(src)),
         }
