@@ -365,10 +365,15 @@ impl DiskBvh {
 
         let mut occ = 0.0f32;
         let mut free_dir = Vec3::ZERO;
+        // Directions first (a tight loop that the compiler can pipeline), then the rays.
+        let mut dirs = Vec::with_capacity(rays as usize);
         for_each_cmj(sa, sb, pattern, |uv| {
             let l = cosine_hemisphere(uv.x, uv.y);
             // Unit up to rounding: (t, b, n) is orthonormal and |l| = 1.
-            q.d = tx * l.x + ty * l.y + n * l.z;
+            dirs.push(tx * l.x + ty * l.y + n * l.z);
+        });
+        for &d in &dirs {
+            q.d = d;
             let w = if closest {
                 self.closest_impl(&q, tmax).map_or(0.0, |h| s.falloff_weight(h.t))
             } else if self.occluded_impl(&q, tmax) {
@@ -378,9 +383,9 @@ impl DiskBvh {
             };
             occ += w;
             if s.envdirs {
-                free_dir += q.d * (1.0 - w);
+                free_dir += d * (1.0 - w);
             }
-        });
+        }
         let occlusion = (occ / rays as f32).clamp(0.0, 1.0);
         let envdir = if s.envdirs {
             free_dir.try_normalize().unwrap_or(r.normal)

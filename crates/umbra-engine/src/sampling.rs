@@ -141,8 +141,9 @@ pub fn cmj_sample(s: u32, m: u32, n: u32, pattern: u32) -> Vec2 {
     let py = permute(sy, n, pattern.wrapping_mul(0x63d8_3595));
     let jx = rand_float(s, pattern.wrapping_mul(0xa399_d265));
     let jy = rand_float(s, pattern.wrapping_mul(0x711a_d6a5));
-    let x = (sx as f32 + (py as f32 + jx) / n as f32) / m as f32;
-    let y = (sy as f32 + (px as f32 + jy) / m as f32) / n as f32;
+    let (inv_m, inv_n) = (1.0 / m as f32, 1.0 / n as f32);
+    let x = (sx as f32 + (py as f32 + jx) * inv_n) * inv_m;
+    let y = (sy as f32 + (px as f32 + jy) * inv_m) * inv_n;
     Vec2::new(x.min(ONE_MINUS_EPS), y.min(ONE_MINUS_EPS))
 }
 
@@ -152,6 +153,7 @@ pub fn cmj_sample(s: u32, m: u32, n: u32, pattern: u32) -> Vec2 {
 pub fn for_each_cmj(m: u32, n: u32, pattern: u32, mut f: impl FnMut(Vec2)) {
     let pcol = pattern.wrapping_mul(0xa511_e9b3);
     let px: Vec<u32> = (0..m).map(|sx| permute(sx, m, pcol)).collect();
+    let (inv_m, inv_n) = (1.0 / m as f32, 1.0 / n as f32);
     let (pjx, pjy) = (
         pattern.wrapping_mul(0xa399_d265),
         pattern.wrapping_mul(0x711a_d6a5),
@@ -162,8 +164,8 @@ pub fn for_each_cmj(m: u32, n: u32, pattern: u32, mut f: impl FnMut(Vec2)) {
             let s = sy * m + sx as u32;
             let jx = rand_float(s, pjx);
             let jy = rand_float(s, pjy);
-            let x = (sx as f32 + (py + jx) / n as f32) / m as f32;
-            let y = (sy as f32 + (pxx as f32 + jy) / m as f32) / n as f32;
+            let x = (sx as f32 + (py + jx) * inv_n) * inv_m;
+            let y = (sy as f32 + (pxx as f32 + jy) * inv_m) * inv_n;
             f(Vec2::new(x.min(ONE_MINUS_EPS), y.min(ONE_MINUS_EPS)));
         }
     }
@@ -176,33 +178,17 @@ const ONE_MINUS_EPS: f32 = 1.0 - f32::EPSILON / 2.0;
 /// distortion, so strata of the square stay compact on the disk).
 #[inline]
 pub fn concentric_disk(u: f32, v: f32) -> Vec2 {
+    // r·(cos φ, sin φ) with r = a, φ = π/4·(b/a) when |a| > |b|, else r = b, φ = π/2 − π/4·(a/b);
+    // sin and cos of π/4·q, |q| ≤ 1, by polynomials (no libm sincos). Branch-free, so that loops
+    // over many samples vectorise.
     let a = 2.0 * u - 1.0;
     let b = 2.0 * v - 1.0;
-    if a == 0.0 && b == 0.0 {
-        return Vec2::ZERO;
-    }
-    let (r, phi) = if a * a > b * b {
-        (a, std::f32::consts::FRAC_PI_4 * (b / a))
-    } else {
-        (
-            b,
-            std::f32::consts::FRAC_PI_2 - std::f32::consts::FRAC_PI_4 * (a / b),
-        )
-    };
-    let _ = phi;
-    // φ = π/4·q with |q| ≤ 1 in the first case, π/2 − π/4·q in the second; sin and cos of
-    // π/4·q by their Taylor polynomials (error < 4e-7 for |x| ≤ π/4), avoiding libm's sincos.
-    let (q, swap) = if a * a > b * b {
-        (b / a, false)
-    } else {
-        (a / b, true)
-    };
+    let first = a * a > b * b;
+    let (r, num) = if first { (a, b) } else { (b, a) };
+    let q = if r == 0.0 { 0.0 } else { num / r };
     let (s, c) = sin_cos_quarter(std::f32::consts::FRAC_PI_4 * q);
-    if swap {
-        Vec2::new(r * s, r * c)
-    } else {
-        Vec2::new(r * c, r * s)
-    }
+    let (x, y) = if first { (c, s) } else { (s, c) };
+    Vec2::new(r * x, r * y)
 }
 
 /// `(sin x, cos x)` for `|x| ≤ π/4`, by polynomials (absolute error below 4e-7).
