@@ -2,11 +2,12 @@
 //! ("Point-Based Approximate Color Bleeding", Pixar Technical Memo #08-01, 2008; SPEC §3):
 //! `occ = (1/π) ∫ V(ω) max(0, n·ω) dω`, estimated from clusters.
 //!
-//! For one receiver (moved `bias` along `n`, jittered by `samplebase` in its tangent plane with
-//! a hash of its seed), from the root: a node is skipped when its AABB lies entirely below the
+//! For one receiver (moved `bias` along `n`, jittered by `samplebase` in its tangent plane,
+//! deterministically from its seed), from the root: a node is skipped when its AABB lies entirely below the
 //! tangent plane (`max over the box of n·(x − p) ≤ 0`) or beyond `maxdist`; when the receiver
-//! is outside the AABB and the node's estimated solid angle `Ω = a(−ω)/d²` (SH towards the
-//! receiver, negative values clamped to 0; `a(ω)` for hitsides back, `a(ω) + a(−ω)` for both)
+//! is outside the AABB and the node's estimated solid angle `Ω = a(−ω)/d²` (its projected-area
+//! lobe, [`crate::sh::ClusterLobe`], towards the receiver, negative values clamped to 0; `a(ω)`
+//! for hitsides back, `a(ω) + a(−ω)` for both)
 //! is below `maxsolidangle`, the node is used whole; else its children (or, in a leaf, its
 //! disks) are visited. A disk contributes `Ω = A·|n_i·ω|/d²` when `hitsides` accepts it and it
 //! reaches above the tangent plane; a near disk (`Ω > 0.05` sr, or closer than the sum of the
@@ -26,6 +27,7 @@ use rayon::prelude::*;
 
 use crate::octree::{LeafDisk, Octree};
 use crate::raster::{tangent_frame, Raster};
+use crate::sampling::samplebase_offset;
 use crate::settings::{HitSides, OcclusionSettings};
 use crate::types::{OcclusionResult, Receiver};
 
@@ -53,6 +55,11 @@ impl Scratch {
     }
 }
 
+fn kk() -> f32 {
+    static B: std::sync::OnceLock<f32> = std::sync::OnceLock::new();
+    *B.get_or_init(|| std::env::var("KSIZE").ok().and_then(|v| v.parse().ok()).unwrap_or(1e30))
+}
+
 /// Receiver-dependent constants of one query.
 struct Query {
     p: Vec3,
@@ -65,8 +72,11 @@ struct Query {
     maxdist: f32,
     maxdist2: f32,
     maxsa: f32,
+    max_size: f32,
     even: f32,
     odd: f32,
+    lobe_pos: f32,
+    lobe_neg: f32,
     hitsides: HitSides,
     skip: usize,
     radius: f32,
@@ -152,36 +162,18 @@ impl Sink for Rast<'_> {
     }
 }
 
-/// A 32-bit integer hash (Wellons' "lowbias32").
-#[inline]
-fn hash(mut x: u32) -> u32 {
-    x ^= x >> 16;
-    x = x.wrapping_mul(0x7feb_352d);
-    x ^= x >> 15;
-    x = x.wrapping_mul(0x846c_a68b);
-    x ^= x >> 16;
-    x
-}
-
 impl Octree {
     /// The occlusion (and, with `envdirs`, the environment direction) at one receiver.
     pub fn occlusion(&self, r: &Receiver, s: &OcclusionSettings, scratch: &mut Scratch) -> OcclusionResult {
         let n = r.normal.normalize_or(Vec3::Z);
         let (t, b) = tangent_frame(n);
-        let mut p = r.position + s.bias * n;
-        if s.samplebase > 0.0 && r.radius > 0.0 {
-            let h1 = hash(r.seed ^ 0x9e37_79b9);
-            let h2 = hash(h1);
-            let u1 = (h1 >> 8) as f32 / (1u32 << 24) as f32;
-            let u2 = (h2 >> 8) as f32 / (1u32 << 24) as f32;
-            let rad = s.samplebase * r.radius * u1.sqrt();
-            let phi = 2.0 * PI * u2;
-            p += rad * (phi.cos() * t + phi.sin() * b);
-        }
-        let (even, odd) = match s.hitsides {
-            HitSides::Front => (1.0, -1.0),
-            HitSides::Back => (1.0, 1.0),
-            HitSides::Both => (2.0, 0.0),
+        // The same jitter as the ray-traced reference (a PCG stream seeded by `seed`).
+        let p = r.position + s.bias * n + samplebase_offset(n, r.radius, s.samplebase, r.seed);
+        // a(−ω) for front, a(ω) for back, a(ω) + a(−ω) for both (ω: receiver → node).
+        let (even, odd, lobe_pos, lobe_neg) = match s.hitsides {
+            HitSides::Front => (1.0, -1.0, 0.0, 1.0),
+            HitSides::Back => (1.0, 1.0, 1.0, 0.0),
+            HitSides::Both => (2.0, 0.0, 1.0, 1.0),
         };
         let limited = s.maxdist < 1e14;
         let q = Query {
@@ -195,8 +187,11 @@ impl Octree {
             maxdist: s.maxdist,
             maxdist2: s.maxdist * s.maxdist,
             maxsa: s.maxsolidangle,
+            max_size: s.maxsolidangle * kk(),
             even,
             odd,
+            lobe_pos,
+            lobe_neg,
             hitsides: s.hitsides,
             skip: self.slot_of(r.skip).map_or(usize::MAX, |x| x as usize),
             radius: r.radius.max(0.0),
@@ -258,10 +253,12 @@ impl Octree {
                 let d2 = v.length_squared();
                 let d = d2.sqrt();
                 let w = v / d;
-                let (e, o) = node.sh.even_odd(w);
-                let omega = (q.even * e + q.odd * o).max(0.0) / d2;
+                let (e, o) = node.lobe.residual.even_odd(w);
+                let mw = node.lobe.vec_area.dot(w);
+                let a = q.even * e + q.odd * o + q.lobe_pos * mw.max(0.0) + q.lobe_neg * (-mw).max(0.0);
+                let omega = a.max(0.0) / d2;
                 let straddles = q.limited && (rel.abs() + node.half).length_squared() > q.maxdist2;
-                if omega < q.maxsa && !straddles {
+                if omega < q.maxsa && node.radius2 < q.max_size * d2 && !straddles {
                     if omega > 0.0 {
                         sink.add(q, w, omega, s.falloff_weight(d));
                     }

@@ -11,8 +11,8 @@
 //! most [`OctreeSettings::max_leaf`] disks (or of disks that all share one code) is a leaf. All
 //! sums run in tree order, so the result is bit-identical for any number of threads.
 //!
-//! **Layout**: a flat `Vec` of 80-byte [`Node`]s (the hot data only: tight AABB, centroid,
-//! folded SH, child/disk range); the children of a node are contiguous and always come after it.
+//! **Layout**: a flat `Vec` of 96-byte [`Node`]s (the hot data only: tight AABB, centroid,
+//! projected-area lobe, child/disk range); the children of a node are contiguous and always come after it.
 //! The disks are stored permuted into leaf order as 32-byte [`LeafDisk`] records (position, area,
 //! normal, radius), so a leaf is one or two contiguous cache lines; `original` maps a permuted
 //! slot to the caller's index and `rank` the other way (for `Receiver::skip`). Cold per-node data
@@ -25,7 +25,7 @@ use std::time::{Duration, Instant};
 use glam::Vec3;
 use rayon::prelude::*;
 
-use crate::sh::ShFolded;
+use crate::sh::{ClusterLobe, ShFolded};
 use crate::types::{Disks, EngineError};
 
 /// Build settings (as Embree's build quality settings). `Default` gives the documented values.
@@ -68,7 +68,7 @@ pub struct OctreeStatistics {
 /// Flag in [`Node::count`] marking a leaf.
 pub const LEAF_FLAG: u32 = 1 << 31;
 
-/// One octree node: the data the traversal reads, 80 bytes.
+/// One octree node: the data the traversal reads, 96 bytes.
 #[derive(Debug, Clone, Copy, Default)]
 #[repr(C)]
 pub struct Node {
@@ -82,8 +82,10 @@ pub struct Node {
     pub count: u32,
     /// Area-weighted centroid of the disk centres.
     pub centroid: Vec3,
-    /// Folded SH of the projected area `a(ω)`.
-    pub sh: ShFolded,
+    /// Squared radius of a sphere around the centroid holding all the node's disks.
+    pub radius2: f32,
+    /// The projected area `a(ω)`: vector-area lobe plus folded SH residual.
+    pub lobe: ClusterLobe,
 }
 
 impl Node {
@@ -147,6 +149,7 @@ struct Summary {
     hi: Vec3,
     area: f32,
     moment: Vec3,
+    vec_area: Vec3,
     sh: ShFolded,
 }
 
@@ -157,6 +160,7 @@ impl Summary {
             hi: Vec3::splat(f32::NEG_INFINITY),
             area: 0.0,
             moment: Vec3::ZERO,
+            vec_area: Vec3::ZERO,
             sh: ShFolded::default(),
         }
     }
@@ -169,6 +173,7 @@ impl Summary {
         self.hi = self.hi.max(d.position + ext);
         self.area += d.area;
         self.moment += d.area * d.position;
+        self.vec_area += d.area * n;
         self.sh.add(&ShFolded::disk(n, d.area));
     }
 
@@ -177,6 +182,7 @@ impl Summary {
         self.hi = self.hi.max(o.hi);
         self.area += o.area;
         self.moment += o.moment;
+        self.vec_area += o.vec_area;
         self.sh.add(&o.sh);
     }
 }
@@ -405,30 +411,35 @@ impl Octree {
         self.rank.get(index as usize).copied()
     }
 
-    /// Per-node folded SH of `Σ A_i·v_i·max(0, n_i·ω)` for per-disk values `v` given in the
-    /// caller's order (one colour channel's radiosity for colour bleeding); parallel to
-    /// [`Octree::nodes`]. Deterministic (tree-order sums).
-    pub fn project_channel(&self, values: &[f32]) -> Vec<ShFolded> {
+    /// Per-node lobes of `Σ A_i·v_i·max(0, n_i·ω)` for per-disk values `v` given in the
+    /// caller's order (one colour channel's radiosity for colour bleeding), in the form of
+    /// [`Node::lobe`]; parallel to [`Octree::nodes`]. Deterministic (tree-order sums).
+    pub fn project_channel(&self, values: &[f32]) -> Vec<ClusterLobe> {
         assert_eq!(values.len(), self.disks.len(), "one value per disk");
         let mut out = vec![ShFolded::default(); self.nodes.len()];
+        let mut vec_area = vec![Vec3::ZERO; self.nodes.len()];
         // Children always come after their parent: a reverse sweep sees children first.
         for i in (0..self.nodes.len()).rev() {
             let node = &self.nodes[i];
             let mut s = ShFolded::default();
+            let mut m = Vec3::ZERO;
             if node.is_leaf() {
                 for slot in node.range() {
                     let d = &self.disks[slot];
                     let v = values[self.original[slot] as usize];
                     s.add_scaled(&ShFolded::disk(d.normal, d.area), v);
+                    m += v * d.area * d.normal;
                 }
             } else {
                 for c in node.range() {
                     s.add(&out[c]);
+                    m += vec_area[c];
                 }
             }
             out[i] = s;
+            vec_area[i] = m;
         }
-        out
+        out.iter().zip(&vec_area).map(|(s, &m)| ClusterLobe::new(m, s)).collect()
     }
 }
 
@@ -469,7 +480,8 @@ fn emit(
         half,
         count,
         centroid,
-        sh: s.sh,
+        radius2: radius.length_squared(),
+        lobe: ClusterLobe::new(s.vec_area, &s.sh),
     };
     info[slot] = NodeInfo {
         cell_min: b.cell_min,
@@ -527,8 +539,14 @@ mod tests {
             assert_eq!(t.slot_of(i), Some(slot as u32));
         }
         // Root SH integral: ∫ a dω = π·Σ A and for a closed sphere the first moment vanishes.
-        let sh = &t.nodes()[0].sh;
-        assert!((sh.0[0] * 4.0 - t.node_info()[0].area).abs() < 1e-3);
+        let lobe = &t.nodes()[0].lobe;
+        assert!(lobe.vec_area.length() < 1e-2 * t.node_info()[0].area);
+        assert!((lobe.residual.0[0] * 4.0 - t.node_info()[0].area).abs() < 1e-3);
+        let ones = vec![1.0; 5000];
+        let pc = t.project_channel(&ones);
+        for (a, b) in pc.iter().zip(t.nodes()).take(50) {
+            assert!((a.eval(Vec3::X) - b.lobe.eval(Vec3::X)).abs() < 1e-4);
+        }
     }
 
     #[test]
@@ -568,7 +586,8 @@ mod tests {
         for f in [n.center, n.half, n.centroid] {
             v.extend(f.to_array().map(f32::to_bits));
         }
-        v.extend(n.sh.0.map(f32::to_bits));
+        v.extend(n.lobe.residual.0.map(f32::to_bits));
+        v.extend(n.lobe.vec_area.to_array().map(f32::to_bits));
         v
     }
 

@@ -18,10 +18,11 @@
 //!
 //! **Squares.** A cluster or mid-range disk of solid angle `Ω` in the unit direction `d` becomes
 //! an axis-aligned square on the face of `d`'s largest component `m`: a face area `s²` at face
-//! coordinates `(u, v)` subtends `s²·m³`, so the side is `s = √(Ω/m³)`. Pixels get the
-//! fractional overlap area (integer pixel ranges). A square smaller than a pixel is widened to one
-//! pixel with its coverage scaled down (mass kept), which smooths the coverage of finely tiled
-//! surfaces so clamping does not open gaps. A square crossing a face edge is also rasterised on
+//! coordinates `(u, v)` subtends `s²·m³`, so the side is `s = √(Ω/m³)`. Pixels get the square's
+//! fractional coverage filtered by a tent of one pixel's half-width (separable, integer pixel
+//! ranges; the tent's integral is closed-form): the mass `Ω` is kept, and a finely tiled surface
+//! (squares smaller than pixels, on a lattice that beats against the pixel grid) covers its
+//! pixels evenly (a box filter leaves ±7 % ripples there, which the clamp turns into losses). A square crossing a face edge is also rasterised on
 //! the neighbouring face(s) from the same direction and solid angle, each part clipped to its
 //! face. **Near disks** are rasterised exactly: every pixel inside the disk's bounding cone
 //! intersects its ray with the disk's plane and gets the coverage `clamp(½ + (r − dist)/f, 0, 1)`
@@ -184,6 +185,18 @@ impl RasterTables {
     }
 }
 
+/// The integral from −∞ to `u` of the unit tent `max(0, 1 − |u|)`.
+#[inline(always)]
+fn tent_cdf(u: f32) -> f32 {
+    let v = u.clamp(-1.0, 1.0);
+    let a = 1.0 - v.abs();
+    if v < 0.0 {
+        0.5 * a * a
+    } else {
+        1.0 - 0.5 * a * a
+    }
+}
+
 /// A per-thread coverage buffer over shared [`RasterTables`].
 #[derive(Debug, Clone)]
 pub struct Raster {
@@ -256,10 +269,11 @@ impl Raster {
         }
     }
 
-    /// Rasterises the square on `face` (`m`: `d`'s component along the face axis); returns
-    /// whether it extends beyond the face.
+    /// Rasterises the square on `face` (`m`: `d`'s component along the face axis), filtered by
+    /// a tent of one pixel's half-width; returns whether it (with the filter) reaches beyond the
+    /// face.
     #[inline(always)]
-    fn face(&mut self, face: usize, d: Vec3, m: f32, omega: f32, mut weight: f32) -> bool {
+    fn face(&mut self, face: usize, d: Vec3, m: f32, omega: f32, weight: f32) -> bool {
         let t = &*self.tables;
         let inv = 1.0 / m;
         let (a, b) = match face {
@@ -271,31 +285,29 @@ impl Raster {
         let x = (a * inv + 1.0) * half_res;
         let y = (b * inv + 1.0) * half_res;
         // Side s = √(Ω/m³) in face units; half of it in pixels.
-        let mut h = 0.5 * (omega * inv * inv * inv).sqrt() * half_res;
-        if h < 0.5 {
-            weight *= 4.0 * h * h;
-            h = 0.5;
-        }
+        let h = 0.5 * (omega * inv * inv * inv).sqrt() * half_res;
         let res = t.res as f32;
         let row0 = if face == 0 { 0 } else { t.side_row0 };
-        let (x0, x1) = ((x - h).max(0.0), (x + h).min(res));
-        let (y0, y1) = ((y - h).max(row0 as f32), (y + h).min(res));
-        let crossed = x - h < 0.0 || x + h > res || y + h > res || (face == 0 && y - h < 0.0);
-        if x0 >= x1 || y0 >= y1 {
+        let r = h + 1.0;
+        let crossed = x - r < 0.0 || x + r > res || y + r > res || (face == 0 && y - r < 0.0);
+        let n = t.res as i32;
+        let ix0 = ((x - r - 0.5).ceil() as i32).max(0);
+        let ix1 = ((x + r - 0.5).floor() as i32 + 1).min(n);
+        let iy0 = ((y - r - 0.5).ceil() as i32).max(row0 as i32);
+        let iy1 = ((y + r - 0.5).floor() as i32 + 1).min(n);
+        if ix0 >= ix1 || iy0 >= iy1 {
             return crossed;
         }
-        let (ix0, ix1) = (x0 as usize, (x1.ceil() as usize).min(t.res));
-        let (iy0, iy1) = (y0 as usize, (y1.ceil() as usize).min(t.res));
-        for ix in ix0..ix1 {
-            let lo = x0.max(ix as f32);
-            let hi = x1.min((ix + 1) as f32);
-            self.span[ix - ix0] = weight * (hi - lo);
+        let w = (ix1 - ix0) as usize;
+        for (k, ix) in (ix0..ix1).enumerate() {
+            let c = ix as f32 + 0.5;
+            self.span[k] = weight * (tent_cdf(x + h - c) - tent_cdf(x - h - c));
         }
         let off = t.face_offset(face);
-        let w = ix1 - ix0;
         for iy in iy0..iy1 {
-            let oy = y1.min((iy + 1) as f32) - y0.max(iy as f32);
-            let base = off + (iy - row0) * t.res + ix0;
+            let c = iy as f32 + 0.5;
+            let oy = tent_cdf(y + h - c) - tent_cdf(y - h - c);
+            let base = off + (iy as usize - row0) * t.res + ix0 as usize;
             let row = &mut self.cov[base..base + w];
             for (c, s) in row.iter_mut().zip(&self.span[..w]) {
                 *c += oy * s;

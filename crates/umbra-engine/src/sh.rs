@@ -149,6 +149,38 @@ impl ShFolded {
     }
 }
 
+/// The projected area of a cluster, `a(ω) = Σ A_i max(0, n_i·ω)`, split into the exact lobe of
+/// its vector area `m = Σ A_i n_i` and the bands 0–2 expansion of the rest:
+/// `a(ω) ≈ max(0, m·ω) + r(ω)` with `r = SH(a) − SH(|m|·max(0, m̂·ω))`. Exact for a flat cluster
+/// (where the plain expansion is off by up to 0.1·A, e.g. 3/32·A edge-on), equal to the plain
+/// expansion for a closed one (`m = 0`), and exact in integral and first moment always.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(C)]
+pub struct ClusterLobe {
+    /// `m = Σ A_i n_i`.
+    pub vec_area: Vec3,
+    /// Folded SH of the residual `r`.
+    pub residual: ShFolded,
+}
+
+impl ClusterLobe {
+    /// From the vector area and the folded SH of the whole `a(ω)`.
+    pub fn new(vec_area: Vec3, sh: &ShFolded) -> ClusterLobe {
+        let mut residual = *sh;
+        let len = vec_area.length();
+        if len > 0.0 {
+            residual.add_scaled(&ShFolded::disk(vec_area / len, len), -1.0);
+        }
+        ClusterLobe { vec_area, residual }
+    }
+
+    /// `a(w)` at the unit direction `w` (negative values are possible; callers clamp).
+    #[inline]
+    pub fn eval(&self, w: Vec3) -> f32 {
+        self.vec_area.dot(w).max(0.0) + self.residual.eval(w)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -236,6 +268,25 @@ mod tests {
                 assert!((m - e).abs() < 1e-3, "{m} vs {e}");
             }
         }
+    }
+
+    #[test]
+    fn cluster_lobe_is_exact_for_flat_clusters() {
+        // Two disks with one normal: a(ω) = (A1 + A2)·max(0, n·ω) exactly; a closed pair of
+        // opposite disks (m = 0) keeps the plain expansion.
+        let n = Vec3::new(0.2, 0.3, 0.9).normalize();
+        let mut sh = ShFolded::disk(n, 0.5);
+        sh.add(&ShFolded::disk(n, 0.7));
+        let c = ClusterLobe::new(1.2 * n, &sh);
+        for w in normals().into_iter().chain([Vec3::X, -n, n]) {
+            assert!((c.eval(w) - 1.2 * n.dot(w).max(0.0)).abs() < 1e-5);
+        }
+        let mut sh2 = ShFolded::disk(n, 1.0);
+        sh2.add(&ShFolded::disk(-n, 1.0));
+        let c2 = ClusterLobe::new(Vec3::ZERO, &sh2);
+        assert!((c2.eval(Vec3::X) - sh2.eval(Vec3::X)).abs() < 1e-6);
+        let total = integrate(|w| c.eval(w) as f64);
+        assert!((total - PI * 1.2).abs() < 1e-3);
     }
 
     #[test]
