@@ -20,7 +20,8 @@ fn status_kb(key: &str) -> Option<u64> {
 }
 
 fn make_cloud(n: usize) -> PointCloud {
-    let mut c = PointCloud::with_channels([("_area", ChannelType::Float), ("_radiosity", ChannelType::Color)]);
+    let mut c =
+        PointCloud::with_channels([("_area", ChannelType::Float), ("_radiosity", ChannelType::Color)]);
     c.reserve(n);
     let mut s = 0x1234_5678u32;
     let mut rnd = || {
@@ -42,7 +43,10 @@ fn make_cloud(n: usize) -> PointCloud {
 }
 
 fn main() {
-    let n: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(10_000_000);
+    let n: usize = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(10_000_000);
     let dir = tempfile::tempdir().expect("temporary directory");
     let path = dir.path().join("speed.ptc");
     let cloud = make_cloud(n);
@@ -62,16 +66,27 @@ fn main() {
     let rt = t.elapsed().as_secs_f64();
     let hwm_after = status_kb("VmHWM:").unwrap_or(0);
     assert_eq!(back.len(), n);
-    let peak_growth = hwm_after.saturating_sub(if reset { rss_before } else { hwm_before.max(rss_before) }) * 1024;
+    let peak_growth = hwm_after.saturating_sub(if reset {
+        rss_before
+    } else {
+        hwm_before.max(rss_before)
+    }) * 1024;
 
     let mb = bytes as f64 / 1e6;
-    println!("points: {n}, file: {mb:.1} MB, in memory: {:.1} MB", mem as f64 / 1e6);
+    println!(
+        "points: {n}, file: {mb:.1} MB, in memory: {:.1} MB",
+        mem as f64 / 1e6
+    );
     println!("write: {wt:.3} s, {:.0} MB/s", mb / wt);
     println!("read:  {rt:.3} s, {:.0} MB/s", mb / rt);
     println!(
         "read peak memory: {:.1} MB = {:.3} x the points' size (VmHWM growth over VmRSS before reading{})",
         peak_growth as f64 / 1e6,
         peak_growth as f64 / mem as f64,
-        if reset { ", peak reset via clear_refs" } else { "; peak not resettable" }
+        if reset {
+            ", peak reset via clear_refs"
+        } else {
+            "; peak not resettable"
+        }
     );
 }

@@ -38,14 +38,20 @@ pub(crate) struct PointCheck {
 
 impl PointCheck {
     pub fn new(channels: &[Channel]) -> Self {
-        let area = channels.iter().find(|c| c.name == "_area" && c.ty == ChannelType::Float).map(|c| c.offset);
-        PointCheck { area, channels: channels.to_vec() }
+        let area = channels
+            .iter()
+            .find(|c| c.name == "_area" && c.ty == ChannelType::Float)
+            .map(|c| c.offset);
+        PointCheck {
+            area,
+            channels: channels.to_vec(),
+        }
     }
 
     /// Whether the point is good (the fast path).
     #[inline(always)]
     pub fn ok(&self, p: &[f32; 3], r: f32, data: &[f32]) -> bool {
-        let pos_ok = (p[0] - p[0]) + (p[1] - p[1]) + (p[2] - p[2]) == 0.0;
+        let pos_ok = p[0].is_finite() & p[1].is_finite() & p[2].is_finite();
         let mut nan = false;
         for v in data {
             nan |= v.is_nan();
@@ -57,7 +63,7 @@ impl PointCheck {
             },
             None => r > 0.0,
         };
-        pos_ok && !nan && area_ok && r >= 0.0 && r < f32::INFINITY
+        pos_ok && !nan && area_ok && (0.0..f32::INFINITY).contains(&r)
     }
 
     /// What is wrong with a point that failed [`PointCheck::ok`].
@@ -71,7 +77,7 @@ impl PointCheck {
         if r.is_nan() {
             return "radius is NaN".into();
         }
-        if !(r >= 0.0 && r < f32::INFINITY) {
+        if !(0.0..f32::INFINITY).contains(&r) {
             return format!("radius {r} is negative or infinite");
         }
         for c in &self.channels {

@@ -104,6 +104,14 @@ impl Default for PtcMeta {
     }
 }
 
+/// Mutable point arrays: positions, normals, radii, channel data.
+pub(crate) type RawArrays<'a> = (
+    &'a mut Vec<[f32; 3]>,
+    &'a mut Vec<[f32; 3]>,
+    &'a mut Vec<f32>,
+    &'a mut Vec<f32>,
+);
+
 /// A cloud of disks with typed, named channels.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PointCloud {
@@ -305,8 +313,13 @@ impl PointCloud {
 
     /// The point arrays for bulk filling by the readers: positions, normals, radii, channel data.
     /// The caller keeps them the same length (and `floats_per_point` floats per point).
-    pub(crate) fn raw_mut(&mut self) -> (&mut Vec<[f32; 3]>, &mut Vec<[f32; 3]>, &mut Vec<f32>, &mut Vec<f32>) {
-        (&mut self.positions, &mut self.normals, &mut self.radii, &mut self.data)
+    pub(crate) fn raw_mut(&mut self) -> RawArrays<'_> {
+        (
+            &mut self.positions,
+            &mut self.normals,
+            &mut self.radii,
+            &mut self.data,
+        )
     }
 
     /// Bytes the points occupy in memory (positions, normals, radii, channel data).

@@ -87,12 +87,20 @@ impl fmt::Display for Sep {
 impl PointCloudError {
     /// An invalid-content error.
     pub fn invalid(path: impl AsRef<Path>, at: Location, message: impl Into<String>) -> Self {
-        PointCloudError::Invalid { path: path.as_ref().to_path_buf(), at, message: message.into() }
+        PointCloudError::Invalid {
+            path: path.as_ref().to_path_buf(),
+            at,
+            message: message.into(),
+        }
     }
 
     /// An I/O error while doing `action` on `path`.
     pub fn io(path: impl AsRef<Path>, action: &'static str, source: io::Error) -> Self {
-        PointCloudError::Io { path: path.as_ref().to_path_buf(), action, source }
+        PointCloudError::Io {
+            path: path.as_ref().to_path_buf(),
+            action,
+            source,
+        }
     }
 
     /// The file the error is about (the second file for a channel mismatch).
@@ -127,8 +135,15 @@ mod tests {
 
     #[test]
     fn display_is_one_line() {
-        let e = PointCloudError::invalid("scene.ptc", Location::Byte(48), "truncated header (file has 40 bytes)");
-        assert_eq!(e.to_string(), "scene.ptc: byte 48: truncated header (file has 40 bytes)");
+        let e = PointCloudError::invalid(
+            "scene.ptc",
+            Location::Byte(48),
+            "truncated header (file has 40 bytes)",
+        );
+        assert_eq!(
+            e.to_string(),
+            "scene.ptc: byte 48: truncated header (file has 40 bytes)"
+        );
         let e = PointCloudError::invalid("a.ptc", Location::PointAtByte(17, 1234), "position is NaN");
         assert_eq!(e.to_string(), "a.ptc: point 17 (byte 1234): position is NaN");
         let e = PointCloudError::invalid("a.ply", Location::File, "no vertex element");

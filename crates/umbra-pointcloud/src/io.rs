@@ -100,7 +100,10 @@ where
 }
 
 /// [`read_clouds`] with options; the stats add up over the files.
-pub fn read_clouds_with<I, P>(paths: I, opts: &ReadOptions) -> Result<(PointCloud, ReadStats), PointCloudError>
+pub fn read_clouds_with<I, P>(
+    paths: I,
+    opts: &ReadOptions,
+) -> Result<(PointCloud, ReadStats), PointCloudError>
 where
     I: IntoIterator<Item = P>,
     P: AsRef<Path>,
@@ -139,7 +142,14 @@ fn channel_difference(a: &PointCloud, b: &PointCloud, first: &Path) -> Option<St
         match (ca.get(k), cb.get(k)) {
             (Some(x), Some(y)) if x.name == y.name && x.ty == y.ty => {}
             (Some(x), Some(y)) => {
-                return Some(format!("channel {} is `{} {}` here but `{} {}` in {f}", k + 1, y.ty, y.name, x.ty, x.name))
+                return Some(format!(
+                    "channel {} is `{} {}` here but `{} {}` in {f}",
+                    k + 1,
+                    y.ty,
+                    y.name,
+                    x.ty,
+                    x.name
+                ))
             }
             (Some(x), None) => return Some(format!("channel `{} {}` of {f} is missing here", x.ty, x.name)),
             (None, Some(y)) => return Some(format!("channel `{} {}` is not in {f}", y.ty, y.name)),
@@ -162,7 +172,11 @@ pub struct WriteOptions {
 
 impl Default for WriteOptions {
     fn default() -> Self {
-        WriteOptions { ply_ascii: false, ptc_version: 0, gzip_level: 1 }
+        WriteOptions {
+            ply_ascii: false,
+            ptc_version: 0,
+            gzip_level: 1,
+        }
     }
 }
 
@@ -188,9 +202,15 @@ pub fn write_cloud_with(
     let body = |w: &mut dyn Write| -> io::Result<()> {
         match format {
             CloudFormat::Ptc => write_ptc_version(w, cloud, opts.ptc_version),
-            CloudFormat::Ply => {
-                write_ply(w, cloud, if opts.ply_ascii { PlyFormat::Ascii } else { PlyFormat::BinaryLittleEndian })
-            }
+            CloudFormat::Ply => write_ply(
+                w,
+                cloud,
+                if opts.ply_ascii {
+                    PlyFormat::Ascii
+                } else {
+                    PlyFormat::BinaryLittleEndian
+                },
+            ),
         }
     };
     atomic_write(path, |w| {
@@ -233,7 +253,11 @@ where
         _ => PathBuf::from("."),
     };
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let tmp = dir.join(format!(".{}.tmp.{}.{n}", name.to_string_lossy(), std::process::id()));
+    let tmp = dir.join(format!(
+        ".{}.tmp.{}.{n}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
     let file = OpenOptions::new()
         .write(true)
         .create_new(true)
@@ -242,7 +266,9 @@ where
     let mut guard = TempGuard(Some(tmp.clone()));
     let mut w = BufWriter::with_capacity(1 << 20, file);
     write(&mut w).map_err(|e| PointCloudError::io(path, "write", e))?;
-    let file = w.into_inner().map_err(|e| PointCloudError::io(path, "write", e.into_error()))?;
+    let file = w
+        .into_inner()
+        .map_err(|e| PointCloudError::io(path, "write", e.into_error()))?;
     drop(file);
     fs::rename(&tmp, path).map_err(|e| PointCloudError::io(path, "move the temporary file into place", e))?;
     guard.0 = None;

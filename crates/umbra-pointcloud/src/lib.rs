@@ -22,8 +22,8 @@ pub use check::{ReadOptions, ReadStats};
 pub use cloud::{Channel, ChannelType, PointCloud, PtcMeta};
 pub use error::{Location, PointCloudError};
 pub use io::{
-    atomic_write, detect_format, format_from_name, read_cloud, read_cloud_with, read_clouds, read_clouds_with,
-    write_cloud, write_cloud_with, CloudFormat, WriteOptions,
+    atomic_write, detect_format, format_from_name, read_cloud, read_cloud_with, read_clouds,
+    read_clouds_with, write_cloud, write_cloud_with, CloudFormat, WriteOptions,
 };
 pub use mesh::{load_mesh, mesh_to_cloud, Mesh};
 pub use ply::{read_ply, write_ply, PlyFormat};

@@ -30,7 +30,11 @@ fn sub(a: [f32; 3], b: [f32; 3]) -> [f64; 3] {
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 
 fn len(a: [f64; 3]) -> f64 {
@@ -41,7 +45,11 @@ impl Mesh {
     /// The three corners of triangle `t`.
     pub fn corners(&self, t: usize) -> [[f32; 3]; 3] {
         let [i, j, k] = self.triangles[t];
-        [self.positions[i as usize], self.positions[j as usize], self.positions[k as usize]]
+        [
+            self.positions[i as usize],
+            self.positions[j as usize],
+            self.positions[k as usize],
+        ]
     }
 
     /// The area of triangle `t`.
@@ -81,7 +89,8 @@ impl Mesh {
                 p[r] = row[0] * q[0] + row[1] * q[1] + row[2] * q[2] + row[3];
             }
         }
-        let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
             + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
         if det < 0.0 {
             self.triangles.iter_mut().for_each(|t| t.swap(1, 2));
@@ -90,12 +99,16 @@ impl Mesh {
 
     /// Moves the mesh by `t`.
     pub fn translate(&mut self, t: [f32; 3]) {
-        self.positions.iter_mut().for_each(|p| (0..3).for_each(|k| p[k] += t[k]));
+        self.positions
+            .iter_mut()
+            .for_each(|p| (0..3).for_each(|k| p[k] += t[k]));
     }
 
     /// Scales the mesh uniformly by `s` about the origin.
     pub fn scale(&mut self, s: f32) {
-        self.positions.iter_mut().for_each(|p| p.iter_mut().for_each(|v| *v *= s));
+        self.positions
+            .iter_mut()
+            .for_each(|p| p.iter_mut().for_each(|v| *v *= s));
         if s < 0.0 {
             self.triangles.iter_mut().for_each(|t| t.swap(1, 2));
         }
@@ -105,7 +118,12 @@ impl Mesh {
     pub fn append(&mut self, other: &Mesh) {
         let base = self.positions.len() as u32;
         self.positions.extend_from_slice(&other.positions);
-        self.triangles.extend(other.triangles.iter().map(|t| [t[0] + base, t[1] + base, t[2] + base]));
+        self.triangles.extend(
+            other
+                .triangles
+                .iter()
+                .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
+        );
     }
 
     /// Adds a ground plane: a square of two triangles facing +y at the mesh's lowest y,
@@ -162,7 +180,10 @@ pub fn mesh_to_cloud(mesh: &Mesh, spacing: Option<f32>) -> PointCloud {
 /// positive and finite means one disk per triangle.
 pub fn mesh_to_cloud_with_stats(mesh: &Mesh, spacing: Option<f32>) -> (PointCloud, MeshCloudStats) {
     let spacing = spacing.filter(|s| s.is_finite() && *s > 0.0).map(|s| s as f64);
-    let mut stats = MeshCloudStats { triangles: mesh.triangles.len(), ..Default::default() };
+    let mut stats = MeshCloudStats {
+        triangles: mesh.triangles.len(),
+        ..Default::default()
+    };
     // Pass 1: each triangle's subdivision, to reserve exactly.
     let ks: Vec<usize> = (0..mesh.triangles.len())
         .map(|t| {
@@ -220,7 +241,9 @@ pub fn mesh_to_cloud_with_stats(mesh: &Mesh, spacing: Option<f32>) -> (PointClou
 }
 
 fn lower_name(path: &Path) -> String {
-    path.file_name().map(|n| n.to_string_lossy().to_ascii_lowercase()).unwrap_or_default()
+    path.file_name()
+        .map(|n| n.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default()
 }
 
 /// Whether a file is a mesh by its name (`.obj`, `.off`) or content (a `.ply` with faces).
@@ -247,7 +270,11 @@ pub fn load_mesh(path: impl AsRef<Path>) -> Result<Mesh, PointCloudError> {
     } else if name.ends_with(".ply") || name.ends_with(".ply.gz") {
         load_ply_mesh(path)
     } else {
-        Err(PointCloudError::invalid(path, Location::File, "unknown mesh format (expected .obj, .off or .ply)"))
+        Err(PointCloudError::invalid(
+            path,
+            Location::File,
+            "unknown mesh format (expected .obj, .off or .ply)",
+        ))
     }
 }
 
@@ -262,13 +289,22 @@ fn push_fan(tris: &mut Vec<[u32; 3]>, poly: &[u32]) {
 pub fn load_obj(path: impl AsRef<Path>) -> Result<Mesh, PointCloudError> {
     let path = path.as_ref();
     let bytes = std::fs::read(path).map_err(|e| PointCloudError::io(path, "read", e))?;
-    let opts = tobj::LoadOptions { triangulate: true, ignore_points: true, ignore_lines: true, ..Default::default() };
+    let opts = tobj::LoadOptions {
+        triangulate: true,
+        ignore_points: true,
+        ignore_lines: true,
+        ..Default::default()
+    };
     let loaded = tobj::load_obj_buf(&mut &bytes[..], &opts, |_| Err(tobj::LoadError::GenericFailure));
     let models = match loaded {
         Ok((models, _)) => models,
         Err(e) => {
             let (at, msg) = obj_error_line(&bytes).unwrap_or((Location::File, String::new()));
-            let msg = if msg.is_empty() { format!("OBJ: {e}") } else { format!("OBJ: {e}: {msg}") };
+            let msg = if msg.is_empty() {
+                format!("OBJ: {e}")
+            } else {
+                format!("OBJ: {e}: {msg}")
+            };
             return Err(PointCloudError::invalid(path, at, msg));
         }
     };
@@ -276,16 +312,21 @@ pub fn load_obj(path: impl AsRef<Path>) -> Result<Mesh, PointCloudError> {
     for m in &models {
         let base = mesh.positions.len();
         let nv = m.mesh.positions.len() / 3;
-        mesh.positions.extend(m.mesh.positions.chunks_exact(3).map(|p| [p[0], p[1], p[2]]));
+        mesh.positions
+            .extend(m.mesh.positions.chunks_exact(3).map(|p| [p[0], p[1], p[2]]));
         for t in m.mesh.indices.chunks_exact(3) {
             if let Some(&bad) = t.iter().find(|&&i| i as usize >= nv) {
                 return Err(PointCloudError::invalid(
                     path,
                     Location::File,
-                    format!("OBJ object `{}`: vertex index {bad} out of range ({nv} vertices)", m.name),
+                    format!(
+                        "OBJ object `{}`: vertex index {bad} out of range ({nv} vertices)",
+                        m.name
+                    ),
                 ));
             }
-            mesh.triangles.push([t[0] + base as u32, t[1] + base as u32, t[2] + base as u32]);
+            mesh.triangles
+                .push([t[0] + base as u32, t[1] + base as u32, t[2] + base as u32]);
         }
     }
     Ok(mesh)
@@ -346,7 +387,10 @@ fn parse_off(path: &Path, text: &str) -> Result<Mesh, PointCloudError> {
     let mut words = first.split_whitespace();
     let magic = words.next().unwrap_or("");
     if !magic.ends_with("OFF") {
-        return Err(err(l0, format!("not an OFF file: first word is `{magic}`, expected `OFF`")));
+        return Err(err(
+            l0,
+            format!("not an OFF file: first word is `{magic}`, expected `OFF`"),
+        ));
     }
     let rest: Vec<&str> = words.collect();
     let (lc, counts) = if rest.is_empty() {
@@ -359,7 +403,10 @@ fn parse_off(path: &Path, text: &str) -> Result<Mesh, PointCloudError> {
     };
     let num = |s: Option<&&str>| s.and_then(|s| s.parse::<usize>().ok());
     let (Some(nv), Some(nf)) = (num(counts.first()), num(counts.get(1))) else {
-        return Err(err(lc, format!("expected `nv nf ne`, found `{}`", counts.join(" "))));
+        return Err(err(
+            lc,
+            format!("expected `nv nf ne`, found `{}`", counts.join(" ")),
+        ));
     };
     let remaining = text[..].lines().count().saturating_sub(lc);
     if nv.saturating_add(nf) > remaining {
@@ -368,12 +415,22 @@ fn parse_off(path: &Path, text: &str) -> Result<Mesh, PointCloudError> {
             format!("header promises {nv} vertices and {nf} faces but only {remaining} lines follow"),
         ));
     }
-    let mut mesh = Mesh { positions: Vec::with_capacity(nv), triangles: Vec::with_capacity(nf) };
+    let mut mesh = Mesh {
+        positions: Vec::with_capacity(nv),
+        triangles: Vec::with_capacity(nf),
+    };
     for v in 0..nv {
         let Some((k, l)) = lines.next() else {
-            return Err(err(text.lines().count() + 1, format!("truncated: vertex {v} of {nv} is missing")));
+            return Err(err(
+                text.lines().count() + 1,
+                format!("truncated: vertex {v} of {nv} is missing"),
+            ));
         };
-        let xyz: Vec<f32> = l.split_whitespace().take(3).filter_map(|t| t.parse().ok()).collect();
+        let xyz: Vec<f32> = l
+            .split_whitespace()
+            .take(3)
+            .filter_map(|t| t.parse().ok())
+            .collect();
         let &[x, y, z] = xyz.as_slice() else {
             return Err(err(k, format!("vertex {v}: `{l}` does not start with 3 numbers")));
         };
@@ -385,18 +442,29 @@ fn parse_off(path: &Path, text: &str) -> Result<Mesh, PointCloudError> {
     let mut poly = Vec::new();
     for f in 0..nf {
         let Some((k, l)) = lines.next() else {
-            return Err(err(text.lines().count() + 1, format!("truncated: face {f} of {nf} is missing")));
+            return Err(err(
+                text.lines().count() + 1,
+                format!("truncated: face {f} of {nf} is missing"),
+            ));
         };
         let mut w = l.split_whitespace();
         let n = w.next().and_then(|t| t.parse::<usize>().ok());
         let Some(n) = n.filter(|&n| n >= 3) else {
-            return Err(err(k, format!("face {f}: `{l}` does not start with a vertex count ≥ 3")));
+            return Err(err(
+                k,
+                format!("face {f}: `{l}` does not start with a vertex count ≥ 3"),
+            ));
         };
         poly.clear();
         for _ in 0..n {
             match w.next().and_then(|t| t.parse::<u32>().ok()) {
                 Some(i) if (i as usize) < nv => poly.push(i),
-                _ => return Err(err(k, format!("face {f}: needs {n} vertex indices below {nv}: `{l}`"))),
+                _ => {
+                    return Err(err(
+                        k,
+                        format!("face {f}: needs {n} vertex indices below {nv}: `{l}`"),
+                    ))
+                }
             }
         }
         push_fan(&mut mesh.triangles, &poly);
@@ -415,7 +483,10 @@ pub fn load_ply_mesh(path: impl AsRef<Path>) -> Result<Mesh, PointCloudError> {
     let mut have_vertices = false;
     let mut poly = Vec::new();
     for el in &header.elements {
-        let scalar = |n: &str| el.prop(n).filter(|&k| matches!(el.props[k].kind, PropKind::Scalar(_)));
+        let scalar = |n: &str| {
+            el.prop(n)
+                .filter(|&k| matches!(el.props[k].kind, PropKind::Scalar(_)))
+        };
         if el.name == "vertex" && !have_vertices {
             let (Some(x), Some(y), Some(z)) = (scalar("x"), scalar("y"), scalar("z")) else {
                 return Err(src.err(Location::File, "PLY vertex element has no x, y, z"));
@@ -424,7 +495,10 @@ pub fn load_ply_mesh(path: impl AsRef<Path>) -> Result<Mesh, PointCloudError> {
                 if el.count > avail {
                     return Err(src.err(
                         rr.location(&src, None),
-                        format!("element vertex promises {} vertices but only {avail} bytes follow", el.count),
+                        format!(
+                            "element vertex promises {} vertices but only {avail} bytes follow",
+                            el.count
+                        ),
                     ));
                 }
             }
@@ -432,7 +506,11 @@ pub fn load_ply_mesh(path: impl AsRef<Path>) -> Result<Mesh, PointCloudError> {
             for v in 0..el.count {
                 let at = rr.location(&src, None);
                 rr.record(&mut src, el, &mut vals, &mut starts)?;
-                let p = [vals[starts[x]] as f32, vals[starts[y]] as f32, vals[starts[z]] as f32];
+                let p = [
+                    vals[starts[x]] as f32,
+                    vals[starts[y]] as f32,
+                    vals[starts[z]] as f32,
+                ];
                 if !p.iter().all(|c| c.is_finite()) {
                     return Err(src.err(at, format!("vertex {v} is not finite")));
                 }
@@ -459,7 +537,10 @@ pub fn load_ply_mesh(path: impl AsRef<Path>) -> Result<Mesh, PointCloudError> {
                 poly.clear();
                 for &i in &vals[s + 1..s + 1 + n] {
                     if !(i >= 0.0 && (i as usize) < nv && i.fract() == 0.0) {
-                        return Err(src.err(at, format!("face {f}: vertex index {i} out of range ({nv} vertices)")));
+                        return Err(src.err(
+                            at,
+                            format!("face {f}: vertex index {i} out of range ({nv} vertices)"),
+                        ));
                     }
                     poly.push(i as u32);
                 }

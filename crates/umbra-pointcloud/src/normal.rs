@@ -114,7 +114,13 @@ mod tests {
         assert_eq!(encode_normal([0.0; 3]), ZERO_NORMAL_CODE);
         assert_eq!(encode_normal([f32::NAN, 0.0, 1.0]), ZERO_NORMAL_CODE);
         assert_eq!(decode_normal(65535, 65535), [0.0; 3]);
-        for n in [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [-1.0, 0.0, 0.0]] {
+        for n in [
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [0.0, -1.0, 0.0],
+            [-1.0, 0.0, 0.0],
+        ] {
             let (p, z) = encode_normal(n);
             let d = decode_normal(p, z);
             for k in 0..3 {
@@ -129,7 +135,14 @@ mod tests {
 
     #[test]
     fn table_matches_formula() {
-        for (p, z) in [(0u16, 0u16), (12345, 54321), (65535, 0), (0, 65535), (32768, 32768), (40000, 1)] {
+        for (p, z) in [
+            (0u16, 0u16),
+            (12345, 54321),
+            (65535, 0),
+            (0, 65535),
+            (32768, 32768),
+            (40000, 1),
+        ] {
             let nz = 2.0 * z as f64 / 65535.0 - 1.0;
             let phi = 2.0 * PI * (p as f64 / 65535.0 - 0.5);
             let r = (1.0 - nz * nz).max(0.0).sqrt();

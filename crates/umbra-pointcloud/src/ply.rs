@@ -88,11 +88,20 @@ fn plan(el: &Element, comments: &[String]) -> (Vec<(String, ChannelType)>, Vec<D
     }
     // (first property, name, type, properties)
     let mut chans: Vec<(usize, String, ChannelType, Vec<usize>)> = Vec::new();
-    let find = |free: &[bool], n: &str| el.props.iter().enumerate().position(|(k, p)| free[k] && p.name == n);
+    let find = |free: &[bool], n: &str| {
+        el.props
+            .iter()
+            .enumerate()
+            .position(|(k, p)| free[k] && p.name == n)
+    };
     for c in comments {
         let w: Vec<&str> = c.split_whitespace().collect();
-        let ["umbra", "channel", ty, name] = w.as_slice() else { continue };
-        let Some(ty) = ChannelType::parse(ty) else { continue };
+        let ["umbra", "channel", ty, name] = w.as_slice() else {
+            continue;
+        };
+        let Some(ty) = ChannelType::parse(ty) else {
+            continue;
+        };
         if chans.iter().any(|c| c.1 == *name) {
             continue;
         }
@@ -103,7 +112,11 @@ fn plan(el: &Element, comments: &[String]) -> (Vec<(String, ChannelType)>, Vec<D
         }
     }
     let names: HashSet<&str> = el.props.iter().map(|p| p.name.as_str()).collect();
-    let groups = [("_r", ChannelType::Color), ("_x", ChannelType::Vector), ("_0", ChannelType::Matrix)];
+    let groups = [
+        ("_r", ChannelType::Color),
+        ("_x", ChannelType::Vector),
+        ("_0", ChannelType::Matrix),
+    ];
     for k in 0..el.props.len() {
         if !free[k] {
             continue;
@@ -111,14 +124,17 @@ fn plan(el: &Element, comments: &[String]) -> (Vec<(String, ChannelType)>, Vec<D
         let name = &el.props[k].name;
         let mut grouped = false;
         for (suffix, ty) in groups {
-            let Some(base) = name.strip_suffix(suffix) else { continue };
+            let Some(base) = name.strip_suffix(suffix) else {
+                continue;
+            };
             if base.is_empty() || names.contains(base) || chans.iter().any(|c| c.1 == base) {
                 continue;
             }
             let want = component_names(base, ty);
-            let ok = want.iter().enumerate().all(|(j, n)| {
-                el.props.get(k + j).is_some_and(|p| free[k + j] && p.name == *n)
-            });
+            let ok = want
+                .iter()
+                .enumerate()
+                .all(|(j, n)| el.props.get(k + j).is_some_and(|p| free[k + j] && p.name == *n));
             if ok {
                 (k..k + want.len()).for_each(|j| free[j] = false);
                 chans.push((k, base.to_string(), ty, (k..k + want.len()).collect()));
@@ -169,15 +185,25 @@ fn read_ply_source(src: &mut Source, opts: &ReadOptions) -> Result<(PointCloud, 
     };
     let el = &header.elements[vi];
     for n in ["x", "y", "z"] {
-        if !el.props.iter().any(|p| p.name == n && matches!(p.kind, PropKind::Scalar(_))) {
-            return Err(src.err(Location::File, format!("PLY vertex element has no `{n}` property")));
+        if !el
+            .props
+            .iter()
+            .any(|p| p.name == n && matches!(p.kind, PropKind::Scalar(_)))
+        {
+            return Err(src.err(
+                Location::File,
+                format!("PLY vertex element has no `{n}` property"),
+            ));
         }
     }
     let (specs, dest) = plan(el, &header.comments);
     let mut cloud = PointCloud::with_channels(specs);
     read_meta(&mut cloud, &header.comments);
     let has_radius = el.prop("radius").is_some();
-    let area_off = cloud.channel("_area").filter(|c| c.ty == ChannelType::Float).map(|c| c.offset);
+    let area_off = cloud
+        .channel("_area")
+        .filter(|c| c.ty == ChannelType::Float)
+        .map(|c| c.offset);
     if !has_radius && area_off.is_none() {
         return Err(src.err(
             Location::File,
@@ -256,11 +282,17 @@ fn header_text(cloud: &PointCloud, format: PlyFormat) -> io::Result<String> {
         PlyFormat::Ascii => "ascii",
         PlyFormat::BinaryLittleEndian => "binary_little_endian",
         PlyFormat::BinaryBigEndian => {
-            return Err(io::Error::new(io::ErrorKind::InvalidInput, "big-endian PLY is not written"))
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                "big-endian PLY is not written",
+            ))
         }
     };
     let _ = writeln!(h, "format {f} 1.0");
-    let _ = writeln!(h, "comment written by umbra: disks (x y z, normal, radius) with channels");
+    let _ = writeln!(
+        h,
+        "comment written by umbra: disks (x y z, normal, radius) with channels"
+    );
     let join = |v: &[f32]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" ");
     let m = &cloud.meta;
     let _ = writeln!(h, "comment umbra world_to_eye {}", join(&m.world_to_eye));
@@ -319,7 +351,11 @@ pub fn write_ply(w: &mut dyn Write, cloud: &PointCloud, format: PlyFormat) -> io
                 vals.for_each(|v| bytes.extend_from_slice(&v.to_le_bytes()));
             }
         }
-        w.write_all(if format == PlyFormat::Ascii { text.as_bytes() } else { &bytes })?;
+        w.write_all(if format == PlyFormat::Ascii {
+            text.as_bytes()
+        } else {
+            &bytes
+        })?;
         i += n;
     }
     Ok(())

@@ -67,7 +67,11 @@ impl Scalar {
             ($t:ty, $n:expr) => {{
                 let mut a = [0u8; $n];
                 a.copy_from_slice(&b[..$n]);
-                (if big { <$t>::from_be_bytes(a) } else { <$t>::from_le_bytes(a) }) as f64
+                (if big {
+                    <$t>::from_be_bytes(a)
+                } else {
+                    <$t>::from_le_bytes(a)
+                }) as f64
             }};
         }
         match self {
@@ -148,7 +152,10 @@ pub(crate) fn read_header(src: &mut Source) -> Result<PlyHeader, PointCloudError
         let at = src.pos;
         let Some((raw, true)) = src.read_line(4096, "PLY header line")? else {
             let note = src.size_note(src.pos);
-            return Err(src.err(Location::Byte(at), format!("truncated PLY header: no `end_header` ({note})")));
+            return Err(src.err(
+                Location::Byte(at),
+                format!("truncated PLY header: no `end_header` ({note})"),
+            ));
         };
         line_no += 1;
         let line = String::from_utf8_lossy(&raw);
@@ -181,7 +188,11 @@ pub(crate) fn read_header(src: &mut Source) -> Result<PlyHeader, PointCloudError
                     Ok(c) if c <= MAX_COUNT => c,
                     _ => return Err(bad(format!("invalid count `{count}` of element `{name}`"))),
                 };
-                elements.push(Element { name: name.to_string(), count, props: Vec::new() });
+                elements.push(Element {
+                    name: name.to_string(),
+                    count,
+                    props: Vec::new(),
+                });
             }
             Some("property") => {
                 let Some(el) = elements.last_mut() else {
@@ -198,7 +209,10 @@ pub(crate) fn read_header(src: &mut Source) -> Result<PlyHeader, PointCloudError
                 let Some((kind, name)) = kind_name else {
                     return Err(bad(format!("invalid property line `{line}`")));
                 };
-                el.props.push(Property { name: name.to_string(), kind });
+                el.props.push(Property {
+                    name: name.to_string(),
+                    kind,
+                });
             }
             Some("end_header") => break,
             Some(w) => return Err(bad(format!("unknown PLY header keyword `{w}`"))),
@@ -207,7 +221,12 @@ pub(crate) fn read_header(src: &mut Source) -> Result<PlyHeader, PointCloudError
     let Some(format) = format else {
         return Err(src.err(Location::Line(2), "PLY header has no `format` line"));
     };
-    Ok(PlyHeader { format, elements, comments, lines: line_no })
+    Ok(PlyHeader {
+        format,
+        elements,
+        comments,
+        lines: line_no,
+    })
 }
 
 /// Reads the records of the elements one after the other.
@@ -242,7 +261,11 @@ impl RecordReader {
     /// point index when given.
     pub fn location(&self, src: &Source, index: Option<u64>) -> Location {
         // ASCII: the line of the next token (the current line while it has tokens left).
-        let line = if self.next_tok < self.tokens.len() { self.line_no } else { self.line_no + 1 };
+        let line = if self.next_tok < self.tokens.len() {
+            self.line_no
+        } else {
+            self.line_no + 1
+        };
         match (self.format, index) {
             (PlyFormat::Ascii, None) => Location::Line(line),
             (PlyFormat::Ascii, Some(i)) => Location::PointAtLine(i, line),
@@ -275,9 +298,15 @@ impl RecordReader {
         if !self.ensure(src, n)? {
             let off = self.offset(src);
             let note = src.size_note(src.pos);
-            return Err(src.err(Location::Byte(off), format!("truncated PLY data: {what} is missing ({note})")));
+            return Err(src.err(
+                Location::Byte(off),
+                format!("truncated PLY data: {what} is missing ({note})"),
+            ));
         }
-        let v = t.decode(&self.buf[self.at..self.at + n], self.format == PlyFormat::BinaryBigEndian);
+        let v = t.decode(
+            &self.buf[self.at..self.at + n],
+            self.format == PlyFormat::BinaryBigEndian,
+        );
         self.at += n;
         Ok(v)
     }
@@ -317,7 +346,10 @@ impl RecordReader {
             Some(v) => Ok(v),
             None => Err(src.err(
                 Location::Line(self.line_no),
-                format!("`{}` is not a number for {what}", String::from_utf8_lossy(&self.line[s..e])),
+                format!(
+                    "`{}` is not a number for {what}",
+                    String::from_utf8_lossy(&self.line[s..e])
+                ),
             )),
         }
     }

@@ -20,8 +20,8 @@ use crate::error::{Location, PointCloudError};
 use crate::normal::{encode_normal, NormalDecoder};
 use crate::source::Source;
 use std::io::{self, Write};
-use std::sync::mpsc;
 use std::path::Path;
+use std::sync::mpsc;
 
 /// The magic bytes of a `.ptc` file.
 pub const PTC_MAGIC: [u8; 4] = *b"pptc";
@@ -101,7 +101,10 @@ fn read_header(src: &mut Source) -> Result<Header, PointCloudError> {
     }
     let version = read_i32(src, "header (version)")?;
     if !(0..=2).contains(&version) {
-        return Err(src.err(Location::Byte(4), format!("unsupported .ptc version {version} (0, 1 and 2 are read)")));
+        return Err(src.err(
+            Location::Byte(4),
+            format!("unsupported .ptc version {version} (0, 1 and 2 are read)"),
+        ));
     }
     let mut b = [0u8; 8];
     src.read_exact(&mut b, "header (point count)")?;
@@ -137,7 +140,10 @@ fn read_header(src: &mut Source) -> Result<Header, PointCloudError> {
             cut => {
                 let note = src.size_note(src.pos);
                 let how = if cut.is_some() { "cut" } else { "missing" };
-                return Err(src.err(Location::Byte(at), format!("truncated header: {what} {how} ({note})")));
+                return Err(src.err(
+                    Location::Byte(at),
+                    format!("truncated header: {what} {how} ({note})"),
+                ));
             }
         };
         let text = String::from_utf8_lossy(&line);
@@ -168,11 +174,19 @@ fn read_header(src: &mut Source) -> Result<Header, PointCloudError> {
     }
     let mut cloud = PointCloud::with_channels(specs);
     cloud.meta = meta;
-    Ok(Header { count, cloud, data_start: src.pos })
+    Ok(Header {
+        count,
+        cloud,
+        data_start: src.pos,
+    })
 }
 
 fn read_ptc_source(src: &mut Source, opts: &ReadOptions) -> Result<(PointCloud, ReadStats), PointCloudError> {
-    let Header { count, mut cloud, data_start } = read_header(src)?;
+    let Header {
+        count,
+        mut cloud,
+        data_start,
+    } = read_header(src)?;
     let fpp = cloud.floats_per_point();
     let rs = FIXED_POINT_BYTES + 4 * fpp;
     let total = (count as u128) * rs as u128;
@@ -235,8 +249,10 @@ fn read_ptc_source(src: &mut Source, opts: &ReadOptions) -> Result<(PointCloud, 
             ));
         }
         grow(&mut cloud, count, todo, fpp);
-        decode_block(&mut cloud, bytes, rs, index, start, &dec, &check, opts, &mut stats)
-            .map_err(|(i, at, msg)| src.err(Location::PointAtByte(i, at), msg))?;
+        decode_block(
+            &mut cloud, bytes, rs, index, start, &dec, &check, opts, &mut stats,
+        )
+        .map_err(|(i, at, msg)| src.err(Location::PointAtByte(i, at), msg))?;
         index += todo as u64;
     }
     src.finish()?;
@@ -277,7 +293,9 @@ fn decode_block(
     let (pos, nrm, rad, data) = cloud.raw_mut();
     for (k, rec) in bytes.chunks_exact(rs).enumerate() {
         let (head, chans) = rec.split_at(FIXED_POINT_BYTES);
-        let Ok(h) = <&[u8; FIXED_POINT_BYTES]>::try_from(head) else { continue };
+        let Ok(h) = <&[u8; FIXED_POINT_BYTES]>::try_from(head) else {
+            continue;
+        };
         let p = [
             f32::from_le_bytes([h[0], h[1], h[2], h[3]]),
             f32::from_le_bytes([h[4], h[5], h[6], h[7]]),
@@ -287,7 +305,11 @@ fn decode_block(
         let z = u16::from_le_bytes([h[14], h[15]]);
         let r = f32::from_le_bytes([h[16], h[17], h[18], h[19]]);
         let d0 = data.len();
-        data.extend(chans.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])));
+        data.extend(
+            chans
+                .chunks_exact(4)
+                .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])),
+        );
         if !check.ok(&p, r, &data[d0..]) {
             let i = first + k as u64;
             let why = check.problem(&p, r, &data[d0..]);
@@ -316,13 +338,19 @@ pub fn write_ptc(w: &mut dyn Write, cloud: &PointCloud) -> io::Result<()> {
 /// from the cloud's [`PtcMeta`].
 pub fn write_ptc_version(w: &mut dyn Write, cloud: &PointCloud, version: i32) -> io::Result<()> {
     if !(0..=2).contains(&version) {
-        return Err(io::Error::new(io::ErrorKind::InvalidInput, format!("cannot write .ptc version {version}")));
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("cannot write .ptc version {version}"),
+        ));
     }
     for c in cloud.channels() {
         if c.name.is_empty() || c.name.chars().any(|ch| ch.is_whitespace()) {
             return Err(io::Error::new(
                 io::ErrorKind::InvalidInput,
-                format!("channel name `{}` cannot be written to a .ptc file (empty or has spaces)", c.name),
+                format!(
+                    "channel name `{}` cannot be written to a .ptc file (empty or has spaces)",
+                    c.name
+                ),
             ));
         }
     }
@@ -423,7 +451,11 @@ fn encode_block(out: &mut [u8], rs: usize, pos: &[[f32; 3]], nrm: &[[f32; 3]], r
 
 /// The size in bytes of the `.ptc` (version 0) file for a cloud.
 pub fn ptc_file_size(cloud: &PointCloud) -> u64 {
-    let lines: usize = cloud.channels().iter().map(|c| c.ty.name().len() + c.name.len() + 2).sum();
+    let lines: usize = cloud
+        .channels()
+        .iter()
+        .map(|c| c.ty.name().len() + c.name.len() + 2)
+        .sum();
     let header = 4 + 4 + 8 + 24 + 64 + 64 + 12 + 8 + lines;
     header as u64 + cloud.len() as u64 * (FIXED_POINT_BYTES + 4 * cloud.floats_per_point()) as u64
 }

@@ -31,29 +31,45 @@ impl<'a> Source<'a> {
     /// Opens a file, decompressing it when it starts with the gzip magic.
     pub fn open(path: &Path) -> Result<Source<'static>, PointCloudError> {
         let mut f = File::open(path).map_err(|e| PointCloudError::io(path, "open", e))?;
-        let len = f.metadata().map_err(|e| PointCloudError::io(path, "read", e))?.len();
+        let len = f
+            .metadata()
+            .map_err(|e| PointCloudError::io(path, "read", e))?
+            .len();
         let mut magic = [0u8; 2];
         let is_gz = len >= 2 && {
-            f.read_exact(&mut magic).map_err(|e| PointCloudError::io(path, "read", e))?;
+            f.read_exact(&mut magic)
+                .map_err(|e| PointCloudError::io(path, "read", e))?;
             magic == GZIP_MAGIC
         };
         let mut gzip = None;
         if is_gz && len >= 18 {
             let mut isize = [0u8; 4];
-            f.seek(SeekFrom::End(-4)).map_err(|e| PointCloudError::io(path, "read", e))?;
-            f.read_exact(&mut isize).map_err(|e| PointCloudError::io(path, "read", e))?;
+            f.seek(SeekFrom::End(-4))
+                .map_err(|e| PointCloudError::io(path, "read", e))?;
+            f.read_exact(&mut isize)
+                .map_err(|e| PointCloudError::io(path, "read", e))?;
             gzip = Some((len, u32::from_le_bytes(isize)));
         } else if is_gz {
             gzip = Some((len, 0));
         }
-        f.seek(SeekFrom::Start(0)).map_err(|e| PointCloudError::io(path, "read", e))?;
+        f.seek(SeekFrom::Start(0))
+            .map_err(|e| PointCloudError::io(path, "read", e))?;
         let file = BufReader::with_capacity(BUF, f);
         let (inner, len): (Box<dyn BufRead>, _) = if is_gz {
-            (Box::new(BufReader::with_capacity(BUF, MultiGzDecoder::new(file))), None)
+            (
+                Box::new(BufReader::with_capacity(BUF, MultiGzDecoder::new(file))),
+                None,
+            )
         } else {
             (Box::new(file), Some(len))
         };
-        Ok(Source { inner, path: path.to_path_buf(), pos: 0, len, gzip })
+        Ok(Source {
+            inner,
+            path: path.to_path_buf(),
+            pos: 0,
+            len,
+            gzip,
+        })
     }
 
     /// A stream over bytes in memory (decompressed when they start with the gzip magic).
@@ -68,9 +84,21 @@ impl<'a> Source<'a> {
                 _ => 0,
             };
             let inner = Box::new(BufReader::with_capacity(BUF, MultiGzDecoder::new(bytes)));
-            Source { inner, path, pos: 0, len: None, gzip: Some((bytes.len() as u64, isize)) }
+            Source {
+                inner,
+                path,
+                pos: 0,
+                len: None,
+                gzip: Some((bytes.len() as u64, isize)),
+            }
         } else {
-            Source { inner: Box::new(bytes), path, pos: 0, len: Some(bytes.len() as u64), gzip: None }
+            Source {
+                inner: Box::new(bytes),
+                path,
+                pos: 0,
+                len: Some(bytes.len() as u64),
+                gzip: None,
+            }
         }
     }
 
@@ -90,7 +118,9 @@ impl<'a> Source<'a> {
     fn read_error(&self, e: io::Error) -> PointCloudError {
         if self.gzip.is_some() && e.kind() == io::ErrorKind::UnexpectedEof {
             self.err(Location::Byte(self.pos), format!("truncated gzip data: {e}"))
-        } else if self.gzip.is_some() && matches!(e.kind(), io::ErrorKind::InvalidInput | io::ErrorKind::InvalidData) {
+        } else if self.gzip.is_some()
+            && matches!(e.kind(), io::ErrorKind::InvalidInput | io::ErrorKind::InvalidData)
+        {
             self.err(Location::Byte(self.pos), format!("corrupt gzip data: {e}"))
         } else {
             PointCloudError::io(&self.path, "read", e)
@@ -156,7 +186,10 @@ impl<'a> Source<'a> {
             self.inner.consume(take);
             self.pos += take as u64;
             if line.len() > max + 1 {
-                return Err(self.err(Location::Byte(start), format!("{what} is longer than {max} bytes")));
+                return Err(self.err(
+                    Location::Byte(start),
+                    format!("{what} is longer than {max} bytes"),
+                ));
             }
             if done {
                 break;

@@ -57,7 +57,10 @@ impl CloudStats {
         let mut cmin = vec![f64::INFINITY; fpp];
         let mut cmax = vec![f64::NEG_INFINITY; fpp];
         let mut csum = vec![0.0f64; fpp];
-        let area = cloud.channel("_area").filter(|c| c.ty == ChannelType::Float).map(|c| c.offset);
+        let area = cloud
+            .channel("_area")
+            .filter(|c| c.ty == ChannelType::Float)
+            .map(|c| c.offset);
         let mut total_area = 0.0f64;
         let mut zero_normals = 0;
         let data = cloud.data();
@@ -96,8 +99,16 @@ impl CloudStats {
                 ty: c.ty,
                 components: (c.offset..c.offset + c.ty.floats())
                     .map(|k| match n {
-                        0 => Summary { min: 0.0, mean: 0.0, max: 0.0 },
-                        _ => Summary { min: cmin[k], mean: csum[k] / n as f64, max: cmax[k] },
+                        0 => Summary {
+                            min: 0.0,
+                            mean: 0.0,
+                            max: 0.0,
+                        },
+                        _ => Summary {
+                            min: cmin[k],
+                            mean: csum[k] / n as f64,
+                            max: cmax[k],
+                        },
                     })
                     .collect(),
             })
@@ -134,15 +145,34 @@ impl fmt::Display for CloudStats {
         if self.zero_normals > 0 {
             writeln!(f, "  zero normals {}", self.zero_normals)?;
         }
-        writeln!(f, "  channels     {} ({} floats per point)", self.channels.len(), self.floats_per_point)?;
+        writeln!(
+            f,
+            "  channels     {} ({} floats per point)",
+            self.channels.len(),
+            self.floats_per_point
+        )?;
         if self.channels.is_empty() {
             return Ok(());
         }
-        let w = self.channels.iter().map(|c| c.name.len() + c.ty.name().len() + 1).max().unwrap_or(0).max(12);
-        writeln!(f, "    {:<w$} {:>3} {:>14} {:>14} {:>14}", "channel", "", "min", "mean", "max")?;
+        let w = self
+            .channels
+            .iter()
+            .map(|c| c.name.len() + c.ty.name().len() + 1)
+            .max()
+            .unwrap_or(0)
+            .max(12);
+        writeln!(
+            f,
+            "    {:<w$} {:>3} {:>14} {:>14} {:>14}",
+            "channel", "", "min", "mean", "max"
+        )?;
         for c in &self.channels {
             for (k, s) in c.components.iter().enumerate() {
-                let label = if k == 0 { format!("{} {}", c.ty, c.name) } else { String::new() };
+                let label = if k == 0 {
+                    format!("{} {}", c.ty, c.name)
+                } else {
+                    String::new()
+                };
                 writeln!(
                     f,
                     "    {:<w$} {:>3} {:>14.6} {:>14.6} {:>14.6}",

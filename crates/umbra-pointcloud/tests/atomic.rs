@@ -4,8 +4,10 @@ use std::io::{self, Write};
 use umbra_pointcloud::{atomic_write, read_cloud, write_cloud, ChannelType, CloudStats, PointCloud};
 
 fn files(dir: &std::path::Path) -> Vec<String> {
-    let mut v: Vec<String> =
-        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
     v.sort();
     v
 }
@@ -69,7 +71,8 @@ fn unwritable_cloud_leaves_nothing() {
 
 #[test]
 fn stats_report() {
-    let mut c = PointCloud::with_channels([("_area", ChannelType::Float), ("_radiosity", ChannelType::Color)]);
+    let mut c =
+        PointCloud::with_channels([("_area", ChannelType::Float), ("_radiosity", ChannelType::Color)]);
     c.push([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], 0.5, &[1.0, 0.0, 0.5, 1.0]);
     c.push([2.0, -1.0, 4.0], [0.0; 3], 1.5, &[3.0, 1.0, 0.5, 0.0]);
     let s = CloudStats::compute(&c);

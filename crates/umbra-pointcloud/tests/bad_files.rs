@@ -5,8 +5,8 @@ mod common;
 use common::*;
 use umbra_pointcloud::ptc::read_ptc_bytes;
 use umbra_pointcloud::{
-    read_cloud, read_cloud_with, read_clouds, write_cloud, ChannelType, Location, PointCloud, PointCloudError,
-    ReadOptions,
+    read_cloud, read_cloud_with, read_clouds, write_cloud, ChannelType, Location, PointCloud,
+    PointCloudError, ReadOptions,
 };
 
 fn err(bytes: &[u8]) -> PointCloudError {
@@ -30,7 +30,10 @@ fn wrong_magic() {
     let p = dir.path().join("scene.ptc");
     std::fs::write(&p, &b).unwrap();
     let m = read_cloud(&p).unwrap_err().to_string();
-    assert!(m.contains("scene.ptc: byte 0: ") && m.contains("wrong magic"), "{m}");
+    assert!(
+        m.contains("scene.ptc: byte 0: ") && m.contains("wrong magic"),
+        "{m}"
+    );
 }
 
 #[test]
@@ -46,16 +49,25 @@ fn truncated_at_every_byte() {
             assert!(m.contains(&format!("file has {len} bytes")), "{len}: {m}");
         } else {
             // The point count is checked against the file size before any point is read.
-            assert!(m.contains("byte 8") && m.contains("promises 3 points"), "{len}: {m}");
+            assert!(
+                m.contains("byte 8") && m.contains("promises 3 points"),
+                "{len}: {m}"
+            );
         }
         // gzip: the same data compressed, truncation found while decoding.
         let m = read_ptc_bytes("bad.ptc.gz", &gzip(&full[..len]), &ReadOptions::default())
             .unwrap_err()
             .to_string();
-        assert!(m.starts_with("bad.ptc.gz: ") && m.contains("truncated"), "{len}: {m}");
+        assert!(
+            m.starts_with("bad.ptc.gz: ") && m.contains("truncated"),
+            "{len}: {m}"
+        );
         if len >= header_len {
             let i = (len - header_len) / 36;
-            assert!(m.contains(&format!("point {i} (byte {})", header_len + 36 * i)), "{len}: {m}");
+            assert!(
+                m.contains(&format!("point {i} (byte {})", header_len + 36 * i)),
+                "{len}: {m}"
+            );
         }
     }
     // And the compressed bytes themselves cut anywhere.
@@ -69,7 +81,13 @@ fn truncated_at_every_byte() {
 
 #[test]
 fn count_larger_than_the_file() {
-    let b = ptc_bytes(0, 1000.0, &["float _area", "color _radiosity"], 4, &three_points());
+    let b = ptc_bytes(
+        0,
+        1000.0,
+        &["float _area", "color _radiosity"],
+        4,
+        &three_points(),
+    );
     let m = msg(&b);
     assert!(m.contains("byte 8: header promises 1000 points"), "{m}");
     assert!(m.contains("(3 whole points)"), "{m}");
@@ -86,7 +104,9 @@ fn bogus_count_in_gzip_does_not_allocate_it() {
     // 2^40 − 1 points promised, 3 present: fails at point 3 after decoding what is there.
     let n = ((1u64 << 40) - 1) as f64;
     let b = ptc_bytes(0, n, &["float _area", "color _radiosity"], 4, &three_points());
-    let m = read_ptc_bytes("big.ptc.gz", &gzip(&b), &ReadOptions::default()).unwrap_err().to_string();
+    let m = read_ptc_bytes("big.ptc.gz", &gzip(&b), &ReadOptions::default())
+        .unwrap_err()
+        .to_string();
     assert!(m.contains("point 3 (byte") && m.contains("truncated"), "{m}");
 }
 
@@ -95,7 +115,10 @@ fn unknown_channel_type() {
     let b = ptc_bytes(0, 3.0, &["float _area", "colour _radiosity"], 4, &three_points());
     let m = msg(&b);
     let line_at = 4 + 4 + 8 + 24 + 128 + 12 + 8 + "float _area\n".len();
-    assert!(m.contains(&format!("byte {line_at}: unknown channel type `colour`")), "{m}");
+    assert!(
+        m.contains(&format!("byte {line_at}: unknown channel type `colour`")),
+        "{m}"
+    );
 }
 
 #[test]
@@ -130,18 +153,34 @@ fn with_point(k: usize, f: impl Fn(&mut RawPoint, &mut Vec<f32>)) -> Vec<u8> {
 fn nan_and_infinite_positions() {
     let header_len = small_ptc().len() - 3 * 36;
     let m = msg(&with_point(1, |p, _| p.p[1] = f32::NAN));
-    assert!(m.contains(&format!("point 1 (byte {}): position is NaN", header_len + 36)), "{m}");
+    assert!(
+        m.contains(&format!("point 1 (byte {}): position is NaN", header_len + 36)),
+        "{m}"
+    );
     let m = msg(&with_point(2, |p, _| p.p[0] = f32::NEG_INFINITY));
-    assert!(m.contains(&format!("point 2 (byte {}): position is infinite", header_len + 72)), "{m}");
+    assert!(
+        m.contains(&format!(
+            "point 2 (byte {}): position is infinite",
+            header_len + 72
+        )),
+        "{m}"
+    );
     let m = msg(&with_point(0, |_, d| d[2] = f32::NAN));
-    assert!(m.contains("point 0") && m.contains("channel `_radiosity` is NaN"), "{m}");
+    assert!(
+        m.contains("point 0") && m.contains("channel `_radiosity` is NaN"),
+        "{m}"
+    );
     let m = msg(&with_point(0, |p, _| p.r = f32::NAN));
     assert!(m.contains("point 0") && m.contains("radius is NaN"), "{m}");
 }
 
 #[test]
 fn zero_negative_and_nan_area() {
-    for (v, what) in [(0.0, "_area is zero"), (-1.0, "_area -1 is negative"), (f32::NAN, "NaN")] {
+    for (v, what) in [
+        (0.0, "_area is zero"),
+        (-1.0, "_area -1 is negative"),
+        (f32::NAN, "NaN"),
+    ] {
         let m = msg(&with_point(2, |_, d| d[0] = v));
         assert!(m.contains("point 2 (byte") && m.contains(what), "{m}");
     }
@@ -160,7 +199,14 @@ fn zero_negative_and_nan_area() {
 #[test]
 fn skip_bad_points_counts_them() {
     let b = with_point(1, |p, _| p.p[2] = f32::NAN);
-    let (c, s) = read_ptc_bytes("skip.ptc", &b, &ReadOptions { skip_bad_points: true }).unwrap();
+    let (c, s) = read_ptc_bytes(
+        "skip.ptc",
+        &b,
+        &ReadOptions {
+            skip_bad_points: true,
+        },
+    )
+    .unwrap();
     assert_eq!(c.len(), 2);
     assert_eq!(s.skipped, 1);
     assert_eq!(s.first_skipped.as_ref().map(|x| x.0), Some(1));
@@ -169,14 +215,24 @@ fn skip_bad_points_counts_them() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("skip.ptc");
     std::fs::write(&p, &b).unwrap();
-    let (c, s) = read_cloud_with(&p, &ReadOptions { skip_bad_points: true }).unwrap();
+    let (c, s) = read_cloud_with(
+        &p,
+        &ReadOptions {
+            skip_bad_points: true,
+        },
+    )
+    .unwrap();
     assert_eq!((c.len(), s.skipped), (2, 1));
 }
 
 #[test]
 fn read_clouds_concatenates_or_names_the_mismatch() {
     let dir = tempfile::tempdir().unwrap();
-    let (a, b, c) = (dir.path().join("a.ptc"), dir.path().join("b.ply"), dir.path().join("c.ptc"));
+    let (a, b, c) = (
+        dir.path().join("a.ptc"),
+        dir.path().join("b.ply"),
+        dir.path().join("c.ptc"),
+    );
     let cloud = rich_cloud(10);
     write_cloud(&a, &cloud).unwrap();
     write_cloud(&b, &cloud).unwrap();
@@ -188,7 +244,10 @@ fn read_clouds_concatenates_or_names_the_mismatch() {
     let e = read_clouds([&a, &c]).unwrap_err();
     let m = e.to_string();
     assert!(m.contains("c.ptc") && m.contains("a.ptc"), "{m}");
-    assert!(m.contains("channel 2 is `color Cs` here but `color _radiosity`"), "{m}");
+    assert!(
+        m.contains("channel 2 is `color Cs` here but `color _radiosity`"),
+        "{m}"
+    );
     assert!(matches!(e, PointCloudError::ChannelMismatch { .. }));
     assert_eq!(read_clouds(Vec::<String>::new()).unwrap().len(), 0);
 }

@@ -28,7 +28,11 @@ fn unit_square_area_with_and_without_spacing() {
         let c = mesh_to_cloud(&m, Some(s));
         let k = (2f32.sqrt() / s).ceil() as usize;
         assert_eq!(c.len(), 2 * k * k, "spacing {s}");
-        assert!((total_area(&c) - 1.0).abs() < 1e-4, "spacing {s}: {}", total_area(&c));
+        assert!(
+            (total_area(&c) - 1.0).abs() < 1e-4,
+            "spacing {s}: {}",
+            total_area(&c)
+        );
         for i in 0..c.len() {
             assert!(2.0 * c.radii[i] <= s * 1.01, "disk wider than the spacing");
             let p = c.positions[i];
@@ -41,7 +45,10 @@ fn unit_square_area_with_and_without_spacing() {
 #[test]
 fn sub_triangle_centroids_cover_the_triangle_evenly() {
     // The mean of the disk centres is the centroid.
-    let m = Mesh { positions: vec![[0.0, 0.0, 0.0], [3.0, 0.0, 0.0], [0.0, 3.0, 0.0]], triangles: vec![[0, 1, 2]] };
+    let m = Mesh {
+        positions: vec![[0.0, 0.0, 0.0], [3.0, 0.0, 0.0], [0.0, 3.0, 0.0]],
+        triangles: vec![[0, 1, 2]],
+    };
     let c = mesh_to_cloud(&m, Some(0.4));
     let n = c.len() as f64;
     let mx: f64 = c.positions.iter().map(|p| p[0] as f64).sum::<f64>() / n;
@@ -61,12 +68,22 @@ fn winding_gives_orientation_and_degenerates_are_counted() {
 #[test]
 fn transform_bounds_and_ground_plane() {
     let mut m = unit_square();
-    m.transform(&[[2.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 5.0], [0.0, 0.0, 0.0, 1.0]]);
+    m.transform(&[
+        [2.0, 0.0, 0.0, 1.0],
+        [0.0, 1.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0, 5.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ]);
     assert_eq!(m.bounds(), ([1.0, 0.0, 5.0], [3.0, 1.0, 5.0]));
     assert!((mesh_area(&m) - 2.0).abs() < 1e-9);
     // A mirror keeps the front side by reversing the winding.
     let mut mirrored = unit_square();
-    mirrored.transform(&[[-1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]]);
+    mirrored.transform(&[
+        [-1.0, 0.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ]);
     assert_eq!(mesh_to_cloud(&mirrored, None).normals[0], [0.0, 0.0, 1.0]);
 
     let mut m = unit_square(); // x, y in [0, 1], z = 0: its lowest y is 0
@@ -80,8 +97,10 @@ fn transform_bounds_and_ground_plane() {
     assert!((mesh_area(&m) - 1.0 - 4.0).abs() < 1e-6);
 }
 
-const TET_OBJ: &str = "# tetrahedron\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
-const TET_OFF: &str = "OFF\n# tetrahedron\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+const TET_OBJ: &str =
+    "# tetrahedron\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+const TET_OFF: &str =
+    "OFF\n# tetrahedron\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
 const TET_PLY: &str = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
                        property float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n\
                        0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";

@@ -15,21 +15,42 @@ fn ptc_to_ply_to_ptc_keeps_every_channel() {
     let ptc = dir.path().join("a.ptc");
     write_cloud(&ptc, &cloud).unwrap();
     let from_ptc = read_cloud(&ptc).unwrap();
-    for (name, ascii) in [("b.ply", false), ("c.ply", true), ("d.ply.gz", false), ("e.ply.gz", true)] {
+    for (name, ascii) in [
+        ("b.ply", false),
+        ("c.ply", true),
+        ("d.ply.gz", false),
+        ("e.ply.gz", true),
+    ] {
         let ply = dir.path().join(name);
-        write_cloud_with(&ply, &from_ptc, &WriteOptions { ply_ascii: ascii, ..Default::default() }).unwrap();
+        write_cloud_with(
+            &ply,
+            &from_ptc,
+            &WriteOptions {
+                ply_ascii: ascii,
+                ..Default::default()
+            },
+        )
+        .unwrap();
         let head = std::fs::read(&ply).unwrap();
         if !name.ends_with(".gz") {
             let text = String::from_utf8_lossy(&head[..200]);
             assert!(text.starts_with("ply\nformat "), "{text}");
-            assert!(text.contains(if ascii { "ascii 1.0" } else { "binary_little_endian 1.0" }));
+            assert!(text.contains(if ascii {
+                "ascii 1.0"
+            } else {
+                "binary_little_endian 1.0"
+            }));
         }
         let back = read_cloud(&ply).unwrap();
         // PLY stores the normals as floats: exact.
         assert_eq!(back, from_ptc, "{name}");
         let again = dir.path().join(format!("{name}.ptc"));
         write_cloud(&again, &back).unwrap();
-        assert_eq!(std::fs::read(&again).unwrap(), std::fs::read(&ptc).unwrap(), "{name}");
+        assert_eq!(
+            std::fs::read(&again).unwrap(),
+            std::fs::read(&ptc).unwrap(),
+            "{name}"
+        );
     }
 }
 
@@ -44,16 +65,23 @@ fn header_is_standard() {
     assert_eq!(header[1], "format ascii 1.0");
     assert!(header.contains(&"comment umbra channel color _radiosity"));
     assert!(header.contains(&"element vertex 2"));
-    let props: Vec<&str> = header.iter().filter_map(|l| l.strip_prefix("property float ")).collect();
+    let props: Vec<&str> = header
+        .iter()
+        .filter_map(|l| l.strip_prefix("property float "))
+        .collect();
     assert_eq!(&props[..7], &["x", "y", "z", "nx", "ny", "nz", "radius"]);
-    assert_eq!(&props[7..11], &["_area", "_radiosity_r", "_radiosity_g", "_radiosity_b"]);
+    assert_eq!(
+        &props[7..11],
+        &["_area", "_radiosity_r", "_radiosity_g", "_radiosity_b"]
+    );
     assert!(props.contains(&"dir_x") && props.contains(&"Nn_z") && props.contains(&"xf_15"));
     assert_eq!(props.len(), 7 + cloud.floats_per_point());
 }
 
 #[test]
 fn without_comments_regroups_by_suffix() {
-    let text = "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n\
+    let text =
+        "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n\
                 property float nx\nproperty float ny\nproperty float nz\nproperty float radius\n\
                 property float _area\nproperty float Cs_r\nproperty float Cs_g\nproperty float Cs_b\n\
                 property float d_x\nproperty float d_y\nproperty float d_z\nproperty uchar flag\nend_header\n\
@@ -104,7 +132,9 @@ fn elements_before_the_vertices_are_skipped() {
 }
 
 fn ply_err(bytes: &[u8]) -> String {
-    let m = read_ply_bytes("bad.ply", bytes, &ReadOptions::default()).unwrap_err().to_string();
+    let m = read_ply_bytes("bad.ply", bytes, &ReadOptions::default())
+        .unwrap_err()
+        .to_string();
     assert!(m.starts_with("bad.ply: ") && !m.contains('\n'), "{m}");
     m
 }
@@ -141,7 +171,10 @@ fn errors_name_lines_and_bytes() {
     let at = header_len + 4 * (7 + cloud.floats_per_point()) + 4;
     bad[at..at + 4].copy_from_slice(&f32::INFINITY.to_le_bytes());
     let m = ply_err(&bad);
-    assert!(m.contains(&format!("point 1 (byte {})", at - 4)) && m.contains("infinite"), "{m}");
+    assert!(
+        m.contains(&format!("point 1 (byte {})", at - 4)) && m.contains("infinite"),
+        "{m}"
+    );
 }
 
 #[test]
@@ -152,7 +185,9 @@ fn truncated_binary_ply_at_every_byte() {
     for len in 0..out.len() {
         let m = ply_err(&out[..len]);
         assert!(m.contains("byte ") || m.contains("line "), "{len}: {m}");
-        let m = read_ply_bytes("bad.ply.gz", &gzip(&out[..len]), &ReadOptions::default()).unwrap_err().to_string();
+        let m = read_ply_bytes("bad.ply.gz", &gzip(&out[..len]), &ReadOptions::default())
+            .unwrap_err()
+            .to_string();
         assert!(m.starts_with("bad.ply.gz: "), "{len}: {m}");
     }
 }
@@ -162,7 +197,9 @@ fn skip_bad_points_in_ply() {
     let (c, s) = read_ply_bytes(
         "s.ply",
         format!("{HEAD}0 0 0 1 1\n0 nan 0 1 1\n").as_bytes(),
-        &ReadOptions { skip_bad_points: true },
+        &ReadOptions {
+            skip_bad_points: true,
+        },
     )
     .unwrap();
     assert_eq!((c.len(), s.skipped), (1, 1));

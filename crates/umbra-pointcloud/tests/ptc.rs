@@ -8,14 +8,26 @@ use umbra_pointcloud::ptc::{read_ptc_bytes, write_ptc_version};
 use umbra_pointcloud::{read_cloud, write_cloud, write_cloud_with, ChannelType, ReadOptions, WriteOptions};
 
 fn check_hand_built(version: i32) {
-    let bytes = ptc_bytes(version, 3.0, &["float _area", "color _radiosity"], 4, &three_points());
+    let bytes = ptc_bytes(
+        version,
+        3.0,
+        &["float _area", "color _radiosity"],
+        4,
+        &three_points(),
+    );
     let (c, stats) = read_ptc_bytes("hand.ptc", &bytes, &ReadOptions::default()).unwrap();
     assert_eq!(stats.skipped, 0);
     assert_eq!(c.len(), 3);
     let ch = c.channels();
     assert_eq!(ch.len(), 2);
-    assert_eq!((ch[0].name.as_str(), ch[0].ty, ch[0].offset), ("_area", ChannelType::Float, 0));
-    assert_eq!((ch[1].name.as_str(), ch[1].ty, ch[1].offset), ("_radiosity", ChannelType::Color, 1));
+    assert_eq!(
+        (ch[0].name.as_str(), ch[0].ty, ch[0].offset),
+        ("_area", ChannelType::Float, 0)
+    );
+    assert_eq!(
+        (ch[1].name.as_str(), ch[1].ty, ch[1].offset),
+        ("_radiosity", ChannelType::Color, 1)
+    );
     assert_eq!(c.meta.world_to_eye, w2e());
     assert_eq!(c.meta.eye_to_screen, e2s());
     assert_eq!(c.meta.format, [320.0, 240.0, 150.0]);
@@ -37,7 +49,10 @@ fn check_hand_built(version: i32) {
     // point 2: the zero normal.
     assert!((c.normals[0][2] - 1.0).abs() < 1e-6);
     let n1 = c.normals[1];
-    assert!(n1[0].abs() < 1e-4 && (n1[1] + 1.0).abs() < 1e-4 && n1[2].abs() < 1e-4, "{n1:?}");
+    assert!(
+        n1[0].abs() < 1e-4 && (n1[1] + 1.0).abs() < 1e-4 && n1[2].abs() < 1e-4,
+        "{n1:?}"
+    );
     assert_eq!(c.normals[2], [0.0; 3]);
     assert_eq!(c.area(1), 2.0);
 }
@@ -77,7 +92,10 @@ fn writer_matches_the_layout() {
     write_ptc_version(&mut out, &c, 0).unwrap();
     assert_eq!(out.len(), bytes.len());
     assert_eq!(&out[..16], &bytes[..16]);
-    let bbox: Vec<f32> = out[16..40].chunks(4).map(|b| f32::from_le_bytes(b.try_into().unwrap())).collect();
+    let bbox: Vec<f32> = out[16..40]
+        .chunks(4)
+        .map(|b| f32::from_le_bytes(b.try_into().unwrap()))
+        .collect();
     assert_eq!(bbox, vec![-1.5, -7.0, 1e-3, 1.0, 2.0, 4.25]);
     assert_eq!(&out[40..], &bytes[40..]);
 }
@@ -86,9 +104,18 @@ fn writer_matches_the_layout() {
 fn round_trip_every_version_and_gzip() {
     let dir = tempfile::tempdir().unwrap();
     let cloud = rich_cloud(5000);
-    for (name, version) in [("a.ptc", 0), ("b.ptc", 1), ("c.ptc", 2), ("d.ptc.gz", 0), ("e.ptc.gz", 2)] {
+    for (name, version) in [
+        ("a.ptc", 0),
+        ("b.ptc", 1),
+        ("c.ptc", 2),
+        ("d.ptc.gz", 0),
+        ("e.ptc.gz", 2),
+    ] {
         let path = dir.path().join(name);
-        let opts = WriteOptions { ptc_version: version, ..Default::default() };
+        let opts = WriteOptions {
+            ptc_version: version,
+            ..Default::default()
+        };
         write_cloud_with(&path, &cloud, &opts).unwrap();
         let back = read_cloud(&path).unwrap();
         assert_same(&cloud, &back, 1e-4);

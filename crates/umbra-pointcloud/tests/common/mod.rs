@@ -86,9 +86,33 @@ pub fn ptc_bytes(
 /// Three good points with `_area` and `_radiosity`.
 pub fn three_points() -> Vec<(RawPoint, Vec<f32>)> {
     vec![
-        (RawPoint { p: [1.0, 2.0, 3.0], phi: 32768, z: 65535, r: 0.5 }, vec![0.25, 0.1, 0.2, 0.3]),
-        (RawPoint { p: [-1.5, 0.0, 4.25], phi: 0, z: 32768, r: 0.125 }, vec![2.0, 1.0, 0.0, 0.5]),
-        (RawPoint { p: [0.0, -7.0, 1e-3], phi: 65535, z: 65535, r: 1.0 }, vec![3.0, 0.0, 0.0, 0.0]),
+        (
+            RawPoint {
+                p: [1.0, 2.0, 3.0],
+                phi: 32768,
+                z: 65535,
+                r: 0.5,
+            },
+            vec![0.25, 0.1, 0.2, 0.3],
+        ),
+        (
+            RawPoint {
+                p: [-1.5, 0.0, 4.25],
+                phi: 0,
+                z: 32768,
+                r: 0.125,
+            },
+            vec![2.0, 1.0, 0.0, 0.5],
+        ),
+        (
+            RawPoint {
+                p: [0.0, -7.0, 1e-3],
+                phi: 65535,
+                z: 65535,
+                r: 1.0,
+            },
+            vec![3.0, 0.0, 0.0, 0.0],
+        ),
     ]
 }
 
@@ -110,17 +134,34 @@ pub fn rich_cloud(n: usize) -> PointCloud {
     ]);
     let mut s = 12345u64;
     let mut rnd = move || {
-        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((s >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
     };
     for i in 0..n {
         let v = [rnd(), rnd(), rnd()];
         let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt().max(1e-3);
-        let nrm = if i % 17 == 3 { [0.0; 3] } else { [v[0] / l, v[1] / l, v[2] / l] };
+        let nrm = if i % 17 == 3 {
+            [0.0; 3]
+        } else {
+            [v[0] / l, v[1] / l, v[2] / l]
+        };
         let data: Vec<f32> = (0..c.floats_per_point())
-            .map(|k| if k == 0 { 0.01 + rnd().abs() } else { rnd() * 1e3 + 1.0 / 3.0 })
+            .map(|k| {
+                if k == 0 {
+                    0.01 + rnd().abs()
+                } else {
+                    rnd() * 1e3 + 1.0 / 3.0
+                }
+            })
             .collect();
-        c.push([rnd() * 100.0, rnd(), rnd() * 1e-3], nrm, 0.001 + rnd().abs(), &data);
+        c.push(
+            [rnd() * 100.0, rnd(), rnd() * 1e-3],
+            nrm,
+            0.001 + rnd().abs(),
+            &data,
+        );
     }
     c
 }
@@ -138,7 +179,11 @@ pub fn assert_same(a: &PointCloud, b: &PointCloud, tol: f32) {
     assert_eq!(a.len(), b.len());
     assert_eq!(a.channels(), b.channels());
     for i in 0..a.len() {
-        assert_eq!(a.positions[i].map(f32::to_bits), b.positions[i].map(f32::to_bits), "position {i}");
+        assert_eq!(
+            a.positions[i].map(f32::to_bits),
+            b.positions[i].map(f32::to_bits),
+            "position {i}"
+        );
         assert_eq!(a.radii[i].to_bits(), b.radii[i].to_bits(), "radius {i}");
         let (na, nb) = (a.normals[i], b.normals[i]);
         if na == [0.0; 3] || nb == [0.0; 3] {
