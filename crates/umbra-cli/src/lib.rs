@@ -11,7 +11,10 @@ use std::path::Path;
 pub fn main_with(args: Vec<String>) -> i32 {
     // Installed under an alias (`ptfilter`), the program name selects the command.
     let prog = args.first().map(|a| a.as_str()).unwrap_or("umbra");
-    let stem = Path::new(prog).file_stem().and_then(|s| s.to_str()).unwrap_or("umbra");
+    let stem = Path::new(prog)
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("umbra");
     let (cmd, rest): (&str, &[String]) = match stem {
         "ptfilter" => ("ptfilter", args.get(1..).unwrap_or(&[])),
         _ => match args.get(1) {

@@ -1,6 +1,4 @@
-//! `ptfilter`: the PRMan-compatible alias of `umbra ptfilter`.
+//! `ptfilter`: the PRMan-compatible alias of `umbra ptfilter` (the program name selects it).
 fn main() {
-    let mut args: Vec<String> = std::env::args().collect();
-    args.insert(1, "ptfilter".to_string());
-    std::process::exit(umbra_cli::main_with(args));
+    std::process::exit(umbra_cli::main_with(std::env::args().collect()));
 }

@@ -14,8 +14,19 @@ use umbra_engine::{OcclusionSettings, Receiver};
 use umbra_pointcloud::{mesh, ChannelType};
 
 /// The bundled examples directory: `examples/` at the workspace root.
+/// The bundled examples: `./examples` when run from the repository root, else the one beside
+/// the sources this binary was built from.
 pub fn examples_dir() -> PathBuf {
+    let here = Path::new("examples");
+    if here.join("meshes").is_dir() {
+        return here.to_path_buf();
+    }
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
+}
+
+/// Disks about `spacing` across that give roughly `points` disks over the mesh's area.
+pub fn spacing_for(m: &mesh::Mesh, points: usize) -> f32 {
+    (m.area() / points as f64).sqrt() as f32 * 2.0
 }
 
 struct Row {
@@ -33,8 +44,13 @@ pub fn run(args: &[String]) -> Result<()> {
     let out = Path::new(args.first().map(|s| s.as_str()).unwrap_or("out"));
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut rows = Vec::new();
-    for (name, file, spacing) in [("bunny", "bunny_lowres.obj", 0.02f32), ("teapot", "utah_teapot.obj", 0.08)] {
-        rows.push(scene(out, name, &examples_dir().join("meshes").join(file), spacing)?);
+    for (name, file) in [("bunny", "bunny_lowres.obj"), ("teapot", "utah_teapot.obj")] {
+        rows.push(scene(
+            out,
+            name,
+            &examples_dir().join("meshes").join(file),
+            200_000,
+        )?);
     }
     println!();
     println!(
@@ -59,17 +75,21 @@ pub fn run(args: &[String]) -> Result<()> {
     Ok(())
 }
 
-fn scene(out: &Path, name: &str, file: &Path, spacing: f32) -> Result<Row> {
+fn scene(out: &Path, name: &str, file: &Path, points: usize) -> Result<Row> {
     let t = Instant::now();
     let mut m = mesh::load_mesh(file)?;
-    mesh::add_ground_plane(&mut m, 0.5);
-    let mut cloud = mesh::mesh_to_cloud(&m, Some(spacing));
+    m.add_ground_plane(0.5);
+    let mut cloud = mesh::mesh_to_cloud(&m, Some(spacing_for(&m, points)));
     let bake_s = t.elapsed().as_secs_f64();
     eprintln!("{name}: {} disks from {}", cloud.len(), file.display());
 
     let disks = SourceDisks::from_cloud(&cloud, name)?;
     let recv = receivers(&cloud, name, true)?;
-    let settings = OcclusionSettings { clamp: true, maxsolidangle: 0.03, ..Default::default() };
+    let settings = OcclusionSettings {
+        clamp: true,
+        maxsolidangle: 0.03,
+        ..Default::default()
+    };
     let t = Instant::now();
     let octree = umbra_engine::Octree::build(&disks.disks(), &Default::default())?;
     let octree_s = t.elapsed().as_secs_f64();

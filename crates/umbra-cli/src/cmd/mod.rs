@@ -1,5 +1,6 @@
 //! The subcommands.
 
+pub mod bench;
 pub mod demo;
 pub mod ptconvert;
 pub mod ptfilter;
@@ -23,6 +24,7 @@ commands:
 pub fn run(cmd: &str, args: &[String]) -> Result<()> {
     match cmd {
         "demo" => demo::run(args),
+        "bench" => bench::run(args),
         "ptinfo" => ptinfo::run(args),
         "ptconvert" | "mesh2ptc" => ptconvert::run(args),
         "ptfilter" => ptfilter::run(args),

@@ -4,7 +4,8 @@
 
 use anyhow::{anyhow, bail, Result};
 
-const USAGE: &str = "usage: umbra ptconvert IN OUT [-spacing s]   (IN: .ptc/.ply[.gz] cloud or .obj/.off/.ply mesh)";
+const USAGE: &str =
+    "usage: umbra ptconvert IN OUT [-spacing s]   (IN: .ptc/.ply[.gz] cloud or .obj/.off/.ply mesh)";
 
 pub fn run(args: &[String]) -> Result<()> {
     let mut files = Vec::new();
@@ -14,8 +15,12 @@ pub fn run(args: &[String]) -> Result<()> {
         match args[i].as_str() {
             "-spacing" | "--spacing" => {
                 i += 1;
-                let v = args.get(i).ok_or_else(|| anyhow!("-spacing needs a value\n{USAGE}"))?;
-                let s: f32 = v.parse().map_err(|_| anyhow!("-spacing: `{v}` is not a number"))?;
+                let v = args
+                    .get(i)
+                    .ok_or_else(|| anyhow!("-spacing needs a value\n{USAGE}"))?;
+                let s: f32 = v
+                    .parse()
+                    .map_err(|_| anyhow!("-spacing: `{v}` is not a number"))?;
                 if !(s.is_finite() && s > 0.0) {
                     bail!("-spacing: must be > 0");
                 }

@@ -15,7 +15,10 @@ pub fn run(args: &[String]) -> Result<()> {
         println!("{}", ptfilter_args::HELP);
         return Ok(());
     };
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build().context("thread pool")?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads)
+        .build()
+        .context("thread pool")?;
     pool.install(|| filter(&a))
 }
 
@@ -47,11 +50,19 @@ impl SourceDisks {
                 bail!("{what}: point {i}: area {ar} is not positive (needs `_area` > 0 or a radius > 0)");
             }
         }
-        Ok(SourceDisks { positions, normals, areas })
+        Ok(SourceDisks {
+            positions,
+            normals,
+            areas,
+        })
     }
 
     pub fn disks(&self) -> Disks<'_> {
-        Disks { positions: &self.positions, normals: &self.normals, areas: &self.areas }
+        Disks {
+            positions: &self.positions,
+            normals: &self.normals,
+            areas: &self.areas,
+        }
     }
 }
 
@@ -84,13 +95,25 @@ fn filter(a: &PtfilterArgs) -> Result<()> {
     let src_name = a.sources.join(", ");
     let disks = SourceDisks::from_cloud(&sources, &src_name)?;
     let same = a.positions.is_empty() || a.positions == a.sources;
-    let mut positions = if same { sources } else { umbra_pointcloud::read_clouds(&a.positions)? };
+    let mut positions = if same {
+        sources
+    } else {
+        umbra_pointcloud::read_clouds(&a.positions)?
+    };
     let pos_name = if same { src_name } else { a.positions.join(", ") };
     let recv = receivers(&positions, &pos_name, same)?;
     let t_read = t0.elapsed();
 
-    let pb = progress::bar(recv.len(), if a.raytrace.is_some() { "ray tracing" } else { "occlusion" }, a.progress);
-    let tick = |k: usize| pb.inc(k as u64);
+    let pb = progress::bar(
+        recv.len(),
+        if a.raytrace.is_some() {
+            "ray tracing"
+        } else {
+            "occlusion"
+        },
+        a.progress,
+    );
+    let tick = |done: usize| pb.set_position(done as u64);
     let t1 = Instant::now();
     let results: Vec<OcclusionResult> = match a.raytrace {
         Some(rays) => {
@@ -98,7 +121,8 @@ fn filter(a: &PtfilterArgs) -> Result<()> {
             umbra_engine::raytrace_batch(&bvh, &recv, &a.settings, rays, &tick)
         }
         None => {
-            let octree = umbra_engine::Octree::build(&disks.disks(), &umbra_engine::OctreeSettings::default())?;
+            let octree =
+                umbra_engine::Octree::build(&disks.disks(), &umbra_engine::OctreeSettings::default())?;
             umbra_engine::occlusion_batch(&octree, &recv, &a.settings, &tick)
         }
     };

@@ -56,12 +56,15 @@ options:
 
 fn value<'a>(args: &'a [String], i: &mut usize, opt: &str) -> Result<&'a str> {
     *i += 1;
-    args.get(*i).map(|s| s.as_str()).ok_or_else(|| anyhow!("option {opt} needs a value"))
+    args.get(*i)
+        .map(|s| s.as_str())
+        .ok_or_else(|| anyhow!("option {opt} needs a value"))
 }
 
 fn number<T: std::str::FromStr>(args: &[String], i: &mut usize, opt: &str) -> Result<T> {
     let v = value(args, i, opt)?;
-    v.parse::<T>().map_err(|_| anyhow!("option {opt}: `{v}` is not a valid number"))
+    v.parse::<T>()
+        .map_err(|_| anyhow!("option {opt}: `{v}` is not a valid number"))
 }
 
 fn flag(args: &[String], i: &mut usize, opt: &str) -> Result<bool> {
@@ -186,7 +189,9 @@ pub fn parse(args: &[String]) -> Result<Option<PtfilterArgs>> {
             if !sources.is_empty() || !positions.is_empty() {
                 bail!("-sources/-positions need -output file");
             }
-            out.output = plain.pop().ok_or_else(|| anyhow!("missing source files and output file"))?;
+            out.output = plain
+                .pop()
+                .ok_or_else(|| anyhow!("missing source files and output file"))?;
             out.sources = plain;
         }
     }
@@ -206,11 +211,23 @@ fn finite(v: f32, opt: &str) -> Result<f32> {
 }
 
 fn positive(v: f32, opt: &str) -> Result<f32> {
-    finite(v, opt).and_then(|v| if v > 0.0 { Ok(v) } else { Err(anyhow!("option {opt}: must be > 0")) })
+    finite(v, opt).and_then(|v| {
+        if v > 0.0 {
+            Ok(v)
+        } else {
+            Err(anyhow!("option {opt}: must be > 0"))
+        }
+    })
 }
 
 fn non_negative(v: f32, opt: &str) -> Result<f32> {
-    finite(v, opt).and_then(|v| if v >= 0.0 { Ok(v) } else { Err(anyhow!("option {opt}: must be >= 0")) })
+    finite(v, opt).and_then(|v| {
+        if v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(anyhow!("option {opt}: must be >= 0"))
+        }
+    })
 }
 
 #[cfg(test)]
@@ -223,7 +240,9 @@ mod tests {
 
     #[test]
     fn appnote_command_line() {
-        let a = p("-filter occlusion -maxsolidangle 0.03 -sides both a.ptc b.ptc out.ptc").unwrap().unwrap();
+        let a = p("-filter occlusion -maxsolidangle 0.03 -sides both a.ptc b.ptc out.ptc")
+            .unwrap()
+            .unwrap();
         assert_eq!(a.filter, Filter::Occlusion);
         assert_eq!(a.sources, ["a.ptc", "b.ptc"]);
         assert!(a.positions.is_empty());
@@ -247,13 +266,24 @@ mod tests {
 
     #[test]
     fn errors_are_clear() {
-        let e = p("-filter occlusion -maxsolidangle x a b").unwrap_err().to_string();
+        let e = p("-filter occlusion -maxsolidangle x a b")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("-maxsolidangle") && e.contains("`x`"), "{e}");
-        assert!(p("-filter occlusion -bogus 1 a b").unwrap_err().to_string().contains("-bogus"));
+        assert!(p("-filter occlusion -bogus 1 a b")
+            .unwrap_err()
+            .to_string()
+            .contains("-bogus"));
         assert!(p("a.ptc b.ptc").unwrap_err().to_string().contains("-filter"));
-        assert!(p("-filter occlusion out.ptc").unwrap_err().to_string().contains("source"));
+        assert!(p("-filter occlusion out.ptc")
+            .unwrap_err()
+            .to_string()
+            .contains("source"));
         assert!(p("-filter occlusion -clamp 2 a b").is_err());
-        assert!(p("-filter occlusion a b -maxdist").unwrap_err().to_string().contains("needs a value"));
+        assert!(p("-filter occlusion a b -maxdist")
+            .unwrap_err()
+            .to_string()
+            .contains("needs a value"));
         assert!(p("-filter occlusion -help").unwrap().is_none());
     }
 }

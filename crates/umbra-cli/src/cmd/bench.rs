@@ -1,0 +1,222 @@
+//! `umbra bench occlusion`: point-based occlusion against the ray-traced reference on
+//! mesh-on-plane clouds (the bundled bunny and teapot), as issue "occlusion engine" asks:
+//!
+//! - octree build time and points/s;
+//! - point-based receivers/s for clamp 0 and 1 at maxsolidangle 0.01, 0.03 and 0.1, each with
+//!   its RMSE against a converged ray-traced reference;
+//! - ray-traced receivers/s at 64, 256 and 1024 stratified cosine-weighted rays, with RMSE;
+//! - the speed ratio point-based / ray-traced at equal RMSE (log-log interpolation of the
+//!   ray-traced curve), and peak memory per point.
+//!
+//! The reference is the ray tracer at `-reference` rays (default 4096) with a different seed
+//! offset from the measured ray-traced runs, so that their errors are independent.
+//! Everything is deterministic. Run with `cargo run --release -- bench occlusion`.
+
+use super::ptfilter::{receivers, SourceDisks};
+use anyhow::{anyhow, bail, Result};
+use std::time::Instant;
+use umbra_engine::{OcclusionSettings, Receiver};
+use umbra_pointcloud::mesh;
+
+struct Opts {
+    points: usize,
+    receivers: usize,
+    reference: u32,
+    scenes: Vec<String>,
+}
+
+fn parse(args: &[String]) -> Result<Opts> {
+    let mut o = Opts {
+        points: 500_000,
+        receivers: 100_000,
+        reference: 4096,
+        scenes: vec![],
+    };
+    let mut i = 0;
+    while i < args.len() {
+        let a = args[i].as_str();
+        let mut val = || -> Result<usize> {
+            i += 1;
+            let v = args.get(i).ok_or_else(|| anyhow!("{a} needs a value"))?;
+            v.parse().map_err(|_| anyhow!("{a}: `{v}` is not a whole number"))
+        };
+        match a {
+            "-points" => o.points = val()?,
+            "-receivers" => o.receivers = val()?,
+            "-reference" => o.reference = val()? as u32,
+            "bunny" | "teapot" => o.scenes.push(a.to_string()),
+            _ => bail!(
+                "usage: umbra bench occlusion [bunny] [teapot] [-points n] [-receivers n] [-reference rays]"
+            ),
+        }
+        i += 1;
+    }
+    if o.scenes.is_empty() {
+        o.scenes = vec!["bunny".into(), "teapot".into()];
+    }
+    Ok(o)
+}
+
+pub fn run(args: &[String]) -> Result<()> {
+    match args.first().map(|s| s.as_str()) {
+        Some("occlusion") => occlusion(&parse(&args[1..])?),
+        _ => bail!("usage: umbra bench occlusion [options]"),
+    }
+}
+
+fn rmse(a: &[f32], b: &[f32]) -> (f64, f64) {
+    let n = a.len() as f64;
+    let (mut se, mut sum) = (0.0f64, 0.0f64);
+    for (x, y) in a.iter().zip(b) {
+        let d = *x as f64 - *y as f64;
+        se += d * d;
+        sum += d;
+    }
+    ((se / n).sqrt(), sum / n)
+}
+
+/// Peak resident memory of this process so far, in bytes (Linux `VmHWM`), if known.
+pub fn peak_rss() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// Receivers/s of the ray tracer at the given RMSE, interpolated log-log on its measured curve
+/// (extrapolated beyond the ends, which the output marks).
+fn rt_speed_at(curve: &[(f64, f64)], e: f64) -> (f64, bool) {
+    // curve: (rmse, receivers/s), rmse decreasing with more rays.
+    let mut c = curve.to_vec();
+    c.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let (lo, hi, extrapolated) = if e >= c[0].0 {
+        (c[0], c[1], e > c[0].0)
+    } else if e <= c[c.len() - 1].0 {
+        (c[c.len() - 2], c[c.len() - 1], e < c[c.len() - 1].0)
+    } else {
+        let k = c.windows(2).position(|w| e <= w[0].0 && e >= w[1].0).unwrap_or(0);
+        (c[k], c[k + 1], false)
+    };
+    let t = (e.ln() - lo.0.ln()) / (hi.0.ln() - lo.0.ln());
+    ((lo.1.ln() + t * (hi.1.ln() - lo.1.ln())).exp(), extrapolated)
+}
+
+fn occlusion(o: &Opts) -> Result<()> {
+    println!(
+        "umbra bench occlusion: {} threads, ~{} disks, {} receivers, reference {} rays",
+        rayon::current_num_threads(),
+        o.points,
+        o.receivers,
+        o.reference
+    );
+    for name in &o.scenes {
+        let file = super::demo::examples_dir()
+            .join("meshes")
+            .join(match name.as_str() {
+                "bunny" => "bunny_lowres.obj",
+                _ => "utah_teapot.obj",
+            });
+        let mut m = mesh::load_mesh(&file)?;
+        m.add_ground_plane(0.5);
+        let cloud = mesh::mesh_to_cloud(&m, Some(super::demo::spacing_for(&m, o.points)));
+        let disks = SourceDisks::from_cloud(&cloud, name)?;
+        let all = receivers(&cloud, name, true)?;
+        let step = (all.len() / o.receivers.max(1)).max(1);
+        let recv: Vec<Receiver> = all.iter().step_by(step).take(o.receivers).copied().collect();
+        println!(
+            "\n## {name} on a plane: {} disks, {} receivers",
+            cloud.len(),
+            recv.len()
+        );
+
+        let t = Instant::now();
+        let octree = umbra_engine::Octree::build(&disks.disks(), &Default::default())?;
+        let bt = t.elapsed().as_secs_f64();
+        println!(
+            "octree build: {:.3} s, {:.0} points/s",
+            bt,
+            cloud.len() as f64 / bt
+        );
+
+        let t = Instant::now();
+        let bvh = umbra_engine::DiskBvh::build(&disks.disks())?;
+        println!("bvh build: {:.3} s", t.elapsed().as_secs_f64());
+
+        let base = OcclusionSettings::default();
+        // The converged reference, with seeds offset so its noise is independent of the runs below.
+        let ref_recv: Vec<Receiver> = recv
+            .iter()
+            .map(|r| Receiver {
+                seed: r.seed ^ 0x5bd1_e995,
+                ..*r
+            })
+            .collect();
+        let t = Instant::now();
+        let reference: Vec<f32> = umbra_engine::raytrace_batch(&bvh, &ref_recv, &base, o.reference, &|_| {})
+            .iter()
+            .map(|r| r.occlusion)
+            .collect();
+        println!(
+            "reference ({} rays): {:.1} s",
+            o.reference,
+            t.elapsed().as_secs_f64()
+        );
+
+        println!("\n| method | receivers/s | RMSE | mean error |");
+        println!("| --- | ---: | ---: | ---: |");
+        let mut curve = Vec::new();
+        for rays in [64u32, 256, 1024] {
+            let t = Instant::now();
+            let r = umbra_engine::raytrace_batch(&bvh, &recv, &base, rays, &|_| {});
+            let s = t.elapsed().as_secs_f64();
+            let v: Vec<f32> = r.iter().map(|x| x.occlusion).collect();
+            let (e, bias) = rmse(&v, &reference);
+            let rps = recv.len() as f64 / s;
+            curve.push((e, rps));
+            println!("| ray traced, {rays} rays | {rps:.0} | {e:.4} | {bias:+.4} |");
+        }
+        let mut pb = Vec::new();
+        for clamp in [false, true] {
+            for msa in [0.01f32, 0.03, 0.1] {
+                let s = OcclusionSettings {
+                    clamp,
+                    maxsolidangle: msa,
+                    ..base.clone()
+                };
+                let t = Instant::now();
+                let r = umbra_engine::occlusion_batch(&octree, &recv, &s, &|_| {});
+                let secs = t.elapsed().as_secs_f64();
+                let v: Vec<f32> = r.iter().map(|x| x.occlusion).collect();
+                let (e, bias) = rmse(&v, &reference);
+                let rps = recv.len() as f64 / secs;
+                pb.push((clamp, msa, e, rps));
+                println!(
+                    "| point-based, clamp {}, maxsolidangle {msa} | {rps:.0} | {e:.4} | {bias:+.4} |",
+                    clamp as u8
+                );
+            }
+        }
+        println!("\nspeed ratio point-based / ray-traced at equal RMSE:");
+        for (clamp, msa, e, rps) in pb {
+            let (rt, extra) = rt_speed_at(&curve, e);
+            println!(
+                "  clamp {} maxsolidangle {msa}: {:.1}x{}",
+                clamp as u8,
+                rps / rt,
+                if extra {
+                    " (ray-traced curve extrapolated)"
+                } else {
+                    ""
+                }
+            );
+        }
+        if let Some(peak) = peak_rss() {
+            println!(
+                "peak memory: {:.1} MB, {:.0} bytes per disk",
+                peak as f64 / 1e6,
+                peak as f64 / cloud.len() as f64
+            );
+        }
+    }
+    Ok(())
+}
