@@ -62,7 +62,7 @@ const EPS_REL: f32 = 1e-6;
 const COPLANAR_RADIUS_FRACTION: f32 = 1e-2;
 /// `|n_disk · n_receiver|` at or above this counts as parallel (2.6°).
 const COPLANAR_COS: f32 = 0.999;
-/// PCG stream of the ray jitter.
+/// Salt of the per-receiver ray pattern (kept apart from the `samplebase` jitter's).
 const RAY_STREAM: u32 = 0x0ccf_0001;
 
 /// A disk as the traversal reads it, in BVH primitive order (32 bytes, one half cache line).
@@ -190,7 +190,8 @@ impl DiskBvh {
             params.search_depth_threshold,
         );
         ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
-        let bvh = bvh2_to_cwbvh(&bvh2, params.max_prims_per_leaf.clamp(1, 3), true, false);
+        let mut bvh = bvh2_to_cwbvh(&bvh2, params.max_prims_per_leaf.clamp(1, 3), true, false);
+        drop(bvh2);
 
         let prims = bvh
             .primitive_indices
@@ -205,6 +206,8 @@ impl DiskBvh {
                 }
             })
             .collect();
+        // `prims` mirrors the primitive order (and holds the original indices).
+        bvh.primitive_indices = Vec::new();
         Ok(DiskBvh {
             bvh,
             prims,
@@ -871,6 +874,42 @@ mod tests {
         let on = Vec3::new(0.0, 0.0, 2.0);
         let h = bvh.closest_hit_from_surface(on, -Vec3::Z, 0.1, -Vec3::Z, 1e30, HitSides::Both, u32::MAX);
         assert_eq!(h.map(|h| h.disk), Some(0));
+    }
+
+    #[test]
+    fn bvh_agrees_with_brute_force() {
+        // Random disks of varied size and orientation; random rays. The BVH's closest hit must be
+        // the brute-force closest hit over all disks with the same ray/disk test.
+        let mut rng = Pcg32::new(5, 5);
+        let mut r3 = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 - Vec3::ONE;
+        let mut sc = Scene::default();
+        for k in 0..3000 {
+            let p = r3() * 3.0;
+            let n = r3().normalize_or(Vec3::Z);
+            let rad = 0.02 + 0.3 * (k % 7) as f32 / 7.0;
+            sc.add(p, n, rad);
+        }
+        let bvh = sc.bvh();
+        let mut hits = 0;
+        for k in 0..3000u32 {
+            let o = r3() * 3.5;
+            let d = r3().normalize_or(Vec3::X);
+            let sides = [HitSides::Front, HitSides::Back, HitSides::Both][k as usize % 3];
+            let skip = if k % 5 == 0 { k % 3000 } else { u32::MAX };
+            let q = bvh.query(o, d, sides, skip);
+            let mut best: Option<Hit> = None;
+            for p in &bvh.prims {
+                let t = q.intersect(p, 1e30);
+                if t < best.map_or(1e30, |h| h.t) {
+                    best = Some(Hit { disk: p.index, t });
+                }
+            }
+            let got = bvh.closest_hit(o, d, 1e30, sides, skip);
+            assert_eq!(got, best, "ray {k}");
+            assert_eq!(bvh.occluded(o, d, 1e30, sides, skip), best.is_some());
+            hits += best.is_some() as u32;
+        }
+        assert!(hits > 500, "{hits}");
     }
 
     #[test]
