@@ -10,6 +10,7 @@ const USAGE: &str =
 pub fn run(args: &[String]) -> Result<()> {
     let mut files = Vec::new();
     let mut spacing = None;
+    let mut ground = false;
     let mut i = 0;
     while i < args.len() {
         match args[i].as_str() {
@@ -26,6 +27,7 @@ pub fn run(args: &[String]) -> Result<()> {
                 }
                 spacing = Some(s);
             }
+            "-groundplane" | "--groundplane" => ground = true,
             "-h" | "-help" | "--help" => {
                 println!("{USAGE}");
                 return Ok(());
@@ -39,11 +41,14 @@ pub fn run(args: &[String]) -> Result<()> {
         bail!("{USAGE}");
     };
     let cloud = if umbra_pointcloud::mesh::is_mesh_file(input)? {
-        let mesh = umbra_pointcloud::mesh::load_mesh(input)?;
+        let mut mesh = umbra_pointcloud::mesh::load_mesh(input)?;
+        if ground {
+            mesh.add_ground_plane(0.5);
+        }
         umbra_pointcloud::mesh::mesh_to_cloud(&mesh, spacing)
     } else {
-        if spacing.is_some() {
-            bail!("-spacing applies to mesh inputs only; {input} is a point cloud");
+        if spacing.is_some() || ground {
+            bail!("-spacing and -groundplane apply to mesh inputs only; {input} is a point cloud");
         }
         umbra_pointcloud::read_cloud(input)?
     };
