@@ -11,7 +11,10 @@ use umbra_engine::{occlusion_batch, OcclusionSettings, Octree, OctreeSettings};
 
 fn main() {
     let threads: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(2);
-    rayon::ThreadPoolBuilder::new().num_threads(threads).build_global().unwrap();
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build_global()
+        .unwrap();
     let g = testgeom::sphere_on_plane(100_000, 4.0, 632);
     let t0 = Instant::now();
     let tree = Octree::build(&g.disks(), &OctreeSettings::default()).unwrap();

@@ -5,7 +5,8 @@
 //! For one receiver (moved `bias` along `n`, jittered by `samplebase` in its tangent plane,
 //! deterministically from its seed), from the root: a node is skipped when its AABB lies entirely below the
 //! tangent plane (`max over the box of n·(x − p) ≤ 0`) or beyond `maxdist`; when the receiver
-//! is outside the AABB and the node's estimated solid angle `Ω = a(−ω)/d²` (its projected-area
+//! is outside the AABB, the node's bounding sphere is small enough ([`CLUSTER_EXTENT`]) and the
+//! node's estimated solid angle `Ω = a(−ω)/d²` (its projected-area
 //! lobe, [`crate::sh::ClusterLobe`], towards the receiver, negative values clamped to 0; `a(ω)`
 //! for hitsides back, `a(ω) + a(−ω)` for both)
 //! is below `maxsolidangle`, the node is used whole; else its children (or, in a leaf, its
@@ -34,6 +35,12 @@ use crate::types::{OcclusionResult, Receiver};
 /// Disks seen under a larger projected solid angle (sr) are evaluated exactly.
 pub const NEAR_SOLID_ANGLE: f32 = 0.05;
 
+/// A cluster is used whole only if also `(R/d)² < CLUSTER_EXTENT · maxsolidangle` (`R` the radius
+/// of its bounding sphere around the centroid, `d` the distance to the centroid): a large flat
+/// cluster seen nearly edge-on has a small projected solid angle but is badly represented by one
+/// square at its centroid.
+pub const CLUSTER_EXTENT: f32 = 2.0;
+
 /// Receivers per parallel work item in [`occlusion_batch`].
 const CHUNK: usize = 256;
 
@@ -43,6 +50,8 @@ const CHUNK: usize = 256;
 pub struct Scratch {
     stack: Vec<u32>,
     raster: Raster,
+    /// Nodes visited and contributions made by the queries so far (for profiling).
+    pub counters: [u64; 2],
 }
 
 impl Scratch {
@@ -51,13 +60,9 @@ impl Scratch {
         Scratch {
             stack: Vec::with_capacity(256),
             raster: Raster::new(settings.rasterresolution),
+            counters: [0; 2],
         }
     }
-}
-
-fn kk() -> f32 {
-    static B: std::sync::OnceLock<f32> = std::sync::OnceLock::new();
-    *B.get_or_init(|| std::env::var("KSIZE").ok().and_then(|v| v.parse().ok()).unwrap_or(1e30))
 }
 
 /// Receiver-dependent constants of one query.
@@ -187,7 +192,7 @@ impl Octree {
             maxdist: s.maxdist,
             maxdist2: s.maxdist * s.maxdist,
             maxsa: s.maxsolidangle,
-            max_size: s.maxsolidangle * kk(),
+            max_size: s.maxsolidangle * CLUSTER_EXTENT,
             even,
             odd,
             lobe_pos,
@@ -201,7 +206,13 @@ impl Octree {
                 scratch.raster = Raster::new(s.rasterresolution);
             }
             scratch.raster.clear();
-            self.traverse(&q, s, &mut scratch.stack, &mut Rast(&mut scratch.raster));
+            self.traverse(
+                &q,
+                s,
+                &mut scratch.stack,
+                &mut scratch.counters,
+                &mut Rast(&mut scratch.raster),
+            );
             let (occ, e) = scratch.raster.resolve(s.envdirs);
             let envdir = if s.envdirs { world_dir(&q, e) } else { n };
             OcclusionResult {
@@ -213,7 +224,7 @@ impl Octree {
                 occ: 0.0,
                 dir: Vec3::ZERO,
             };
-            self.traverse(&q, s, &mut scratch.stack, &mut sum);
+            self.traverse(&q, s, &mut scratch.stack, &mut scratch.counters, &mut sum);
             let envdir = if s.envdirs {
                 let e = (2.0 / 3.0) * n - sum.dir;
                 if e.dot(n) > 1e-6 {
@@ -232,13 +243,21 @@ impl Octree {
     }
 
     #[inline(always)]
-    fn traverse<S: Sink>(&self, q: &Query, s: &OcclusionSettings, stack: &mut Vec<u32>, sink: &mut S) {
+    fn traverse<S: Sink>(
+        &self,
+        q: &Query,
+        s: &OcclusionSettings,
+        stack: &mut Vec<u32>,
+        counters: &mut [u64; 2],
+        sink: &mut S,
+    ) {
         let nodes = &self.nodes[..];
         let disks = &self.disks[..];
         stack.clear();
         stack.push(0);
         while let Some(i) = stack.pop() {
             let node = &nodes[i as usize];
+            counters[0] += 1;
             let rel = node.center - q.p;
             // Entirely below the tangent plane: the box's highest point is not above it.
             if q.n.dot(rel) + q.n_abs.dot(node.half) <= q.eps {
@@ -260,6 +279,7 @@ impl Octree {
                 let straddles = q.limited && (rel.abs() + node.half).length_squared() > q.maxdist2;
                 if omega < q.maxsa && node.radius2 < q.max_size * d2 && !straddles {
                     if omega > 0.0 {
+                        counters[1] += 1;
                         sink.add(q, w, omega, s.falloff_weight(d));
                     }
                     continue;
@@ -294,6 +314,7 @@ impl Octree {
                 if omega > NEAR_SOLID_ANGLE || d < dk.radius + q.radius {
                     sink.near(q, dk, v, weight);
                 } else if omega > 0.0 {
+                    counters[1] += 1;
                     sink.add(q, v / d, omega, weight);
                 }
             }
@@ -311,33 +332,41 @@ fn world_dir(q: &Query, e: Vec3) -> Vec3 {
     }
 }
 
-/// Occlusion at many receivers in parallel (rayon, chunks of 256 receivers, one [`Scratch`] a
-/// work item). `progress` is called after each chunk, from any thread, with the number of
-/// receivers done so far. The results do not depend on the number of threads.
+/// Occlusion at many receivers in parallel (rayon). The receivers are processed in Morton
+/// order of their positions (for cache reuse between neighbours), in chunks of 256 with one
+/// [`Scratch`] a work item; the results come back in the receivers' order. `progress` is called
+/// after each chunk, from any thread, with the number of receivers done so far. Every receiver
+/// is computed on its own, so the results do not depend on the number of threads.
 pub fn occlusion_batch(
     octree: &Octree,
     receivers: &[Receiver],
     s: &OcclusionSettings,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Vec<OcclusionResult> {
-    let mut out = vec![
+    let order = octree.spatial_order(receivers.par_iter().map(|r| r.position));
+    let done = AtomicUsize::new(0);
+    let mut sorted = vec![
         OcclusionResult {
             occlusion: 0.0,
             envdir: Vec3::ZERO,
         };
         receivers.len()
     ];
-    let done = AtomicUsize::new(0);
-    out.par_chunks_mut(CHUNK)
-        .zip(receivers.par_chunks(CHUNK))
+    sorted
+        .par_chunks_mut(CHUNK)
+        .zip(order.par_chunks(CHUNK))
         .for_each_init(
             || Scratch::new(s),
-            |scratch, (o, r)| {
-                for (oi, ri) in o.iter_mut().zip(r) {
-                    *oi = octree.occlusion(ri, s, scratch);
+            |scratch, (o, idx)| {
+                for (oi, &i) in o.iter_mut().zip(idx) {
+                    *oi = octree.occlusion(&receivers[i as usize], s, scratch);
                 }
-                progress(done.fetch_add(r.len(), Ordering::Relaxed) + r.len());
+                progress(done.fetch_add(idx.len(), Ordering::Relaxed) + idx.len());
             },
         );
+    let mut out = sorted.clone();
+    for (k, &i) in order.iter().enumerate() {
+        out[i as usize] = sorted[k];
+    }
     out
 }

@@ -411,6 +411,25 @@ impl Octree {
         self.rank.get(index as usize).copied()
     }
 
+    /// The indices of `positions` sorted along a Morton curve in the octree's bound (ties by
+    /// index, so deterministic): queries in this order reuse the cached nodes of their neighbours.
+    pub fn spatial_order(&self, positions: impl IndexedParallelIterator<Item = Vec3>) -> Vec<u32> {
+        let root = &self.nodes[0];
+        let lo = root.center - root.half;
+        let scale = (1u64 << 21) as f32 / (2.0 * root.half.max_element()).max(f32::MIN_POSITIVE);
+        let top = Vec3::splat(((1 << 21) - 1) as f32);
+        let mut keys: Vec<(u64, u32)> = positions
+            .enumerate()
+            .map(|(i, p)| {
+                let q = ((p - lo) * scale).clamp(Vec3::ZERO, top);
+                let c = spread(q.x as u64) << 2 | spread(q.y as u64) << 1 | spread(q.z as u64);
+                (c, i as u32)
+            })
+            .collect();
+        keys.par_sort_unstable();
+        keys.into_iter().map(|k| k.1).collect()
+    }
+
     /// Per-node lobes of `Σ A_i·v_i·max(0, n_i·ω)` for per-disk values `v` given in the
     /// caller's order (one colour channel's radiosity for colour bleeding), in the form of
     /// [`Node::lobe`]; parallel to [`Octree::nodes`]. Deterministic (tree-order sums).
@@ -439,7 +458,10 @@ impl Octree {
             out[i] = s;
             vec_area[i] = m;
         }
-        out.iter().zip(&vec_area).map(|(s, &m)| ClusterLobe::new(m, s)).collect()
+        out.iter()
+            .zip(&vec_area)
+            .map(|(s, &m)| ClusterLobe::new(m, s))
+            .collect()
     }
 }
 

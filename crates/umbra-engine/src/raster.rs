@@ -185,16 +185,18 @@ impl RasterTables {
     }
 }
 
-/// The integral from −∞ to `u` of the unit tent `max(0, 1 − |u|)`.
+/// `⌊v⌋` for `v > −4096` without a libm call.
+#[inline(always)]
+fn floor(v: f32) -> i32 {
+    (v + 4096.0) as i32 - 4096
+}
+
+/// The integral from −∞ to `u` of the unit tent `max(0, 1 − |u|)` (branch-free).
 #[inline(always)]
 fn tent_cdf(u: f32) -> f32 {
     let v = u.clamp(-1.0, 1.0);
     let a = 1.0 - v.abs();
-    if v < 0.0 {
-        0.5 * a * a
-    } else {
-        1.0 - 0.5 * a * a
-    }
+    0.5 + (0.5 - 0.5 * a * a).copysign(v)
 }
 
 /// A per-thread coverage buffer over shared [`RasterTables`].
@@ -291,10 +293,11 @@ impl Raster {
         let r = h + 1.0;
         let crossed = x - r < 0.0 || x + r > res || y + r > res || (face == 0 && y - r < 0.0);
         let n = t.res as i32;
-        let ix0 = ((x - r - 0.5).ceil() as i32).max(0);
-        let ix1 = ((x + r - 0.5).floor() as i32 + 1).min(n);
-        let iy0 = ((y - r - 0.5).ceil() as i32).max(row0 as i32);
-        let iy1 = ((y + r - 0.5).floor() as i32 + 1).min(n);
+        let off = t.face_offset(face);
+        let ix0 = (floor(x - r - 0.5) + 1).max(0);
+        let ix1 = (floor(x + r - 0.5) + 1).min(n);
+        let iy0 = (floor(y - r - 0.5) + 1).max(row0 as i32);
+        let iy1 = (floor(y + r - 0.5) + 1).min(n);
         if ix0 >= ix1 || iy0 >= iy1 {
             return crossed;
         }
@@ -303,7 +306,6 @@ impl Raster {
             let c = ix as f32 + 0.5;
             self.span[k] = weight * (tent_cdf(x + h - c) - tent_cdf(x - h - c));
         }
-        let off = t.face_offset(face);
         for iy in iy0..iy1 {
             let c = iy as f32 + 0.5;
             let oy = tent_cdf(y + h - c) - tent_cdf(y - h - c);
@@ -343,7 +345,7 @@ impl Raster {
             }
             let den = m.dot(u);
             let th = num / den;
-            if !(th > min_t) {
+            if th.is_nan() || th <= min_t {
                 continue;
             }
             let dist = (u * th - c).length();

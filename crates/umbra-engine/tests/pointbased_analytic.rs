@@ -70,7 +70,10 @@ fn disk_on_axis() {
             let o = query(&t, &r, &fine(clamp, 0.005)).occlusion;
             assert!((o - expect).abs() < 0.01, "h={h} clamp={clamp}: {o} vs {expect}");
             let o = query(&t, &r, &settings(clamp)).occlusion;
-            assert!((o - expect).abs() < 0.025, "default, h={h} clamp={clamp}: {o} vs {expect}");
+            assert!(
+                (o - expect).abs() < 0.025,
+                "default, h={h} clamp={clamp}: {o} vs {expect}"
+            );
         }
     }
 }
@@ -124,7 +127,11 @@ fn hitsides_one_sided_wall() {
     let t = build(&testgeom::tiled_disk(Vec3::Z, Vec3::Z, 1.0, 4000));
     let r = receiver(Vec3::ZERO, Vec3::Z);
     for clamp in [false, true] {
-        for (sides, expect) in [(HitSides::Front, 0.0), (HitSides::Back, 0.5), (HitSides::Both, 0.5)] {
+        for (sides, expect) in [
+            (HitSides::Front, 0.0),
+            (HitSides::Back, 0.5),
+            (HitSides::Both, 0.5),
+        ] {
             let s = OcclusionSettings {
                 hitsides: sides,
                 ..settings(clamp)
@@ -141,7 +148,12 @@ fn maxdist_and_falloff() {
     // maxdist 1.2 (w = 1 for d ≤ 1.2, else 0; in closed form ρ²/(ρ² + h²) with ρ² = 1.2² − h²),
     // exponential falloff w = exp(−2d), and power falloff w = (1 − d/1.5)^f for f = 1, 2.
     let (h, radius) = (0.5f32, 2.0f32);
-    let t = build(&testgeom::tiled_disk(Vec3::new(0.0, 0.0, h), -Vec3::Z, radius, 12_000));
+    let t = build(&testgeom::tiled_disk(
+        Vec3::new(0.0, 0.0, h),
+        -Vec3::Z,
+        radius,
+        12_000,
+    ));
     let r = receiver(Vec3::ZERO, Vec3::Z);
     let (hd, rd) = (h as f64, radius as f64);
     let cases: Vec<(OcclusionSettings, f64)> = vec![
@@ -208,6 +220,7 @@ fn bent_normal_beside_a_wall() {
     assert!(wall.normals[0].dot(-Vec3::X) > 0.99);
     let t = build(&wall);
     let mut expect = glam::DVec3::ZERO;
+    let mut free = 0.0;
     let (nt, np) = (400, 800);
     for i in 0..nt {
         let z = (i as f64 + 0.5) / nt as f64; // cos θ, uniform in dω on the hemisphere
@@ -221,9 +234,12 @@ fn bent_normal_beside_a_wall() {
             };
             if !hit {
                 expect += z * w;
+                free += z;
             }
         }
     }
+    // occ = 1 − (1/π) ∫_unoccluded cos θ dω, with dω = d(cos θ) dφ.
+    let expect_occ = 1.0 - free / (nt as f64) * std::f64::consts::TAU / np as f64 / std::f64::consts::PI;
     let expect = expect.normalize().as_vec3();
     let infinite = Vec3::new(-2.0 / 3.0, 0.0, std::f32::consts::PI / 3.0).normalize();
     let lean = expect.dot(infinite).acos().to_degrees();
@@ -236,7 +252,11 @@ fn bent_normal_beside_a_wall() {
     let res = query(&t, &r, &s);
     let angle = res.envdir.dot(expect).clamp(-1.0, 1.0).acos().to_degrees();
     assert!(angle < 5.0, "envdir {} vs {expect}: {angle}°", res.envdir);
-    assert!((res.occlusion - 0.5).abs() < 0.03, "{}", res.occlusion);
+    assert!(
+        (res.occlusion as f64 - expect_occ).abs() < 0.03,
+        "{} vs {expect_occ}",
+        res.occlusion
+    );
     // clamp 0's estimate is coarser but leans the same way.
     let s0 = OcclusionSettings { clamp: false, ..s };
     let e0 = query(&t, &r, &s0).envdir;
@@ -284,7 +304,10 @@ fn thread_count_does_not_change_results() {
         let b = two.install(|| occlusion_batch(&t, &rs, &s, &|_| {}));
         for (x, y) in a.iter().zip(&b) {
             assert_eq!(x.occlusion.to_bits(), y.occlusion.to_bits());
-            assert_eq!(x.envdir.to_array().map(f32::to_bits), y.envdir.to_array().map(f32::to_bits));
+            assert_eq!(
+                x.envdir.to_array().map(f32::to_bits),
+                y.envdir.to_array().map(f32::to_bits)
+            );
         }
         assert!(a.iter().any(|o| o.occlusion > 0.2));
     }
