@@ -89,4 +89,23 @@ fn main() {
             "; peak not resettable"
         }
     );
+
+    // For comparison: binary PLY and gzip .ptc (not required to be fast).
+    for name in ["speed.ply", "speed.ptc.gz"] {
+        let p = dir.path().join(name);
+        let t = Instant::now();
+        write_cloud(&p, &back).expect("write");
+        let wt = t.elapsed().as_secs_f64();
+        let mb = std::fs::metadata(&p).expect("size").len() as f64 / 1e6;
+        let t = Instant::now();
+        let again = read_cloud(&p).expect("read");
+        let rt = t.elapsed().as_secs_f64();
+        assert_eq!(again.len(), n);
+        println!(
+            "{name}: {mb:.1} MB, write {:.0} MB/s, read {:.0} MB/s",
+            mb / wt,
+            mb / rt
+        );
+        std::fs::remove_file(&p).expect("remove");
+    }
 }

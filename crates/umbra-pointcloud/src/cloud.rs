@@ -13,11 +13,17 @@ use std::fmt;
 /// The type of a channel; each is a fixed number of f32.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ChannelType {
+    /// One float.
     Float,
+    /// An RGB colour (3 floats).
     Color,
+    /// A point (3 floats).
     Point,
+    /// A vector (3 floats).
     Vector,
+    /// A normal (3 floats).
     Normal,
+    /// A 4×4 matrix (16 floats).
     Matrix,
 }
 
@@ -66,7 +72,9 @@ impl fmt::Display for ChannelType {
 /// A named channel and where its floats start within a point's channel data.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Channel {
+    /// The channel's name (`_area`, `_radiosity`, ...).
     pub name: String,
+    /// The channel's type.
     pub ty: ChannelType,
     /// Offset in floats from the start of the point's channel data.
     pub offset: usize,
@@ -75,7 +83,9 @@ pub struct Channel {
 /// Header data of a `.ptc` file that has no meaning for the engine but is kept.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PtcMeta {
+    /// The world-to-eye matrix (16 floats as stored).
     pub world_to_eye: [f32; 16],
+    /// The eye-to-screen matrix (16 floats as stored).
     pub eye_to_screen: [f32; 16],
     /// Image width, height, depth (640 480 300 when unknown).
     pub format: [f32; 3],
@@ -115,13 +125,17 @@ pub(crate) type RawArrays<'a> = (
 /// A cloud of disks with typed, named channels.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PointCloud {
+    /// Disk centres `P`.
     pub positions: Vec<[f32; 3]>,
+    /// Disk normals `N` (unit, or zero).
     pub normals: Vec<[f32; 3]>,
+    /// Disk radii.
     pub radii: Vec<f32>,
     channels: Vec<Channel>,
     floats_per_point: usize,
     /// Channel floats, `floats_per_point` per point, in channel order.
     data: Vec<f32>,
+    /// `.ptc` header data kept for round trips.
     pub meta: PtcMeta,
 }
 
@@ -158,18 +172,22 @@ impl PointCloud {
         self.data.extend_from_slice(channel_data);
     }
 
+    /// Number of points.
     pub fn len(&self) -> usize {
         self.positions.len()
     }
 
+    /// Whether the cloud has no points.
     pub fn is_empty(&self) -> bool {
         self.positions.is_empty()
     }
 
+    /// The channels, in order.
     pub fn channels(&self) -> &[Channel] {
         &self.channels
     }
 
+    /// Channel floats per point.
     pub fn floats_per_point(&self) -> usize {
         self.floats_per_point
     }
@@ -184,6 +202,7 @@ impl PointCloud {
         &self.data
     }
 
+    /// All channel floats, interleaved per point, for changing values in place.
     pub fn data_mut(&mut self) -> &mut [f32] {
         &mut self.data
     }

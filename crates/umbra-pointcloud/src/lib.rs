@@ -6,6 +6,8 @@
 //! Every reader validates what it reads and reports problems as a [`PointCloudError`] whose
 //! message names the file and the byte offset, point index or line; no input makes it panic.
 
+#![warn(missing_docs)]
+
 pub mod check;
 pub mod cloud;
 pub mod error;

@@ -42,7 +42,8 @@ fn len(a: [f64; 3]) -> f64 {
 }
 
 impl Mesh {
-    /// The three corners of triangle `t`.
+    /// The three corners of triangle `t` (panics when out of range; see
+    /// [`Mesh::checked_corners`]).
     pub fn corners(&self, t: usize) -> [[f32; 3]; 3] {
         let [i, j, k] = self.triangles[t];
         [
@@ -52,9 +53,18 @@ impl Mesh {
         ]
     }
 
-    /// The area of triangle `t`.
+    /// The corners of triangle `t`, or `None` when it or one of its indices is out of range.
+    pub fn checked_corners(&self, t: usize) -> Option<[[f32; 3]; 3]> {
+        let [i, j, k] = *self.triangles.get(t)?;
+        let p = |i: u32| self.positions.get(i as usize).copied();
+        Some([p(i)?, p(j)?, p(k)?])
+    }
+
+    /// The area of triangle `t` (0 for a triangle with indices out of range).
     pub fn triangle_area(&self, t: usize) -> f64 {
-        let [a, b, c] = self.corners(t);
+        let Some([a, b, c]) = self.checked_corners(t) else {
+            return 0.0;
+        };
         0.5 * len(cross(sub(b, a), sub(c, a)))
     }
 
@@ -162,7 +172,7 @@ pub fn mesh_area(mesh: &Mesh) -> f64 {
 pub struct MeshCloudStats {
     /// Triangles in the mesh.
     pub triangles: usize,
-    /// Degenerate (zero-area or non-finite) triangles skipped.
+    /// Degenerate (zero-area or non-finite, or with indices out of range) triangles skipped.
     pub degenerate: usize,
     /// Disks made.
     pub disks: usize,
@@ -187,7 +197,9 @@ pub fn mesh_to_cloud_with_stats(mesh: &Mesh, spacing: Option<f32>) -> (PointClou
     // Pass 1: each triangle's subdivision, to reserve exactly.
     let ks: Vec<usize> = (0..mesh.triangles.len())
         .map(|t| {
-            let [a, b, c] = mesh.corners(t);
+            let Some([a, b, c]) = mesh.checked_corners(t) else {
+                return 0;
+            };
             let (e1, e2, e3) = (sub(b, a), sub(c, a), sub(c, b));
             let area = 0.5 * len(cross(e1, e2));
             if !(area > 0.0 && area.is_finite()) {
@@ -210,7 +222,9 @@ pub fn mesh_to_cloud_with_stats(mesh: &Mesh, spacing: Option<f32>) -> (PointClou
             stats.degenerate += 1;
             continue;
         }
-        let [a, b, c] = mesh.corners(t);
+        let Some([a, b, c]) = mesh.checked_corners(t) else {
+            continue;
+        };
         let (e1, e2) = (sub(b, a), sub(c, a));
         let nv = cross(e1, e2);
         let l = len(nv);

@@ -97,12 +97,46 @@ pub fn encode_normal(n: [f32; 3]) -> (u16, u16) {
     };
     // `as u16` saturates (NaN gives 0); adding 0.5 and truncating rounds these non-negative values.
     let z16 = ((z + 1.0) * (0.5 * 65535.0) + 0.5) as u16;
-    let phi = x.atan2(y) * (0.5 / std::f32::consts::PI) + 0.5;
+    let phi = atan2(x, y) * (0.5 / std::f32::consts::PI) + 0.5;
     let mut phi16 = (phi * 65535.0 + 0.5) as u16;
     if phi16 == 65535 && z16 == 65535 {
         phi16 = 0;
     }
     (phi16, z16)
+}
+
+/// `atan2(y, x)` in f32 by a minimax polynomial: error below 3.5e-7 rad (f32 rounding of the
+/// result near π is 1.2e-7), i.e. 0.004 of a `phi16` step, so at most a rare off-by-one code at
+/// a rounding boundary; about 3× faster than libm. Signs and zeros as `f32::atan2`; NaN is not
+/// handled (the encoder passes finite values).
+#[inline(always)]
+pub fn atan2(y: f32, x: f32) -> f32 {
+    use std::f32::consts::{FRAC_PI_2, PI};
+    let (ax, ay) = (x.abs(), y.abs());
+    let (mn, mx) = if ax < ay { (ax, ay) } else { (ay, ax) };
+    if mx == 0.0 {
+        // ±0 or ±π, as atan2 of zeros.
+        let r = if x.is_sign_negative() { PI } else { 0.0 };
+        return r.copysign(y);
+    }
+    let a = mn / mx;
+    let s = a * a;
+    let mut r = -0.004054556_f32;
+    r = r * s + 0.021862921;
+    r = r * s - 0.055912279;
+    r = r * s + 0.096421942;
+    r = r * s - 0.139086286;
+    r = r * s + 0.199465655;
+    r = r * s - 0.333298608;
+    r = r * s + 0.999999336;
+    r *= a;
+    if ay > ax {
+        r = FRAC_PI_2 - r;
+    }
+    if x.is_sign_negative() {
+        r = PI - r;
+    }
+    r.copysign(y)
 }
 
 #[cfg(test)]
@@ -131,6 +165,32 @@ mod tests {
         let (p, z) = encode_normal([0.0, -1e-9, 1.0]);
         assert_eq!((p, z), (0, 65535));
         assert_ne!(decode_normal(p, z), [0.0; 3]);
+    }
+
+    #[test]
+    fn fast_atan2_matches_libm() {
+        let mut worst = 0.0f64;
+        for i in 0..200_000 {
+            let t = i as f64 / 200_000.0 * std::f64::consts::TAU;
+            for r in [1.0f64, 1e-3, 7.5] {
+                let (y, x) = ((r * t.sin()) as f32, (r * t.cos()) as f32);
+                let want = (y as f64).atan2(x as f64);
+                worst = worst.max((atan2(y, x) as f64 - want).abs());
+            }
+        }
+        assert!(worst < 3.5e-7, "{worst}");
+        for (y, x) in [
+            (0.0f32, 0.0f32),
+            (-0.0, 0.0),
+            (0.0, -0.0),
+            (-0.0, -0.0),
+            (1.0, 0.0),
+            (-1.0, -0.0),
+            (0.0, -1.0),
+        ] {
+            assert_eq!(atan2(y, x), y.atan2(x), "{y} {x}");
+        }
+        assert_eq!(atan2(-1e-30, -1.0), -std::f32::consts::PI);
     }
 
     #[test]

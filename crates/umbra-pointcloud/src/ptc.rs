@@ -407,21 +407,25 @@ pub fn write_ptc_version(w: &mut dyn Write, cloud: &PointCloud, version: i32) ->
         }
         return Ok(());
     }
-    // Large clouds: a second thread encodes the next blocks while this one writes.
-    let (full_tx, full_rx) = mpsc::sync_channel::<Vec<u8>>(2);
+    // Large clouds: a second thread encodes the next blocks while this one writes, with three
+    // block buffers going round.
+    let (full_tx, full_rx) = mpsc::sync_channel::<Vec<u8>>(3);
     let (empty_tx, empty_rx) = mpsc::channel::<Vec<u8>>();
+    for _ in 0..3 {
+        let _ = empty_tx.send(vec![0u8; block * rs]);
+    }
     std::thread::scope(|scope| {
         scope.spawn(move || {
             for b in 0..nblocks {
-                let mut buf = empty_rx.try_recv().unwrap_or_default();
+                let Ok(mut buf) = empty_rx.recv() else { return }; // the writer failed
                 encode(b, &mut buf);
                 if full_tx.send(buf).is_err() {
-                    return; // the writer failed
+                    return;
                 }
             }
         });
-        // Owned here, so that an error below drops it and unblocks the encoder before the join.
-        let full_rx = full_rx;
+        // Owned here, so that an error below drops them and ends the encoder before the join.
+        let (full_rx, empty_tx) = (full_rx, empty_tx);
         for buf in full_rx.iter() {
             w.write_all(&buf)?;
             let _ = empty_tx.send(buf);
@@ -433,18 +437,23 @@ pub fn write_ptc_version(w: &mut dyn Write, cloud: &PointCloud, version: i32) ->
 #[inline(never)]
 fn encode_block(out: &mut [u8], rs: usize, pos: &[[f32; 3]], nrm: &[[f32; 3]], rad: &[f32], data: &[f32]) {
     let fpp = (rs - FIXED_POINT_BYTES) / 4;
-    for (k, rec) in out.chunks_exact_mut(rs).enumerate() {
-        let (head, chans) = rec.split_at_mut(FIXED_POINT_BYTES);
-        let p = pos[k];
+    let recs = out.chunks_exact_mut(rs);
+    let fixed = pos.iter().zip(nrm).zip(rad);
+    for (k, (rec, ((p, n), r))) in recs.zip(fixed).enumerate() {
+        let (phi, z) = encode_normal(*n);
+        let mut head = [0u8; FIXED_POINT_BYTES];
         head[0..4].copy_from_slice(&p[0].to_le_bytes());
         head[4..8].copy_from_slice(&p[1].to_le_bytes());
         head[8..12].copy_from_slice(&p[2].to_le_bytes());
-        let (phi, z) = encode_normal(nrm[k]);
         head[12..14].copy_from_slice(&phi.to_le_bytes());
         head[14..16].copy_from_slice(&z.to_le_bytes());
-        head[16..20].copy_from_slice(&rad[k].to_le_bytes());
-        for (c, v) in chans.chunks_exact_mut(4).zip(&data[k * fpp..(k + 1) * fpp]) {
-            c.copy_from_slice(&v.to_le_bytes());
+        head[16..20].copy_from_slice(&r.to_le_bytes());
+        let (h, chans) = rec.split_at_mut(FIXED_POINT_BYTES);
+        h.copy_from_slice(&head);
+        if let Some(vals) = data.get(k * fpp..(k + 1) * fpp) {
+            for (c, v) in chans.chunks_exact_mut(4).zip(vals) {
+                c.copy_from_slice(&v.to_le_bytes());
+            }
         }
     }
 }

@@ -159,3 +159,37 @@ fn bundled_bunny_loads() {
     assert_eq!(s.disks + s.degenerate, 3674);
     assert!((total_area(&c) - mesh_area(&m)).abs() < 1e-3 * mesh_area(&m));
 }
+
+#[test]
+fn odd_obj_files_never_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        "f 0 0 0",
+        "v 1 2 3\nf -5 1 2",
+        "v 1",
+        "v 1 2 3\nv 1 2 3\nv 1 2 3\nf 1// 2// 3//",
+        "v 1 2 3\nf 1 2",
+        "f",
+        "v nan inf 1\nv 0 0 0\nv 1 1 1\nf 1 2 3",
+        "v 1 2 3 4 5 6 7\nv 0 0 0\nv 1 0 0\nf 1 2 3 1 2 3 1",
+        "mtllib nope.mtl\nusemtl x\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/99/99 2 3",
+        "o\ng\ns off\nvt 1\nvn 1\nf 99999999999999999999 1 1",
+        "\u{0}\u{ff}garbage\nv 0 0 0\nf 1 1 1 1 1",
+    ];
+    for (k, text) in cases.iter().enumerate() {
+        let p = dir.path().join(format!("c{k}.obj"));
+        std::fs::write(&p, text).unwrap();
+        match load_mesh(&p) {
+            Ok(m) => {
+                let (c, s) = mesh_to_cloud_with_stats(&m, Some(0.5));
+                assert_eq!(s.triangles, m.triangles.len());
+                assert!(
+                    c.positions.iter().all(|p| p.iter().all(|v| v.is_finite())),
+                    "case {k}"
+                );
+            }
+            Err(e) => assert!(e.to_string().contains(&format!("c{k}.obj")), "case {k}: {e}"),
+        }
+    }
+}
