@@ -110,6 +110,7 @@ pub fn encode_normal(n: [f32; 3]) -> (u16, u16) {
 /// a rounding boundary; about 3× faster than libm. Signs and zeros as `f32::atan2`; NaN is not
 /// handled (the encoder passes finite values).
 #[inline(always)]
+#[allow(clippy::excessive_precision)] // the fitted coefficients, as printed by the fit
 pub fn atan2(y: f32, x: f32) -> f32 {
     use std::f32::consts::{FRAC_PI_2, PI};
     let (ax, ay) = (x.abs(), y.abs());
