@@ -397,6 +397,9 @@ impl RecordReader {
 
     /// Reads and discards the `count` records of `el`.
     pub fn skip_element(&mut self, src: &mut Source, el: &Element) -> Result<(), PointCloudError> {
+        if el.props.is_empty() {
+            return Ok(()); // records of no properties take no bytes, however many
+        }
         let (mut vals, mut starts) = (Vec::new(), Vec::new());
         for _ in 0..el.count {
             self.record(src, el, &mut vals, &mut starts)?;

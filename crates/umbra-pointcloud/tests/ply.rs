@@ -212,3 +212,11 @@ fn unwritable_channel_names_are_refused() {
     let mut out = Vec::new();
     assert!(write_ply(&mut out, &c, PlyFormat::BinaryLittleEndian).is_err());
 }
+
+#[test]
+fn empty_elements_with_huge_counts_are_quick() {
+    let text = "ply\nformat ascii 1.0\nelement nothing 1099511627775\nelement vertex 1\nproperty float x\n\
+                property float y\nproperty float z\nproperty float radius\nend_header\n1 2 3 0.5\n";
+    let (c, _) = read_ply_bytes("e.ply", text.as_bytes(), &ReadOptions::default()).unwrap();
+    assert_eq!(c.len(), 1);
+}
