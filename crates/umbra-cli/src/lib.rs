@@ -25,8 +25,23 @@ pub fn main_with(args: Vec<String>) -> i32 {
     match cmd::run(cmd, rest) {
         Ok(()) => 0,
         Err(e) => {
-            eprintln!("umbra {cmd}: error: {e:#}");
+            eprintln!("umbra {cmd}: error: {}", one_line(&e));
             1
         }
     }
+}
+
+/// The error and its causes on one line, leaving out a cause that its parent already says.
+pub fn one_line(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if !out.contains(&text) {
+            if !out.is_empty() {
+                out.push_str(": ");
+            }
+            out.push_str(&text);
+        }
+    }
+    out
 }

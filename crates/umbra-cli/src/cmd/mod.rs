@@ -32,6 +32,6 @@ pub fn run(cmd: &str, args: &[String]) -> Result<()> {
             println!("{USAGE}");
             Ok(())
         }
-        other => bail!("unknown command `{other}`\n{USAGE}"),
+        other => bail!("unknown command `{other}` (`umbra help` lists the commands)"),
     }
 }

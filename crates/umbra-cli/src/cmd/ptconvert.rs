@@ -18,7 +18,7 @@ pub fn run(args: &[String]) -> Result<()> {
                 i += 1;
                 let v = args
                     .get(i)
-                    .ok_or_else(|| anyhow!("-spacing needs a value\n{USAGE}"))?;
+                    .ok_or_else(|| anyhow!("-spacing needs a value"))?;
                 let s: f32 = v
                     .parse()
                     .map_err(|_| anyhow!("-spacing: `{v}` is not a number"))?;
@@ -32,13 +32,13 @@ pub fn run(args: &[String]) -> Result<()> {
                 println!("{USAGE}");
                 return Ok(());
             }
-            a if a.starts_with('-') && a.len() > 1 => bail!("unknown option `{a}`\n{USAGE}"),
+            a if a.starts_with('-') && a.len() > 1 => bail!("unknown option `{a}` (umbra ptconvert -help)"),
             a => files.push(a.to_string()),
         }
         i += 1;
     }
     let [input, output] = files.as_slice() else {
-        bail!("{USAGE}");
+        bail!("needs an input and an output file (umbra ptconvert -help)");
     };
     let cloud = if umbra_pointcloud::mesh::is_mesh_file(input)? {
         let mut mesh = umbra_pointcloud::mesh::load_mesh(input)?;
