@@ -122,8 +122,11 @@ pub struct NodeInfo {
 #[derive(Debug, Clone, Copy, Default)]
 #[repr(C)]
 pub struct LeafDisk {
+    /// Centre.
     pub position: Vec3,
+    /// Area.
     pub area: f32,
+    /// Unit normal (front side).
     pub normal: Vec3,
     /// `sqrt(area/π)`.
     pub radius: f32,

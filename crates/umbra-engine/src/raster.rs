@@ -99,7 +99,8 @@ impl RasterTables {
         let res = res.max(2);
         let side_row0 = res / 2;
         let side_rows = res - side_row0;
-        let n = res * res + SIDE_FACES * side_rows * res;
+        let stride = res + 2;
+        let n = stride * (res + 2) + SIDE_FACES * stride * (side_rows + 2);
         let mut t = RasterTables {
             res,
             side_row0,
@@ -124,8 +125,18 @@ impl RasterTables {
         let mut min_cos = 1.0f64;
         for face in 0..=SIDE_FACES {
             let row0 = if face == 0 { 0 } else { side_row0 };
-            for j in row0..res {
-                for i in 0..res {
+            for j in row0 as i64 - 1..=res as i64 {
+                for i in -1..=res as i64 {
+                    if j < row0 as i64 || j >= res as i64 || i < 0 || i >= res as i64 {
+                        // The one-pixel border: written by splats near the edge, never read.
+                        t.weight.push(0.0);
+                        for k in 0..3 {
+                            t.wdir[k].push(0.0);
+                            t.dir[k].push(0.0);
+                        }
+                        t.width.push(0.0);
+                        continue;
+                    }
                     let (u0, v0) = (-1.0 + i as f64 * ps, -1.0 + j as f64 * ps);
                     let (mut w, mut wd, mut sa) = (0.0, [0.0; 3], 0.0);
                     for sj in 0..sub {
@@ -170,17 +181,20 @@ impl RasterTables {
         t
     }
 
-    /// Number of pixels.
+    /// Number of pixels, borders included.
     pub fn pixels(&self) -> usize {
         self.weight.len()
     }
 
+    /// Offset of `face`'s pixel `(-1, row0 − 1)` (faces are stored with a one-pixel border,
+    /// rows of `res + 2`).
     #[inline(always)]
     fn face_offset(&self, face: usize) -> usize {
+        let stride = self.res + 2;
         if face == 0 {
             0
         } else {
-            self.res * self.res + (face - 1) * self.side_rows * self.res
+            stride * (self.res + 2) + (face - 1) * stride * (self.side_rows + 2)
         }
     }
 }
@@ -225,7 +239,8 @@ impl Raster {
         &self.tables
     }
 
-    /// The coverage of each pixel (unclamped).
+    /// The coverage of each pixel (unclamped), in the layout of the tables (faces with a
+    /// one-pixel border of weight 0).
     pub fn coverage(&self) -> &[f32] {
         &self.cov
     }
@@ -294,6 +309,27 @@ impl Raster {
         let crossed = x - r < 0.0 || x + r > res || y + r > res || (face == 0 && y - r < 0.0);
         let n = t.res as i32;
         let off = t.face_offset(face);
+        let stride = t.res + 2;
+        let (ic, jc) = (floor(x), floor(y));
+        if h < 0.5 && ic >= 0 && ic < n && jc >= row0 as i32 && jc < n {
+            // The common case: a 3×3 block around the centre pixel, borders absorbing overflow.
+            let mut wx = [0.0f32; 3];
+            let mut wy = [0.0f32; 3];
+            for k in 0..3 {
+                let cx = ic as f32 - 0.5 + k as f32;
+                wx[k] = weight * (tent_cdf(x + h - cx) - tent_cdf(x - h - cx));
+                let cy = jc as f32 - 0.5 + k as f32;
+                wy[k] = tent_cdf(y + h - cy) - tent_cdf(y - h - cy);
+            }
+            let base = off + (jc as usize - row0) * stride + ic as usize;
+            for (ky, wy) in wy.iter().enumerate() {
+                let row = &mut self.cov[base + ky * stride..base + ky * stride + 3];
+                for (c, wx) in row.iter_mut().zip(&wx) {
+                    *c += wy * wx;
+                }
+            }
+            return crossed;
+        }
         let ix0 = (floor(x - r - 0.5) + 1).max(0);
         let ix1 = (floor(x + r - 0.5) + 1).min(n);
         let iy0 = (floor(y - r - 0.5) + 1).max(row0 as i32);
@@ -309,7 +345,7 @@ impl Raster {
         for iy in iy0..iy1 {
             let c = iy as f32 + 0.5;
             let oy = tent_cdf(y + h - c) - tent_cdf(y - h - c);
-            let base = off + (iy as usize - row0) * t.res + ix0 as usize;
+            let base = off + (iy as usize + 1 - row0) * stride + ix0 as usize + 1;
             let row = &mut self.cov[base..base + w];
             for (c, s) in row.iter_mut().zip(&self.span[..w]) {
                 *c += oy * s;
@@ -340,7 +376,7 @@ impl Raster {
         let [dx, dy, dz] = &t.dir;
         for i in 0..self.cov.len() {
             let u = Vec3::new(dx[i], dy[i], dz[i]);
-            if u.dot(dir) < cos_lim {
+            if t.weight[i] == 0.0 || u.dot(dir) < cos_lim {
                 continue;
             }
             let den = m.dot(u);

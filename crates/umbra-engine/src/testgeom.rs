@@ -10,8 +10,11 @@ use crate::types::{Disks, Receiver};
 /// An owned cloud of disks.
 #[derive(Debug, Clone, Default)]
 pub struct Geometry {
+    /// Disk centres.
     pub positions: Vec<Vec3>,
+    /// Unit normals.
     pub normals: Vec<Vec3>,
+    /// Disk areas.
     pub areas: Vec<f32>,
 }
 
