@@ -1,0 +1,461 @@
+//! Consistency checks for geometric primitives (RI spec 3.2 chapter 5, §5.1 "Primitive
+//! variables"; Application Note #22; RIB-NOTES §5–§7): vertex counts and index ranges, and the
+//! number of values of each primitive variable for its storage class.
+//!
+//! For the point-indexed primitives (`PointsPolygons`, `PointsGeneralPolygons`,
+//! `SubdivisionMesh`) the number of points is the number of `P` values; every index must be
+//! below it (extra, unused points are allowed), and `varying`/`vertex` variables must have one
+//! value per point.
+
+use crate::error::{ErrorKind, RibError};
+use crate::location::Location;
+use crate::params::{ParamList, ParamValue, StorageClass};
+
+/// How many values (elements) each storage class needs on one primitive.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Counts {
+    pub uniform: usize,
+    pub varying: usize,
+    pub vertex: usize,
+    pub facevarying: usize,
+}
+
+fn geo(loc: &Location, msg: String) -> RibError {
+    RibError::new(ErrorKind::Geometry, loc.clone(), msg)
+}
+
+/// Check every parameter's value count against `c`.
+pub(crate) fn check_counts(req: &str, params: &ParamList, c: Counts) -> Result<(), RibError> {
+    for p in params {
+        let n = match p.class {
+            StorageClass::Constant => 1,
+            StorageClass::Uniform => c.uniform,
+            StorageClass::Varying => c.varying,
+            StorageClass::Vertex => c.vertex,
+            StorageClass::FaceVarying | StorageClass::FaceVertex => c.facevarying,
+        };
+        let want = n * p.elem_size();
+        if p.values.len() != want {
+            let decl = format!("{} {}", p.class.name(), p.ty.name());
+            return Err(geo(
+                &p.loc,
+                format!(
+                    "{req}: \"{}\" ({decl}) needs {want} values ({n} × {}), got {}",
+                    p.name,
+                    p.elem_size(),
+                    p.values.len()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The number of positions given by `P` (or `Pw`; `Pz` too when `allow_pz`).
+pub(crate) fn positions(
+    req: &str,
+    params: &ParamList,
+    loc: &Location,
+    allow_pz: bool,
+) -> Result<usize, RibError> {
+    let pick = |name: &str| {
+        params
+            .get(name)
+            .filter(|p| matches!(p.values, ParamValue::Floats(_)))
+    };
+    let p = pick("P")
+        .or_else(|| pick("Pw"))
+        .or_else(|| if allow_pz { pick("Pz") } else { None });
+    match p {
+        Some(p) => Ok(p.elem_count()),
+        None if allow_pz => Err(geo(loc, format!("{req}: no \"P\", \"Pw\" or \"Pz\""))),
+        None => Err(geo(loc, format!("{req}: no \"P\" (or \"Pw\")"))),
+    }
+}
+
+fn all(n: usize) -> Counts {
+    Counts {
+        uniform: 1,
+        varying: n,
+        vertex: n,
+        facevarying: n,
+    }
+}
+
+/// `Polygon`: at least 3 vertices.
+pub(crate) fn polygon(params: &ParamList, loc: &Location) -> Result<(), RibError> {
+    let n = positions("Polygon", params, loc, false)?;
+    if n < 3 {
+        return Err(geo(loc, format!("Polygon: needs at least 3 vertices, got {n}")));
+    }
+    check_counts("Polygon", params, all(n))
+}
+
+/// `GeneralPolygon`: loops of at least 3 vertices, adding up to the `P` count.
+pub(crate) fn general_polygon(nverts: &[i32], params: &ParamList, loc: &Location) -> Result<(), RibError> {
+    let req = "GeneralPolygon";
+    if nverts.is_empty() {
+        return Err(geo(loc, format!("{req}: no loops")));
+    }
+    let total = loop_sizes(req, nverts, loc)?;
+    let n = positions(req, params, loc, false)?;
+    if n != total {
+        return Err(geo(
+            loc,
+            format!("{req}: the loops have {total} vertices but \"P\" has {n}"),
+        ));
+    }
+    check_counts(req, params, all(n))
+}
+
+/// Every loop/face size at least 3; their sum.
+fn loop_sizes(req: &str, nverts: &[i32], loc: &Location) -> Result<usize, RibError> {
+    let mut total = 0usize;
+    for (i, &k) in nverts.iter().enumerate() {
+        if k < 3 {
+            return Err(geo(
+                loc,
+                format!("{req}: polygon/loop {i} has {k} vertices (at least 3 needed)"),
+            ));
+        }
+        total += k as usize;
+    }
+    Ok(total)
+}
+
+/// Indices in range of the `P` count; returns the point count.
+fn indexed(req: &str, verts: &[i32], params: &ParamList, loc: &Location) -> Result<usize, RibError> {
+    let n = positions(req, params, loc, false)?;
+    if let Some((i, &v)) = verts.iter().enumerate().find(|(_, &v)| v < 0 || v as usize >= n) {
+        return Err(geo(
+            loc,
+            format!("{req}: vertex index {v} (entry {i}) is out of range: \"P\" has {n} points"),
+        ));
+    }
+    Ok(n)
+}
+
+/// `PointsPolygons [nverts] [verts]`.
+pub(crate) fn points_polygons(
+    nverts: &[i32],
+    verts: &[i32],
+    params: &ParamList,
+    loc: &Location,
+) -> Result<(), RibError> {
+    let req = "PointsPolygons";
+    let total = loop_sizes(req, nverts, loc)?;
+    if total != verts.len() {
+        return Err(geo(
+            loc,
+            format!(
+                "{req}: nvertices adds up to {total} but there are {} indices",
+                verts.len()
+            ),
+        ));
+    }
+    let n = indexed(req, verts, params, loc)?;
+    check_counts(
+        req,
+        params,
+        Counts {
+            uniform: nverts.len(),
+            varying: n,
+            vertex: n,
+            facevarying: verts.len(),
+        },
+    )
+}
+
+/// `PointsGeneralPolygons [nloops] [nverts] [verts]`.
+pub(crate) fn points_general_polygons(
+    nloops: &[i32],
+    nverts: &[i32],
+    verts: &[i32],
+    params: &ParamList,
+    loc: &Location,
+) -> Result<(), RibError> {
+    let req = "PointsGeneralPolygons";
+    let mut loops = 0usize;
+    for (i, &k) in nloops.iter().enumerate() {
+        if k < 1 {
+            return Err(geo(
+                loc,
+                format!("{req}: polygon {i} has {k} loops (at least 1 needed)"),
+            ));
+        }
+        loops += k as usize;
+    }
+    if loops != nverts.len() {
+        return Err(geo(
+            loc,
+            format!(
+                "{req}: nloops adds up to {loops} but nvertices has {} entries",
+                nverts.len()
+            ),
+        ));
+    }
+    let total = loop_sizes(req, nverts, loc)?;
+    if total != verts.len() {
+        return Err(geo(
+            loc,
+            format!(
+                "{req}: nvertices adds up to {total} but there are {} indices",
+                verts.len()
+            ),
+        ));
+    }
+    let n = indexed(req, verts, params, loc)?;
+    check_counts(
+        req,
+        params,
+        Counts {
+            uniform: nloops.len(),
+            varying: n,
+            vertex: n,
+            facevarying: verts.len(),
+        },
+    )
+}
+
+/// `SubdivisionMesh`: faces, indices and tag argument counts.
+pub(crate) fn subdivision_mesh(
+    nverts: &[i32],
+    verts: &[i32],
+    params: &ParamList,
+    loc: &Location,
+) -> Result<(), RibError> {
+    let req = "SubdivisionMesh";
+    let total = loop_sizes(req, nverts, loc)?;
+    if total != verts.len() {
+        return Err(geo(
+            loc,
+            format!(
+                "{req}: nvertices adds up to {total} but there are {} indices",
+                verts.len()
+            ),
+        ));
+    }
+    let n = indexed(req, verts, params, loc)?;
+    check_counts(
+        req,
+        params,
+        Counts {
+            uniform: nverts.len(),
+            varying: n,
+            vertex: n,
+            facevarying: verts.len(),
+        },
+    )
+}
+
+/// Quadrics: no positions; varying/vertex variables have 4 values (the parametric corners).
+pub(crate) fn quadric(req: &str, params: &ParamList) -> Result<(), RibError> {
+    check_counts(
+        req,
+        params,
+        Counts {
+            uniform: 1,
+            varying: 4,
+            vertex: 4,
+            facevarying: 4,
+        },
+    )
+}
+
+/// `Patch "bilinear" | "bicubic"`: 4 or 16 control points.
+pub(crate) fn patch(ty: &str, params: &ParamList, loc: &Location) -> Result<(), RibError> {
+    let want = if ty == "bicubic" { 16 } else { 4 };
+    let n = positions("Patch", params, loc, true)?;
+    if n != want {
+        return Err(geo(
+            loc,
+            format!("Patch \"{ty}\": needs {want} control points, got {n}"),
+        ));
+    }
+    check_counts(
+        "Patch",
+        params,
+        Counts {
+            uniform: 1,
+            varying: 4,
+            vertex: want,
+            facevarying: 4,
+        },
+    )
+}
+
+/// Patches along one direction of a `PatchMesh`, or an error message.
+fn patches_along(bicubic: bool, n: i32, periodic: bool, step: u32, dir: char) -> Result<usize, String> {
+    let step = step.max(1) as i32;
+    let ok = |k: i32| {
+        if k >= 1 {
+            Ok(k as usize)
+        } else {
+            Err(format!("n{dir} {n} gives no patches"))
+        }
+    };
+    match (bicubic, periodic) {
+        (false, true) => ok(n),
+        (false, false) => ok(n - 1),
+        (true, true) if n % step == 0 => ok(n / step),
+        (true, false) if n >= 4 && (n - 4) % step == 0 => ok((n - 4) / step + 1),
+        (true, _) => Err(format!(
+            "n{dir} {n} does not fit a {} bicubic mesh with {dir}step {step}",
+            if periodic { "periodic" } else { "nonperiodic" }
+        )),
+    }
+}
+
+/// `PatchMesh`: sizes fit the basis steps; `P` has nu·nv points.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn patch_mesh(
+    ty: &str,
+    nu: i32,
+    uperiodic: bool,
+    nv: i32,
+    vperiodic: bool,
+    steps: (u32, u32),
+    params: &ParamList,
+    loc: &Location,
+) -> Result<(), RibError> {
+    let req = "PatchMesh";
+    let bicubic = ty == "bicubic";
+    let nup =
+        patches_along(bicubic, nu, uperiodic, steps.0, 'u').map_err(|m| geo(loc, format!("{req}: {m}")))?;
+    let nvp =
+        patches_along(bicubic, nv, vperiodic, steps.1, 'v').map_err(|m| geo(loc, format!("{req}: {m}")))?;
+    let verts = nu as usize * nv as usize;
+    let n = positions(req, params, loc, true)?;
+    if n != verts {
+        return Err(geo(
+            loc,
+            format!("{req}: nu × nv = {verts} but \"P\" has {n} points"),
+        ));
+    }
+    let varying = (nup + usize::from(!uperiodic)) * (nvp + usize::from(!vperiodic));
+    check_counts(
+        req,
+        params,
+        Counts {
+            uniform: nup * nvp,
+            varying,
+            vertex: verts,
+            facevarying: varying,
+        },
+    )
+}
+
+/// `NuPatch`: knot vector lengths and order; `P`/`Pw` has nu·nv points.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn nu_patch(
+    nu: i32,
+    uorder: i32,
+    uknot: &[f32],
+    nv: i32,
+    vorder: i32,
+    vknot: &[f32],
+    params: &ParamList,
+    loc: &Location,
+) -> Result<(), RibError> {
+    let req = "NuPatch";
+    for (dir, n, order, knot) in [('u', nu, uorder, uknot), ('v', nv, vorder, vknot)] {
+        if order < 1 || n < order {
+            return Err(geo(
+                loc,
+                format!("{req}: {dir}order {order} must be between 1 and n{dir} {n}"),
+            ));
+        }
+        if knot.len() != (n + order) as usize {
+            return Err(geo(
+                loc,
+                format!("{req}: {dir}knot needs {} values, got {}", n + order, knot.len()),
+            ));
+        }
+        if knot.windows(2).any(|w| w[1] < w[0]) {
+            return Err(geo(loc, format!("{req}: {dir}knot is decreasing")));
+        }
+    }
+    let verts = nu as usize * nv as usize;
+    let n = positions(req, params, loc, false)?;
+    if n != verts {
+        return Err(geo(
+            loc,
+            format!("{req}: nu × nv = {verts} but \"P\" has {n} points"),
+        ));
+    }
+    let (nus, nvs) = ((nu - uorder + 1) as usize, (nv - vorder + 1) as usize);
+    let varying = (nus + 1) * (nvs + 1);
+    check_counts(
+        req,
+        params,
+        Counts {
+            uniform: nus * nvs,
+            varying,
+            vertex: verts,
+            facevarying: varying,
+        },
+    )
+}
+
+/// `Points`: one value per point.
+pub(crate) fn points(params: &ParamList, loc: &Location) -> Result<(), RibError> {
+    let n = positions("Points", params, loc, false)?;
+    check_counts(
+        "Points",
+        params,
+        Counts {
+            uniform: 1,
+            varying: n,
+            vertex: n,
+            facevarying: n,
+        },
+    )
+}
+
+/// `Curves`: vertex counts fit the type and the v basis step.
+pub(crate) fn curves(
+    ty: &str,
+    nverts: &[i32],
+    periodic: bool,
+    vstep: u32,
+    params: &ParamList,
+    loc: &Location,
+) -> Result<(), RibError> {
+    let req = "Curves";
+    let cubic = ty == "cubic";
+    let step = vstep.max(1) as i32;
+    let (mut vertex, mut varying) = (0usize, 0usize);
+    for (i, &k) in nverts.iter().enumerate() {
+        let segs = match (cubic, periodic) {
+            (false, true) if k >= 2 => k,
+            (false, false) if k >= 2 => k - 1,
+            (true, true) if k >= 4 && k % step == 0 => k / step,
+            (true, false) if k >= 4 && (k - 4) % step == 0 => (k - 4) / step + 1,
+            _ => {
+                return Err(geo(
+                    loc,
+                    format!("{req}: curve {i} has {k} vertices, which does not fit a {ty} curve"),
+                ))
+            }
+        };
+        vertex += k as usize;
+        varying += (segs + i32::from(!periodic)) as usize;
+    }
+    let n = positions(req, params, loc, false)?;
+    if n != vertex {
+        return Err(geo(
+            loc,
+            format!("{req}: nvertices adds up to {vertex} but \"P\" has {n} points"),
+        ));
+    }
+    check_counts(
+        req,
+        params,
+        Counts {
+            uniform: nverts.len(),
+            varying,
+            vertex,
+            facevarying: varying,
+        },
+    )
+}

@@ -1,0 +1,45 @@
+//! The RIB front end of umbra: ASCII (and gzip-compressed) RenderMan Interface Bytestream,
+//! following the RenderMan Interface Specification 3.2 (RIB binding in Appendix C), parsed
+//! into plain data and handed to a [`RibTarget`], in the manner of pbrt-v4's parser and
+//! `ParserTarget`.
+//!
+//! - [`lexer`]: tokens with line and column; gzip detection; binary RIB refused.
+//! - [`params`]: parameter lists, declarations (`Declare`, inline `"uniform color Cs"`), the
+//!   table of standard predeclared names, typed accessors ([`ParamList::get_float`], ...).
+//! - [`basis`]: the named patch bases as matrices.
+//! - [`target`]: [`RibTarget`] (one method per request), [`Call`] and [`Recorder`].
+//! - [`parser`]: [`parse_file`], [`parse_str`], [`parse_bytes`]; error recovery, case-misspelt
+//!   requests, `ReadArchive`.
+//!
+//! Problems are reported as [`RibError`]s displayed as `file:line:col: message` and collected
+//! in a [`ParseReport`]; the parser never panics on any input.
+//!
+//! ```
+//! use umbra_rib::{parse_str, Call, Recorder};
+//! let mut rec = Recorder::new();
+//! let report = parse_str("scene.rib", "WorldBegin Sphere 1 -1 1 360 WorldEnd", &mut rec).unwrap();
+//! assert!(report.errors.is_empty());
+//! assert!(matches!(rec.calls[1].call, Call::Sphere { radius, .. } if radius == 1.0));
+//! ```
+
+#![warn(missing_docs)]
+
+mod args;
+pub mod basis;
+pub mod error;
+mod geometry;
+pub mod lexer;
+pub mod location;
+pub mod params;
+pub mod parser;
+mod requests;
+pub mod target;
+
+pub use basis::{Basis, BasisMatrix};
+pub use error::{ErrorKind, ParseReport, RibError};
+pub use location::Location;
+pub use params::{
+    DeclTable, Declaration, Param, ParamList, ParamType, ParamValue, RawParam, RawValue, StorageClass,
+};
+pub use parser::{parse_bytes, parse_file, parse_str};
+pub use target::{Call, Handle, Matrix, Recorded, Recorder, RibTarget, SubdivTag};
