@@ -25,7 +25,7 @@ fn check(file: &str, points: usize) {
     };
     let octree = umbra_engine::Octree::build(&disks.disks(), &Default::default()).unwrap();
     let pb = umbra_engine::occlusion_batch(&octree, &recv, &s, &|_| {});
-    let bvh = umbra_engine::DiskBvh::build(&disks.disks()).unwrap();
+    let bvh = disks.bvh().unwrap();
     let rt = umbra_engine::raytrace_batch(&bvh, &recv, &s, 1024, &|_| {});
     let n = recv.len() as f64;
     let mut se = 0.0;

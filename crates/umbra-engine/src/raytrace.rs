@@ -159,7 +159,26 @@ impl DiskBvh {
     /// Fails on invalid disks
     /// ([`Disks::validate`]) or when there are none.
     pub fn build(disks: &Disks) -> Result<DiskBvh, EngineError> {
+        Self::build_with_radii(disks, None)
+    }
+
+    /// [`DiskBvh::build`] with the disks' geometric radii given (a point cloud's `radius`, which
+    /// for baked or meshed clouds covers the surface element and so is larger than
+    /// `√(area/π)`: disks of the area-equivalent radius leave gaps of 5–20 % between them, which a
+    /// ray tracer would see through). `None` uses `√(area/π)`.
+    pub fn build_with_radii(disks: &Disks, radii: Option<&[f32]>) -> Result<DiskBvh, EngineError> {
         disks.validate()?;
+        if let Some(r) = radii {
+            if r.len() != disks.len() {
+                return Err(EngineError::LengthMismatch);
+            }
+            if let Some(i) = r.iter().position(|r| !(r.is_finite() && *r > 0.0)) {
+                return Err(EngineError::BadDisk {
+                    index: i,
+                    what: "radius is not positive and finite",
+                });
+            }
+        }
         if disks.is_empty() {
             return Err(EngineError::Empty);
         }
@@ -167,7 +186,10 @@ impl DiskBvh {
         let data: Vec<(Vec3, Vec3, f32)> = (0..n)
             .into_par_iter()
             .map(|i| {
-                let r = (disks.areas[i] / std::f32::consts::PI).sqrt();
+                let r = match radii {
+                    Some(r) => r[i],
+                    None => (disks.areas[i] / std::f32::consts::PI).sqrt(),
+                };
                 (disks.positions[i], disks.normals[i].normalize(), r)
             })
             .collect();

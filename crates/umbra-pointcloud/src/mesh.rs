@@ -2,7 +2,8 @@
 //! conversion to clouds of disks.
 //!
 //! [`mesh_to_cloud`] makes one disk per triangle at its centroid, with the triangle's geometric
-//! normal and area (`_area` channel, radius `√(area/π)`); with a spacing, each triangle is first
+//! normal and area (`_area` channel; the radius covers the triangle, the largest distance from
+//! its centroid to a corner, so that the disks overlap like baked micropolygons); with a spacing, each triangle is first
 //! split by uniform barycentric subdivision into k² equal sub-triangles,
 //! `k = ⌈longest edge / spacing⌉`, so the disks are at most about `spacing` across. Normals
 //! follow the winding: counter-clockwise is the front, `n = (b−a)×(c−a)` normalised.
@@ -230,7 +231,16 @@ pub fn mesh_to_cloud_with_stats(mesh: &Mesh, spacing: Option<f32>) -> (PointClou
         let l = len(nv);
         let n = [(nv[0] / l) as f32, (nv[1] / l) as f32, (nv[2] / l) as f32];
         let area = 0.5 * l / (k * k) as f64;
-        let r = (area / std::f64::consts::PI).sqrt() as f32;
+        // The radius covers the (sub-)triangle: the largest distance from its centroid to a
+        // corner. Disks of that radius overlap and leave no gaps, as PRMan's baked micropolygon
+        // disks do, so a ray tracer of the disks sees the surface; `_area` keeps the true area.
+        let g = [
+            (a[0] + b[0] + c[0]) / 3.0,
+            (a[1] + b[1] + c[1]) / 3.0,
+            (a[2] + b[2] + c[2]) / 3.0,
+        ];
+        let cover = [a, b, c].iter().map(|v| len(sub(*v, g))).fold(0.0f64, f64::max);
+        let r = (cover / k as f64) as f32;
         let kf = 3.0 * k as f64;
         let mut put = |u: f64, v: f64| {
             let (u, v) = (u / kf, v / kf);

@@ -34,10 +34,15 @@ fn unit_square_area_with_and_without_spacing() {
             total_area(&c)
         );
         for i in 0..c.len() {
-            assert!(2.0 * c.radii[i] <= s * 1.01, "disk wider than the spacing");
+            // The radius covers the sub-triangle (centroid to farthest corner, at most 2/3 of
+            // the longest edge), so the disk is no wider than 4/3 of the spacing.
+            assert!(
+                2.0 * c.radii[i] <= s * 4.0 / 3.0 * 1.01,
+                "disk wider than the spacing"
+            );
             let p = c.positions[i];
             assert!((0.0..=1.0).contains(&p[0]) && (0.0..=1.0).contains(&p[1]) && p[2] == 0.0);
-            assert!((c.area(i) as f64 - std::f64::consts::PI * (c.radii[i] as f64).powi(2)).abs() < 1e-6);
+            assert!(std::f64::consts::PI * (c.radii[i] as f64).powi(2) >= c.area(i) as f64);
         }
     }
 }

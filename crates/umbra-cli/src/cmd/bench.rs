@@ -139,7 +139,7 @@ fn occlusion(o: &Opts) -> Result<()> {
         );
 
         let t = Instant::now();
-        let bvh = umbra_engine::DiskBvh::build(&disks.disks())?;
+        let bvh = disks.bvh()?;
         println!("bvh build: {:.3} s", t.elapsed().as_secs_f64());
 
         let base = OcclusionSettings::default();

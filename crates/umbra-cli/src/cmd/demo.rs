@@ -99,7 +99,7 @@ fn scene(out: &Path, name: &str, file: &Path, points: usize) -> Result<Row> {
 
     // The reference on every 16th receiver: 256 stratified rays.
     let sample: Vec<Receiver> = recv.iter().step_by(16).copied().collect();
-    let bvh = umbra_engine::DiskBvh::build(&disks.disks())?;
+    let bvh = disks.bvh()?;
     let t = Instant::now();
     let rt = umbra_engine::raytrace_batch(&bvh, &sample, &settings, 256, &|_| {});
     let rt_s = t.elapsed().as_secs_f64();

@@ -16,9 +16,7 @@ pub fn run(args: &[String]) -> Result<()> {
         match args[i].as_str() {
             "-spacing" | "--spacing" => {
                 i += 1;
-                let v = args
-                    .get(i)
-                    .ok_or_else(|| anyhow!("-spacing needs a value"))?;
+                let v = args.get(i).ok_or_else(|| anyhow!("-spacing needs a value"))?;
                 let s: f32 = v
                     .parse()
                     .map_err(|_| anyhow!("-spacing: `{v}` is not a number"))?;

@@ -27,6 +27,8 @@ pub struct SourceDisks {
     pub positions: Vec<Vec3>,
     pub normals: Vec<Vec3>,
     pub areas: Vec<f32>,
+    /// The geometric radii, for the ray tracer (the point-based method uses the areas).
+    pub radii: Vec<f32>,
 }
 
 impl SourceDisks {
@@ -50,10 +52,23 @@ impl SourceDisks {
                 bail!("{what}: point {i}: area {ar} is not positive (needs `_area` > 0 or a radius > 0)");
             }
         }
+        let radii = cloud
+            .radii
+            .iter()
+            .zip(&areas)
+            .map(|(r, a)| {
+                if r.is_finite() && *r > 0.0 {
+                    *r
+                } else {
+                    (a / std::f32::consts::PI).sqrt()
+                }
+            })
+            .collect();
         Ok(SourceDisks {
             positions,
             normals,
             areas,
+            radii,
         })
     }
 
@@ -63,6 +78,11 @@ impl SourceDisks {
             normals: &self.normals,
             areas: &self.areas,
         }
+    }
+
+    /// The ray tracer of these disks, with their geometric radii.
+    pub fn bvh(&self) -> Result<umbra_engine::DiskBvh, umbra_engine::EngineError> {
+        umbra_engine::DiskBvh::build_with_radii(&self.disks(), Some(&self.radii))
     }
 }
 
@@ -117,7 +137,7 @@ fn filter(a: &PtfilterArgs) -> Result<()> {
     let t1 = Instant::now();
     let results: Vec<OcclusionResult> = match a.raytrace {
         Some(rays) => {
-            let bvh = umbra_engine::DiskBvh::build(&disks.disks())?;
+            let bvh = disks.bvh()?;
             umbra_engine::raytrace_batch(&bvh, &recv, &a.settings, rays, &tick)
         }
         None => {
