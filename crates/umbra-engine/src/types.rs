@@ -89,4 +89,6 @@ pub enum EngineError {
     BadDisk { index: usize, what: &'static str },
     #[error("there are no source disks")]
     Empty,
+    #[error("environment map: {0}")]
+    BadEnvironment(&'static str),
 }

@@ -1,0 +1,217 @@
+//! Lat-long environment maps, pre-filtered for lookups over a solid angle.
+//!
+//! The map is world-space with +y up (SPEC §3): a direction `d` maps to
+//! `u = 0.5 + atan2(d.x, −d.z)/(2π)`, `v = acos(d.y)/π`, with `v = 0` the top row. Lookups are
+//! pre-filtered to the solid angle of the query (a raster pixel's, for the cube raster): a mip
+//! pyramid of the map (2×2 box filter per level, as in Williams, "Pyramidal Parametrics", 1983)
+//! is sampled bilinearly at the level whose texel spans the query's angular extent
+//! `√Ω` vertically (`π/h_l` per texel), interpolating linearly between the two nearest levels
+//! (trilinear filtering). `u` wraps around; `v` is clamped at the poles.
+
+use crate::types::EngineError;
+use glam::Vec3;
+use std::f32::consts::PI;
+
+/// One level of the pyramid.
+#[derive(Debug, Clone)]
+struct Level {
+    w: usize,
+    h: usize,
+    texels: Vec<Vec3>,
+}
+
+impl Level {
+    #[inline]
+    fn texel(&self, x: isize, y: isize) -> Vec3 {
+        let x = x.rem_euclid(self.w as isize) as usize;
+        let y = y.clamp(0, self.h as isize - 1) as usize;
+        self.texels[y * self.w + x]
+    }
+
+    /// Bilinear lookup at (u, v) in [0, 1]², texel centres at (i + 0.5)/w.
+    fn bilinear(&self, u: f32, v: f32) -> Vec3 {
+        let x = u * self.w as f32 - 0.5;
+        let y = v * self.h as f32 - 0.5;
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let (x0, y0) = (x0 as isize, y0 as isize);
+        let top = self.texel(x0, y0).lerp(self.texel(x0 + 1, y0), fx);
+        let bottom = self.texel(x0, y0 + 1).lerp(self.texel(x0 + 1, y0 + 1), fx);
+        top.lerp(bottom, fy)
+    }
+
+    /// The next coarser level: 2×2 box filter (a lone last row or column is averaged alone).
+    fn downsample(&self) -> Level {
+        let (w, h) = ((self.w / 2).max(1), (self.h / 2).max(1));
+        let mut texels = Vec::with_capacity(w * h);
+        for y in 0..h {
+            for x in 0..w {
+                let (xs, ys) = (2 * x..(2 * x + 2).min(self.w), 2 * y..(2 * y + 2).min(self.h));
+                let mut sum = Vec3::ZERO;
+                let mut n = 0.0;
+                for yy in ys {
+                    for xx in xs.clone() {
+                        sum += self.texels[yy * self.w + xx];
+                        n += 1.0;
+                    }
+                }
+                texels.push(sum / n);
+            }
+        }
+        Level { w, h, texels }
+    }
+}
+
+/// A pre-filtered lat-long environment map of RGB radiance.
+#[derive(Debug, Clone)]
+pub struct EnvironmentMap {
+    levels: Vec<Level>,
+}
+
+impl EnvironmentMap {
+    /// From `width × height` RGB texels (3 f32 each, rows from the top, i.e. from +y).
+    /// Radiance must be finite and non-negative.
+    pub fn from_latlong(width: usize, height: usize, rgb: &[f32]) -> Result<EnvironmentMap, EngineError> {
+        if width == 0 || height == 0 || rgb.len() != width * height * 3 {
+            return Err(EngineError::BadEnvironment("size does not match the texels"));
+        }
+        if rgb.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
+            return Err(EngineError::BadEnvironment("radiance is negative or not finite"));
+        }
+        let texels = rgb.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
+        let mut levels = vec![Level { w: width, h: height, texels }];
+        while levels.last().is_some_and(|l| l.w > 1 || l.h > 1) {
+            let next = levels.last().map(Level::downsample).expect("a level");
+            levels.push(next);
+        }
+        Ok(EnvironmentMap { levels })
+    }
+
+    /// A map of constant radiance `c`.
+    pub fn constant(c: Vec3) -> EnvironmentMap {
+        EnvironmentMap { levels: vec![Level { w: 1, h: 1, texels: vec![c] }] }
+    }
+
+    /// Width and height of the finest level.
+    pub fn size(&self) -> (usize, usize) {
+        (self.levels[0].w, self.levels[0].h)
+    }
+
+    /// The (u, v) of a unit direction (see the module docs).
+    #[inline]
+    pub fn direction_to_uv(d: Vec3) -> (f32, f32) {
+        let u = 0.5 + d.x.atan2(-d.z) / (2.0 * PI);
+        let v = d.y.clamp(-1.0, 1.0).acos() / PI;
+        (u, v)
+    }
+
+    /// The unit direction at (u, v): the inverse of [`EnvironmentMap::direction_to_uv`].
+    pub fn uv_to_direction(u: f32, v: f32) -> Vec3 {
+        let phi = (u - 0.5) * 2.0 * PI;
+        let theta = v * PI;
+        let s = theta.sin();
+        Vec3::new(s * phi.sin(), theta.cos(), -s * phi.cos())
+    }
+
+    /// Radiance towards the unit direction `d`, unfiltered (bilinear on the finest level).
+    pub fn radiance(&self, d: Vec3) -> Vec3 {
+        let (u, v) = Self::direction_to_uv(d);
+        self.levels[0].bilinear(u, v)
+    }
+
+    /// Radiance towards `d` averaged over about `solid_angle` steradians around it.
+    pub fn lookup(&self, d: Vec3, solid_angle: f32) -> Vec3 {
+        let (u, v) = Self::direction_to_uv(d);
+        let base = &self.levels[0];
+        // Level at which one texel (π/h_l radians tall) spans the query's angular extent.
+        let extent = solid_angle.max(0.0).sqrt();
+        let level = (extent / (PI / base.h as f32)).max(1.0).log2();
+        let last = (self.levels.len() - 1) as f32;
+        let level = level.min(last);
+        let l0 = level.floor() as usize;
+        let t = level - l0 as f32;
+        let a = self.levels[l0].bilinear(u, v);
+        if t <= 0.0 || l0 + 1 >= self.levels.len() {
+            return a;
+        }
+        a.lerp(self.levels[l0 + 1].bilinear(u, v), t)
+    }
+
+    /// The radiance-weighted mean over the sphere, weighting texels by their solid angle.
+    pub fn mean_radiance(&self) -> Vec3 {
+        let l = &self.levels[0];
+        let mut sum = Vec3::ZERO;
+        let mut wsum = 0.0;
+        for y in 0..l.h {
+            let w = ((y as f32 + 0.5) / l.h as f32 * PI).sin();
+            for x in 0..l.w {
+                sum += l.texels[y * l.w + x] * w;
+            }
+            wsum += w * l.w as f32;
+        }
+        sum / wsum
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn map(w: usize, h: usize, f: impl Fn(Vec3) -> Vec3) -> EnvironmentMap {
+        let mut rgb = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                let d = EnvironmentMap::uv_to_direction((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
+                rgb.extend(f(d).to_array());
+            }
+        }
+        EnvironmentMap::from_latlong(w, h, &rgb).unwrap()
+    }
+
+    #[test]
+    fn orientation_is_as_specified() {
+        // u = 0.5 + atan2(x, −z)/2π, v = acos(y)/π.
+        let uv = |d: Vec3| EnvironmentMap::direction_to_uv(d);
+        assert_eq!(uv(Vec3::Y).1, 0.0);
+        assert!((uv(-Vec3::Y).1 - 1.0).abs() < 1e-6);
+        assert!((uv(-Vec3::Z).0 - 0.5).abs() < 1e-6 && (uv(-Vec3::Z).1 - 0.5).abs() < 1e-6);
+        assert!((uv(Vec3::X).0 - 0.75).abs() < 1e-6);
+        assert!((uv(-Vec3::X).0 - 0.25).abs() < 1e-6);
+        for d in [Vec3::new(0.3, 0.5, -0.8), Vec3::new(-0.7, -0.2, 0.4), Vec3::new(0.1, 0.9, 0.2)] {
+            let d = d.normalize();
+            let (u, v) = uv(d);
+            assert!((EnvironmentMap::uv_to_direction(u, v) - d).length() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn constant_map_is_constant_at_every_filter_width() {
+        let m = map(64, 32, |_| Vec3::new(1.0, 0.5, 0.25));
+        for sa in [0.0, 1e-4, 0.01, 0.1, 1.0, 12.0] {
+            for d in [Vec3::X, Vec3::Y, -Vec3::Y, Vec3::new(0.3, -0.4, 0.866).normalize()] {
+                assert!((m.lookup(d, sa) - Vec3::new(1.0, 0.5, 0.25)).length() < 1e-5);
+            }
+        }
+        assert!((EnvironmentMap::constant(Vec3::ONE).lookup(Vec3::Z, 0.1) - Vec3::ONE).length() < 1e-6);
+    }
+
+    #[test]
+    fn sky_and_ground_and_prefiltering() {
+        // White above the horizon, black below.
+        let m = map(256, 128, |d| if d.y > 0.0 { Vec3::ONE } else { Vec3::ZERO });
+        assert!((m.lookup(Vec3::new(0.0, 0.7, 0.714).normalize(), 1e-4) - Vec3::ONE).length() < 1e-5);
+        assert!(m.lookup(Vec3::new(0.0, -0.7, 0.714).normalize(), 1e-4).length() < 1e-5);
+        // Right at the horizon a wide filter averages both halves.
+        let h = m.lookup(Vec3::X, 0.5).x;
+        assert!((h - 0.5).abs() < 0.1, "{h}");
+        // The solid-angle-weighted mean of a half-white sphere is 1/2.
+        assert!((m.mean_radiance().x - 0.5).abs() < 1e-3);
+    }
+
+    #[test]
+    fn bad_maps_are_errors() {
+        assert!(EnvironmentMap::from_latlong(2, 2, &[0.0; 11]).is_err());
+        assert!(EnvironmentMap::from_latlong(1, 1, &[f32::NAN, 0.0, 0.0]).is_err());
+        assert!(EnvironmentMap::from_latlong(1, 1, &[-1.0, 0.0, 0.0]).is_err());
+    }
+}
