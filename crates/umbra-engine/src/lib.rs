@@ -5,6 +5,7 @@
 //! The engine does no I/O. Callers hand it flat arrays of disks ([`Disks`]), build an octree of
 //! spherical-harmonic clusters once, and query it per receiver from any number of threads.
 
+pub mod envmap;
 pub mod occlusion;
 pub mod octree;
 pub mod raster;
@@ -16,6 +17,7 @@ pub mod sh;
 pub mod testgeom;
 pub mod types;
 
+pub use envmap::EnvironmentMap;
 pub use occlusion::{occlusion_batch, Scratch, NEAR_SOLID_ANGLE};
 pub use octree::{Octree, OctreeSettings, OctreeStatistics};
 pub use raster::{Raster, RasterTables};
