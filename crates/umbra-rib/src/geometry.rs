@@ -286,8 +286,8 @@ pub(crate) fn patch(ty: &str, params: &ParamList, loc: &Location) -> Result<(), 
 
 /// Patches along one direction of a `PatchMesh`, or an error message.
 fn patches_along(bicubic: bool, n: i32, periodic: bool, step: u32, dir: char) -> Result<usize, String> {
-    let step = step.max(1) as i32;
-    let ok = |k: i32| {
+    let (n, step) = (i64::from(n), i64::from(step.max(1)));
+    let ok = |k: i64| {
         if k >= 1 {
             Ok(k as usize)
         } else {
@@ -365,10 +365,11 @@ pub(crate) fn nu_patch(
                 format!("{req}: {dir}order {order} must be between 1 and n{dir} {n}"),
             ));
         }
-        if knot.len() != (n + order) as usize {
+        let want = i64::from(n) + i64::from(order);
+        if knot.len() as i64 != want {
             return Err(geo(
                 loc,
-                format!("{req}: {dir}knot needs {} values, got {}", n + order, knot.len()),
+                format!("{req}: {dir}knot needs {want} values, got {}", knot.len()),
             ));
         }
         if knot.windows(2).any(|w| w[1] < w[0]) {
@@ -423,9 +424,10 @@ pub(crate) fn curves(
 ) -> Result<(), RibError> {
     let req = "Curves";
     let cubic = ty == "cubic";
-    let step = vstep.max(1) as i32;
+    let step = i64::from(vstep.max(1));
     let (mut vertex, mut varying) = (0usize, 0usize);
     for (i, &k) in nverts.iter().enumerate() {
+        let k = i64::from(k);
         let segs = match (cubic, periodic) {
             (false, true) if k >= 2 => k,
             (false, false) if k >= 2 => k - 1,
@@ -439,7 +441,7 @@ pub(crate) fn curves(
             }
         };
         vertex += k as usize;
-        varying += (segs + i32::from(!periodic)) as usize;
+        varying += (segs + i64::from(!periodic)) as usize;
     }
     let n = positions(req, params, loc, false)?;
     if n != vertex {

@@ -46,7 +46,9 @@ fn number_forms() {
         assert_eq!(parse_number(text), Some((v, int)), "{text}");
         assert_eq!(tokens(text), [(num(v, int), 1, 1)], "{text}");
     }
-    for bad in ["-", "+", ".", "e5", "1e", "1e+", "1.2.3", "--1", "1-", "0x10", "1,5", "inf", "nan"] {
+    for bad in [
+        "-", "+", ".", "e5", "1e", "1e+", "1.2.3", "--1", "1-", "0x10", "1,5", "inf", "nan",
+    ] {
         assert_eq!(parse_number(bad), None, "{bad}");
     }
     let mut lx = Lexer::new(Arc::from("t.rib"), b"1.2.3 Sphere".to_vec());
@@ -69,8 +71,10 @@ fn numbers_in_requests() {
 
 #[test]
 fn strings_and_escapes() {
-    let t = tokens(r#""a\nb" "tab\there" "q\"uote" "back\\slash" "\101\102C" "\7x" "cont\
-inued" "\q" "\r\b\f""#);
+    let t = tokens(
+        r#""a\nb" "tab\there" "q\"uote" "back\\slash" "\101\102C" "\7x" "cont\
+inued" "\q" "\r\b\f""#,
+    );
     let strs: Vec<String> = t
         .into_iter()
         .map(|(k, ..)| match k {
@@ -80,7 +84,17 @@ inued" "\q" "\r\b\f""#);
         .collect();
     assert_eq!(
         strs,
-        ["a\nb", "tab\there", "q\"uote", "back\\slash", "ABC", "\u{7}x", "continued", "q", "\r\u{8}\u{c}"]
+        [
+            "a\nb",
+            "tab\there",
+            "q\"uote",
+            "back\\slash",
+            "ABC",
+            "\u{7}x",
+            "continued",
+            "q",
+            "\r\u{8}\u{c}"
+        ]
     );
     // A raw newline in a string is kept and counted.
     let t = tokens("\"two\nlines\" Sphere");
@@ -147,16 +161,25 @@ fn gzip_rib_is_decompressed() {
     let mut r = Recorder::new();
     let report = parse_bytes("scene.rib.gz", gzip(text), &mut r).unwrap();
     assert!(report.errors.is_empty(), "{report}");
-    assert_eq!(r.request_names(), ["FrameBegin", "WorldBegin", "Sphere", "WorldEnd", "FrameEnd"]);
+    assert_eq!(
+        r.request_names(),
+        ["FrameBegin", "WorldBegin", "Sphere", "WorldEnd", "FrameEnd"]
+    );
     assert_eq!((r.calls[2].loc.line, r.calls[2].loc.col), (3, 3));
     // Through a file, and through ReadArchive.
     let dir = common::scratch("gzip");
     std::fs::write(dir.join("a.rib.gz"), gzip(b"Sphere 2 -2 2 180")).unwrap();
-    std::fs::write(dir.join("main.rib"), b"WorldBegin ReadArchive \"a.rib.gz\" WorldEnd").unwrap();
+    std::fs::write(
+        dir.join("main.rib"),
+        b"WorldBegin ReadArchive \"a.rib.gz\" WorldEnd",
+    )
+    .unwrap();
     let mut r = Recorder::new();
     let report = umbra_rib::parse_file(dir.join("main.rib"), &mut r).unwrap();
     assert!(report.errors.is_empty(), "{report}");
-    assert!(r.calls().any(|c| matches!(c, Call::Sphere { radius, .. } if *radius == 2.0)));
+    assert!(r
+        .calls()
+        .any(|c| matches!(c, Call::Sphere { radius, .. } if *radius == 2.0)));
     // A corrupt gzip stream is a fatal error naming the file.
     let mut bad = gzip(text);
     bad.truncate(bad.len() / 2);
@@ -171,7 +194,11 @@ fn binary_rib_is_refused() {
     data.extend_from_slice(&[0o246, 0x00, 0o314, 0x01]);
     let e = parse_bytes("bin.rib", data, &mut Recorder::new()).unwrap_err();
     assert_eq!(e.kind, ErrorKind::Binary);
-    assert!(e.to_string().starts_with("bin.rib:2:1: binary RIB is not supported"), "{e}");
+    assert!(
+        e.to_string()
+            .starts_with("bin.rib:2:1: binary RIB is not supported"),
+        "{e}"
+    );
     // Top-bit bytes inside comments and strings are not binary RIB.
     let (_, report) = rec("# é\nSurface \"é\"");
     assert!(report.errors.is_empty(), "{report}");
@@ -184,7 +211,10 @@ fn binary_rib_is_refused() {
 fn control_characters_are_errors_not_panics() {
     let (calls, report) = rec("Sphere 1 -1 1 360\n\x01Sphere 2 -2 2 360");
     assert_eq!(report.errors.len(), 1);
-    assert_eq!(report.errors[0].to_string(), "test.rib:2:1: unexpected character 0x01");
+    assert_eq!(
+        report.errors[0].to_string(),
+        "test.rib:2:1: unexpected character 0x01"
+    );
     // The bad byte is part of the first request's arguments, so that request is dropped.
     assert_eq!(calls.len(), 1);
     assert!(matches!(calls[0], Call::Sphere { radius, .. } if radius == 2.0));

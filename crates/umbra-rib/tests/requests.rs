@@ -1,4 +1,5 @@
-//! Every request group of SPEC §4, parsed and checked with values.
+//! Every non-geometry request group of SPEC §4, parsed and checked with values (geometry is in
+//! `geometry.rs`).
 
 mod common;
 
@@ -8,11 +9,13 @@ use umbra_rib::{Call, ErrorKind, Handle, ParamType, ParamValue, StorageClass};
 
 #[test]
 fn structure() {
-    let calls = ok("FrameBegin 3 WorldBegin AttributeBegin TransformBegin TransformEnd AttributeEnd \
+    let calls = ok(
+        "FrameBegin 3 WorldBegin AttributeBegin TransformBegin TransformEnd AttributeEnd \
                     ObjectBegin 7 Sphere 1 -1 1 360 ObjectEnd ObjectInstance 7 \
                     ObjectBegin \"teapot\" ObjectEnd ObjectInstance \"teapot\" \
                     MotionBegin [0 1] Translate 0 0 1 Translate 0 0 2 MotionEnd \
-                    SolidBegin \"union\" SolidEnd WorldEnd FrameEnd ErrorHandler \"print\"");
+                    SolidBegin \"union\" SolidEnd WorldEnd FrameEnd ErrorHandler \"print\"",
+    );
     use Call::*;
     assert_eq!(
         calls,
@@ -23,18 +26,40 @@ fn structure() {
             TransformBegin {},
             TransformEnd {},
             AttributeEnd {},
-            ObjectBegin { handle: Handle::Int(7) },
-            Sphere { radius: 1.0, zmin: -1.0, zmax: 1.0, thetamax: 360.0, params: Default::default() },
+            ObjectBegin {
+                handle: Handle::Int(7)
+            },
+            Sphere {
+                radius: 1.0,
+                zmin: -1.0,
+                zmax: 1.0,
+                thetamax: 360.0,
+                params: Default::default()
+            },
             ObjectEnd {},
-            ObjectInstance { handle: Handle::Int(7) },
-            ObjectBegin { handle: Handle::Name("teapot".into()) },
+            ObjectInstance {
+                handle: Handle::Int(7)
+            },
+            ObjectBegin {
+                handle: Handle::Name("teapot".into())
+            },
             ObjectEnd {},
-            ObjectInstance { handle: Handle::Name("teapot".into()) },
-            MotionBegin { times: vec![0.0, 1.0] },
-            Translate { delta: [0.0, 0.0, 1.0] },
-            Translate { delta: [0.0, 0.0, 2.0] },
+            ObjectInstance {
+                handle: Handle::Name("teapot".into())
+            },
+            MotionBegin {
+                times: vec![0.0, 1.0]
+            },
+            Translate {
+                delta: [0.0, 0.0, 1.0]
+            },
+            Translate {
+                delta: [0.0, 0.0, 2.0]
+            },
             MotionEnd {},
-            SolidBegin { operation: "union".into() },
+            SolidBegin {
+                operation: "union".into()
+            },
             SolidEnd {},
             WorldEnd {},
             FrameEnd {},
@@ -44,7 +69,10 @@ fn structure() {
     // FrameBegin without a number is accepted (frame 0).
     let (calls, report) = rec("FrameBegin");
     assert_eq!(calls, [FrameBegin { frame: 0 }]);
-    assert_eq!(report.warnings[0].to_string(), "test.rib:1:1: FrameBegin is never closed");
+    assert_eq!(
+        report.warnings[0].to_string(),
+        "test.rib:1:1: FrameBegin is never closed"
+    );
 }
 
 #[test]
@@ -57,35 +85,58 @@ fn options_and_attributes() {
                     Attribute \"trace\" \"bias\" 0.0001\n\
                     Attribute \"identifier\" \"name\" \"wall\"\n\
                     Attribute \"user\" \"float myval\" 2.5");
-    let Call::Option { name, params } = &calls[0] else { panic!() };
-    assert_eq!((name.as_str(), params.get_string("shader")), ("searchpath", Some("/a:/b")));
-    let Call::Option { params, .. } = &calls[1] else { panic!() };
+    let Call::Option { name, params } = &calls[0] else {
+        panic!()
+    };
+    assert_eq!(
+        (name.as_str(), params.get_string("shader")),
+        ("searchpath", Some("/a:/b"))
+    );
+    let Call::Option { params, .. } = &calls[1] else {
+        panic!()
+    };
     assert_eq!(params.get_ints("bucketsize"), Some(&[16, 16][..]));
-    let Call::Attribute { name, params } = &calls[2] else { panic!() };
+    let Call::Attribute { name, params } = &calls[2] else {
+        panic!()
+    };
     assert_eq!(name, "cull");
-    assert_eq!((params.get_int("hidden"), params.get_int("backfacing")), (Some(0), Some(0)));
+    assert_eq!(
+        (params.get_int("hidden"), params.get_int("backfacing")),
+        (Some(0), Some(0))
+    );
     assert_eq!(params.get("hidden").unwrap().ty, ParamType::Integer);
-    let Call::Attribute { params, .. } = &calls[4] else { panic!() };
+    let Call::Attribute { params, .. } = &calls[4] else {
+        panic!()
+    };
     assert_eq!(params.get_bool("trace"), Some(true));
     assert_eq!(params.get_string("transmission"), Some("opaque"));
-    let Call::Attribute { params, .. } = &calls[5] else { panic!() };
+    let Call::Attribute { params, .. } = &calls[5] else {
+        panic!()
+    };
     assert_eq!(params.get_float("bias"), Some(0.0001));
-    let Call::Attribute { params, .. } = &calls[6] else { panic!() };
+    let Call::Attribute { params, .. } = &calls[6] else {
+        panic!()
+    };
     assert_eq!(params.get_string("name"), Some("wall"));
-    let Call::Attribute { params, .. } = &calls[7] else { panic!() };
+    let Call::Attribute { params, .. } = &calls[7] else {
+        panic!()
+    };
     assert_eq!(params.get_float("myval"), Some(2.5));
     // An unknown attribute is kept (type from the value) with a warning.
     let (calls, report) = rec("Attribute \"foo\" \"bar\" 3");
     assert_eq!(report.warnings.len(), 1);
     assert_eq!(report.warnings[0].kind, ErrorKind::UnknownParam);
-    let Call::Attribute { params, .. } = &calls[0] else { panic!() };
+    let Call::Attribute { params, .. } = &calls[0] else {
+        panic!()
+    };
     assert_eq!(params.get_int("bar"), Some(3));
 }
 
 #[test]
 fn camera_and_image() {
     use Call::*;
-    let calls = ok("Format 640 480 1.5\nFrameAspectRatio 1.25\nProjection \"perspective\" \"fov\" 45\n\
+    let calls = ok(
+        "Format 640 480 1.5\nFrameAspectRatio 1.25\nProjection \"perspective\" \"fov\" 45\n\
                     Projection \"orthographic\"\nScreenWindow -1 1 -.75 .75\nScreenWindow [-2 2 -1 1]\n\
                     CropWindow 0 .5 0 1\nClipping 0.1 1000\nPixelSamples 4 2\nPixelFilter \"gaussian\" 2 2\n\
                     ShadingRate 0.25\nShadingInterpolation \"constant\"\n\
@@ -94,40 +145,141 @@ fn camera_and_image() {
                     DisplayChannel \"varying color _irradiance\"\nExposure 2 2.2\n\
                     Quantize \"rgba\" 255 0 255 0.5\nHider \"hidden\" \"jitter\" 1\n\
                     Shutter 0 1\nPixelVariance 0.01\nDepthOfField 2.8 0.05 5\nClippingPlane 0 0 1 0 0 -1\n\
-                    RelativeDetail 0.5\nImager \"background\" \"background\" [1 1 1]");
-    assert_eq!(calls[0], Format { xres: 640, yres: 480, pixel_aspect: 1.5 });
+                    RelativeDetail 0.5\nImager \"background\" \"background\" [1 1 1]",
+    );
+    assert_eq!(
+        calls[0],
+        Format {
+            xres: 640,
+            yres: 480,
+            pixel_aspect: 1.5
+        }
+    );
     assert_eq!(calls[1], FrameAspectRatio { ratio: 1.25 });
-    let Projection { name, params } = &calls[2] else { panic!() };
-    assert_eq!((name.as_str(), params.get_float("fov")), ("perspective", Some(45.0)));
+    let Projection { name, params } = &calls[2] else {
+        panic!()
+    };
+    assert_eq!(
+        (name.as_str(), params.get_float("fov")),
+        ("perspective", Some(45.0))
+    );
     assert!(matches!(&calls[3], Projection { name, params } if name == "orthographic" && params.is_empty()));
-    assert_eq!(calls[4], ScreenWindow { window: [-1.0, 1.0, -0.75, 0.75] });
-    assert_eq!(calls[5], ScreenWindow { window: [-2.0, 2.0, -1.0, 1.0] });
-    assert_eq!(calls[6], CropWindow { window: [0.0, 0.5, 0.0, 1.0] });
-    assert_eq!(calls[7], Clipping { near: 0.1, far: 1000.0 });
+    assert_eq!(
+        calls[4],
+        ScreenWindow {
+            window: [-1.0, 1.0, -0.75, 0.75]
+        }
+    );
+    assert_eq!(
+        calls[5],
+        ScreenWindow {
+            window: [-2.0, 2.0, -1.0, 1.0]
+        }
+    );
+    assert_eq!(
+        calls[6],
+        CropWindow {
+            window: [0.0, 0.5, 0.0, 1.0]
+        }
+    );
+    assert_eq!(
+        calls[7],
+        Clipping {
+            near: 0.1,
+            far: 1000.0
+        }
+    );
     assert_eq!(calls[8], PixelSamples { x: 4.0, y: 2.0 });
-    assert_eq!(calls[9], PixelFilter { name: "gaussian".into(), xwidth: 2.0, ywidth: 2.0 });
+    assert_eq!(
+        calls[9],
+        PixelFilter {
+            name: "gaussian".into(),
+            xwidth: 2.0,
+            ywidth: 2.0
+        }
+    );
     assert_eq!(calls[10], ShadingRate { rate: 0.25 });
-    assert_eq!(calls[11], ShadingInterpolation { ty: "constant".into() });
-    let Display { name, ty, mode, params } = &calls[12] else { panic!() };
-    assert_eq!((name.as_str(), ty.as_str(), mode.as_str()), ("out.tif", "tiff", "rgba"));
+    assert_eq!(
+        calls[11],
+        ShadingInterpolation {
+            ty: "constant".into()
+        }
+    );
+    let Display {
+        name,
+        ty,
+        mode,
+        params,
+    } = &calls[12]
+    else {
+        panic!()
+    };
+    assert_eq!(
+        (name.as_str(), ty.as_str(), mode.as_str()),
+        ("out.tif", "tiff", "rgba")
+    );
     assert_eq!(params.get_ints("origin"), Some(&[10, 20][..]));
     assert_eq!(params.get_string("compression"), Some("lzw"));
     assert!(matches!(&calls[13], Display { name, mode, .. } if name == "+aov.exr" && mode == "_occlusion"));
-    let DisplayChannel { name, decl, .. } = &calls[14] else { panic!() };
-    assert_eq!((name.as_str(), decl.class, decl.ty), ("_irradiance", StorageClass::Varying, ParamType::Color));
-    assert_eq!(calls[15], Exposure { gain: 2.0, gamma: 2.2 });
-    assert_eq!(calls[16], Quantize { ty: "rgba".into(), one: 255, min: 0, max: 255, dither: 0.5 });
-    let Hider { ty, params } = &calls[17] else { panic!() };
+    let DisplayChannel { name, decl, .. } = &calls[14] else {
+        panic!()
+    };
+    assert_eq!(
+        (name.as_str(), decl.class, decl.ty),
+        ("_irradiance", StorageClass::Varying, ParamType::Color)
+    );
+    assert_eq!(
+        calls[15],
+        Exposure {
+            gain: 2.0,
+            gamma: 2.2
+        }
+    );
+    assert_eq!(
+        calls[16],
+        Quantize {
+            ty: "rgba".into(),
+            one: 255,
+            min: 0,
+            max: 255,
+            dither: 0.5
+        }
+    );
+    let Hider { ty, params } = &calls[17] else {
+        panic!()
+    };
     assert_eq!((ty.as_str(), params.get_int("jitter")), ("hidden", Some(1)));
-    assert_eq!(calls[18], Shutter { open: 0.0, close: 1.0 });
+    assert_eq!(
+        calls[18],
+        Shutter {
+            open: 0.0,
+            close: 1.0
+        }
+    );
     assert_eq!(calls[19], PixelVariance { variance: 0.01 });
-    assert_eq!(calls[20], DepthOfField { fstop: 2.8, focal_length: 0.05, focal_distance: 5.0 });
-    assert_eq!(calls[21], ClippingPlane { point: [0.0, 0.0, 1.0], normal: [0.0, 0.0, -1.0] });
+    assert_eq!(
+        calls[20],
+        DepthOfField {
+            fstop: 2.8,
+            focal_length: 0.05,
+            focal_distance: 5.0
+        }
+    );
+    assert_eq!(
+        calls[21],
+        ClippingPlane {
+            point: [0.0, 0.0, 1.0],
+            normal: [0.0, 0.0, -1.0]
+        }
+    );
     assert_eq!(calls[22], RelativeDetail { detail: 0.5 });
-    let Imager { params, .. } = &calls[23] else { panic!() };
+    let Imager { params, .. } = &calls[23] else {
+        panic!()
+    };
     assert_eq!(params.get_color("background"), Some([1.0, 1.0, 1.0]));
     // A channel declared by DisplayChannel can then be used without inline declaration.
-    let calls = ok("DisplayChannel \"color _radiosity\" Polygon \"P\" [0 0 0 1 0 0 1 1 0] \"_radiosity\" [1 0 0]");
+    let calls =
+        ok("DisplayChannel \"color _radiosity\" Polygon \"P\" [0 0 0 1 0 0 1 1 0] \"_radiosity\" [1 0 0]");
     let Polygon { params } = &calls[1] else { panic!() };
     assert_eq!(params.get("_radiosity").unwrap().ty, ParamType::Color);
 }
@@ -144,64 +296,171 @@ fn transforms() {
     assert_eq!(calls[0], Identity {});
     let Transform { matrix } = calls[1] else { panic!() };
     assert_eq!(matrix[14], 5.0);
-    assert_eq!(calls[2], ConcatTransform { matrix: m.try_into().unwrap() });
-    assert_eq!(calls[3], Translate { delta: [1.0, 2.0, 3.0] });
-    assert_eq!(calls[4], Rotate { angle: 90.0, axis: [0.0, 0.0, 1.0] });
-    assert_eq!(calls[5], Scale { scale: [2.0, 2.0, -1.0] });
-    assert_eq!(calls[6], Skew { angle: 45.0, a: [0.0, 1.0, 0.0], b: [1.0, 0.0, 0.0] });
+    assert_eq!(
+        calls[2],
+        ConcatTransform {
+            matrix: m.try_into().unwrap()
+        }
+    );
+    assert_eq!(
+        calls[3],
+        Translate {
+            delta: [1.0, 2.0, 3.0]
+        }
+    );
+    assert_eq!(
+        calls[4],
+        Rotate {
+            angle: 90.0,
+            axis: [0.0, 0.0, 1.0]
+        }
+    );
+    assert_eq!(
+        calls[5],
+        Scale {
+            scale: [2.0, 2.0, -1.0]
+        }
+    );
+    assert_eq!(
+        calls[6],
+        Skew {
+            angle: 45.0,
+            a: [0.0, 1.0, 0.0],
+            b: [1.0, 0.0, 0.0]
+        }
+    );
     assert_eq!(calls[7], Perspective { fov: 60.0 });
     assert_eq!(calls[8], CoordinateSystem { name: "lamp".into() });
     assert_eq!(calls[9], ScopedCoordinateSystem { name: "tmp".into() });
     assert_eq!(calls[10], CoordSysTransform { name: "lamp".into() });
-    assert_eq!(calls[11], Translate { delta: [4.0, 5.0, 6.0] });
+    assert_eq!(
+        calls[11],
+        Translate {
+            delta: [4.0, 5.0, 6.0]
+        }
+    );
     // Wrong counts are errors.
-    for bad in ["Translate 1 2", "Transform [1 2 3]", "Rotate 90 0 0", "Scale 1 2 3 4", "Translate 1 \"x\" 3"] {
+    for bad in [
+        "Translate 1 2",
+        "Transform [1 2 3]",
+        "Rotate 90 0 0",
+        "Scale 1 2 3 4",
+        "Translate 1 \"x\" 3",
+    ] {
         let (calls, report) = rec(bad);
         assert!(calls.is_empty(), "{bad}");
         assert_eq!(report.errors.len(), 1, "{bad}");
-        assert_eq!(report.errors[0].kind, ErrorKind::Arguments, "{bad}: {}", report.errors[0]);
+        assert_eq!(
+            report.errors[0].kind,
+            ErrorKind::Arguments,
+            "{bad}: {}",
+            report.errors[0]
+        );
     }
 }
 
 #[test]
 fn attributes() {
     use Call::*;
-    let calls = ok("Color [1 0 0]\nColor .5 .5 .5\nOpacity [1 1 1]\nSurface \"plastic\" \"Ks\" .7 \"roughness\" 0.05\n\
+    let calls = ok(
+        "Color [1 0 0]\nColor .5 .5 .5\nOpacity [1 1 1]\nSurface \"plastic\" \"Ks\" .7 \"roughness\" 0.05\n\
                     Displacement \"bumpy\" \"amplitude\" 0.1\nAtmosphere \"fog\" \"distance\" 10\n\
                     LightSource \"spotlight\" 2 \"from\" [0 5 0] \"to\" [0 0 0] \"coneangle\" 0.5\n\
                     LightSource \"ambientlight\" \"amb\" \"intensity\" 0.2\n\
                     AreaLightSource \"arealight\" 3 \"lightcolor\" [1 .9 .8]\n\
                     Illuminate 2 0\nIlluminate \"amb\" 1\nSides 1\nOrientation \"rh\"\nReverseOrientation\n\
                     Matte 1\nGeometricApproximation \"flatness\" 0.5\nTextureCoordinates 0 0 1 0 0 1 1 1\n\
-                    Bound [-1 1 -1 1 -1 1]\nInterior \"water\"\nExterior \"fog\"");
-    assert_eq!(calls[0], Color { color: [1.0, 0.0, 0.0] });
+                    Bound [-1 1 -1 1 -1 1]\nInterior \"water\"\nExterior \"fog\"",
+    );
+    assert_eq!(
+        calls[0],
+        Color {
+            color: [1.0, 0.0, 0.0]
+        }
+    );
     assert_eq!(calls[1], Color { color: [0.5; 3] });
     assert_eq!(calls[2], Opacity { opacity: [1.0; 3] });
-    let Surface { name, params } = &calls[3] else { panic!() };
-    assert_eq!((name.as_str(), params.get_float("Ks"), params.get_float("roughness")), ("plastic", Some(0.7), Some(0.05)));
-    assert!(matches!(&calls[4], Displacement { name, params } if name == "bumpy" && params.get_float("amplitude") == Some(0.1)));
+    let Surface { name, params } = &calls[3] else {
+        panic!()
+    };
+    assert_eq!(
+        (
+            name.as_str(),
+            params.get_float("Ks"),
+            params.get_float("roughness")
+        ),
+        ("plastic", Some(0.7), Some(0.05))
+    );
+    assert!(
+        matches!(&calls[4], Displacement { name, params } if name == "bumpy" && params.get_float("amplitude") == Some(0.1))
+    );
     assert!(matches!(&calls[5], Atmosphere { name, .. } if name == "fog"));
-    let LightSource { name, handle, params } = &calls[6] else { panic!() };
+    let LightSource { name, handle, params } = &calls[6] else {
+        panic!()
+    };
     assert_eq!((name.as_str(), handle), ("spotlight", &Handle::Int(2)));
     assert_eq!(params.get_point("from"), Some([0.0, 5.0, 0.0]));
     assert_eq!(params.get("to").unwrap().ty, ParamType::Point);
     assert_eq!(params.get_float("coneangle"), Some(0.5));
-    let LightSource { handle, .. } = &calls[7] else { panic!() };
+    let LightSource { handle, .. } = &calls[7] else {
+        panic!()
+    };
     assert_eq!(handle, &Handle::Name("amb".into()));
-    let AreaLightSource { params, .. } = &calls[8] else { panic!() };
+    let AreaLightSource { params, .. } = &calls[8] else {
+        panic!()
+    };
     assert_eq!(params.get_color("lightcolor"), Some([1.0, 0.9, 0.8]));
-    assert_eq!(calls[9], Illuminate { handle: Handle::Int(2), on: false });
-    assert_eq!(calls[10], Illuminate { handle: Handle::Name("amb".into()), on: true });
+    assert_eq!(
+        calls[9],
+        Illuminate {
+            handle: Handle::Int(2),
+            on: false
+        }
+    );
+    assert_eq!(
+        calls[10],
+        Illuminate {
+            handle: Handle::Name("amb".into()),
+            on: true
+        }
+    );
     assert_eq!(calls[11], Sides { sides: 1 });
-    assert_eq!(calls[12], Orientation { orientation: "rh".into() });
+    assert_eq!(
+        calls[12],
+        Orientation {
+            orientation: "rh".into()
+        }
+    );
     assert_eq!(calls[13], ReverseOrientation {});
     assert_eq!(calls[14], Matte { on: true });
-    assert_eq!(calls[15], GeometricApproximation { ty: "flatness".into(), value: 0.5 });
-    assert_eq!(calls[16], TextureCoordinates { st: [0., 0., 1., 0., 0., 1., 1., 1.] });
-    assert_eq!(calls[17], Bound { bound: [-1., 1., -1., 1., -1., 1.] });
+    assert_eq!(
+        calls[15],
+        GeometricApproximation {
+            ty: "flatness".into(),
+            value: 0.5
+        }
+    );
+    assert_eq!(
+        calls[16],
+        TextureCoordinates {
+            st: [0., 0., 1., 0., 0., 1., 1., 1.]
+        }
+    );
+    assert_eq!(
+        calls[17],
+        Bound {
+            bound: [-1., 1., -1., 1., -1., 1.]
+        }
+    );
     assert!(matches!(&calls[18], Interior { name, .. } if name == "water"));
     assert!(matches!(&calls[19], Exterior { name, .. } if name == "fog"));
-    for bad in ["Sides 3", "Orientation \"sideways\"", "Color [1 0]", "Surface 3", "Illuminate 1"] {
+    for bad in [
+        "Sides 3",
+        "Orientation \"sideways\"",
+        "Color [1 0]",
+        "Surface 3",
+        "Illuminate 1",
+    ] {
         let (calls, report) = rec(bad);
         assert!(calls.is_empty() && report.errors.len() == 1, "{bad}: {report}");
     }
@@ -217,7 +476,9 @@ fn basis_named_and_explicit() {
         ("power", POWER, 4),
     ];
     for (name, m, step) in cases {
-        let Call::Basis { u, v } = one(&format!("Basis \"{name}\" {step} \"bezier\" 3")) else { panic!() };
+        let Call::Basis { u, v } = one(&format!("Basis \"{name}\" {step} \"bezier\" 3")) else {
+            panic!()
+        };
         assert_eq!((u.matrix, u.step, u.name.as_deref()), (m, step, Some(name)));
         assert_eq!((v.matrix, v.step), (BEZIER, 3));
     }
@@ -227,7 +488,9 @@ fn basis_named_and_explicit() {
     assert_eq!(HERMITE[0], [2.0, 1.0, -2.0, 1.0]);
     // Explicit matrices, scalar or bracketed.
     let m: Vec<String> = (1..=16).map(|i| i.to_string()).collect();
-    let Call::Basis { u, v } = one(&format!("Basis [{}] 2 {} 1", m.join(" "), m.join(" "))) else { panic!() };
+    let Call::Basis { u, v } = one(&format!("Basis [{}] 2 {} 1", m.join(" "), m.join(" "))) else {
+        panic!()
+    };
     assert_eq!(u.matrix[0], [1.0, 2.0, 3.0, 4.0]);
     assert_eq!(u.matrix[3], [13.0, 14.0, 15.0, 16.0]);
     assert_eq!((u.step, u.name, v.step), (2, None, 1));
@@ -240,180 +503,31 @@ fn basis_named_and_explicit() {
 }
 
 #[test]
-fn polygons() {
-    use Call::*;
-    let Polygon { params } = one("Polygon \"P\" [0 0 0 1 0 0 1 1 0 0 1 0] \"Cs\" [1 0 0 0 1 0 0 0 1 1 1 1] \
-                                  \"st\" [0 0 1 0 1 1 0 1] \"N\" [0 0 1 0 0 1 0 0 1 0 0 1]")
-    else {
-        panic!()
-    };
-    assert_eq!(params.get_floats("P").unwrap().len(), 12);
-    assert_eq!(params.get("st").unwrap().array_len, Some(2));
-    assert_eq!(params.get("N").unwrap().ty, ParamType::Normal);
-    let GeneralPolygon { nverts, params } =
-        one("GeneralPolygon [4 3] \"P\" [0 0 0 4 0 0 4 4 0 0 4 0 1 1 0 2 1 0 1 2 0]")
-    else {
-        panic!()
-    };
-    assert_eq!((nverts, params.get_floats("P").unwrap().len()), (vec![4, 3], 21));
-    let PointsPolygons { nverts, verts, params } = one(
-        "PointsPolygons [3 3] [0 1 2 0 2 3] \"P\" [0 0 0 1 0 0 1 1 0 0 1 0] \
-         \"uniform color Cs\" [1 0 0 0 1 0] \"facevarying float s\" [0 1 1 0 1 0]",
-    ) else {
-        panic!()
-    };
-    assert_eq!((nverts, verts), (vec![3, 3], vec![0, 1, 2, 0, 2, 3]));
-    assert_eq!(params.get("Cs").unwrap().class, StorageClass::Uniform);
-    assert_eq!(params.get("s").unwrap().class, StorageClass::FaceVarying);
-    let PointsGeneralPolygons { nloops, nverts, verts, .. } = one(
-        "PointsGeneralPolygons [2] [4 3] [0 1 2 3 4 5 6] \"P\" [0 0 0 4 0 0 4 4 0 0 4 0 1 1 0 2 1 0 1 2 0]",
-    ) else {
-        panic!()
-    };
-    assert_eq!((nloops, nverts, verts.len()), (vec![2], vec![4, 3], 7));
-    // Pw instead of P.
-    assert!(matches!(one("Polygon \"Pw\" [0 0 0 1 1 0 0 1 1 1 0 1]"), Polygon { .. }));
-}
-
-#[test]
-fn polygon_errors() {
-    let bad = [
-        ("Polygon \"P\" [0 0 0 1 0 0]", "at least 3"),
-        ("Polygon \"P\" [0 0 0 1 0 0 1 1]", "multiple of 3"),
-        ("Polygon \"Cs\" [1 0 0]", "no \"P\""),
-        ("Polygon \"P\" [0 0 0 1 0 0 1 1 0] \"Cs\" [1 0 0]", "needs 9 values"),
-        ("PointsPolygons [3] [0 1 3] \"P\" [0 0 0 1 0 0 1 1 0]", "index 3 (entry 2) is out of range"),
-        ("PointsPolygons [3] [0 1 -1] \"P\" [0 0 0 1 0 0 1 1 0]", "out of range"),
-        ("PointsPolygons [4] [0 1 2] \"P\" [0 0 0 1 0 0 1 1 0]", "adds up to 4"),
-        ("PointsPolygons [3] [0 1.5 2] \"P\" [0 0 0 1 0 0 1 1 0]", "integers"),
-        ("PointsPolygons [3 3] [0 1 2 0 1 2] \"P\" [0 0 0 1 0 0 1 1 0] \"uniform float s\" [1]", "needs 2 values"),
-        ("GeneralPolygon [3 3] \"P\" [0 0 0 1 0 0 1 1 0]", "loops have 6 vertices"),
-        ("PointsGeneralPolygons [2] [3] [0 1 2] \"P\" [0 0 0 1 0 0 1 1 0]", "nloops adds up to 2"),
-        ("Polygon \"P\" [\"a\" \"b\" \"c\"]", "given strings"),
-    ];
-    for (text, msg) in bad {
-        let (calls, report) = rec(text);
-        assert!(calls.is_empty(), "{text}");
-        assert_eq!(report.errors.len(), 1, "{text}: {report}");
-        assert!(report.errors[0].message.contains(msg), "{text}: {}", report.errors[0]);
-        assert!(report.errors[0].to_string().starts_with("test.rib:1:"), "{}", report.errors[0]);
-    }
-}
-
-#[test]
-fn quadrics() {
-    use Call::*;
-    let calls = ok("Sphere 1 -1 1 360\nSphere [0.5 -0.5 0.5 180]\nCylinder 1 0 2 360\nCone 2 1 360\nDisk 0 1 270\n\
-                    Torus 1 .25 0 360 360\nHyperboloid 1 0 0 0 1 1 360\nParaboloid 1 0 2 360 \"constant color Cs\" [1 0 0]\n\
-                    Sphere 1 -1 1 360 \"varying float s\" [0 1 0 1]");
-    assert!(matches!(calls[0], Sphere { radius, zmin, zmax, thetamax, .. } if (radius, zmin, zmax, thetamax) == (1., -1., 1., 360.)));
-    assert!(matches!(calls[1], Sphere { radius, thetamax, .. } if (radius, thetamax) == (0.5, 180.)));
-    assert!(matches!(calls[2], Cylinder { radius, zmin, zmax, thetamax, .. } if (radius, zmin, zmax, thetamax) == (1., 0., 2., 360.)));
-    assert!(matches!(calls[3], Cone { height, radius, thetamax, .. } if (height, radius, thetamax) == (2., 1., 360.)));
-    assert!(matches!(calls[4], Disk { height, radius, thetamax, .. } if (height, radius, thetamax) == (0., 1., 270.)));
-    assert!(matches!(calls[5], Torus { major_radius, minor_radius, phimin, phimax, thetamax, .. }
-        if (major_radius, minor_radius, phimin, phimax, thetamax) == (1., 0.25, 0., 360., 360.)));
-    assert!(matches!(calls[6], Hyperboloid { p1, p2, thetamax, .. } if p1 == [1., 0., 0.] && p2 == [0., 1., 1.] && thetamax == 360.));
-    let Paraboloid { rmax, params, .. } = &calls[7] else { panic!() };
-    assert_eq!((*rmax, params.get_color("Cs")), (1.0, Some([1.0, 0.0, 0.0])));
-    let Sphere { params, .. } = &calls[8] else { panic!() };
-    assert_eq!(params.get_floats("s").unwrap().len(), 4);
-    for bad in ["Sphere 1 -1 1", "Sphere [1 -1 1]", "Cone 1 1", "Torus 1 1 1 1", "Sphere 1 -1 1 360 \"varying float s\" [0 1]"] {
-        let (calls, report) = rec(bad);
-        assert!(calls.is_empty() && report.errors.len() == 1, "{bad}: {report}");
-    }
-}
-
-#[test]
-fn patches() {
-    use Call::*;
-    let p16: String = (0..16).map(|i| format!("{} {} 0 ", i % 4, i / 4)).collect();
-    let calls = ok(&format!(
-        "Patch \"bilinear\" \"P\" [0 0 0 1 0 0 0 1 0 1 1 0]\nPatch \"bicubic\" \"P\" [{p16}]\n\
-         Patch \"bilinear\" \"Pz\" [0 1 2 3]\nPatchMesh \"bilinear\" 3 \"nonperiodic\" 2 \"nonperiodic\" \"P\" [{}]\n\
-         Basis \"b-spline\" 1 \"b-spline\" 1\nPatchMesh \"bicubic\" 4 \"periodic\" 4 \"nonperiodic\" \"P\" [{p16}] \"Cs\" [{}]",
-        "0 0 0 ".repeat(6),
-        "1 1 1 ".repeat(4 * 2)
-    ));
-    assert!(matches!(&calls[0], Patch { ty, params } if ty == "bilinear" && params.get_floats("P").unwrap().len() == 12));
-    assert!(matches!(&calls[1], Patch { ty, .. } if ty == "bicubic"));
-    assert!(matches!(&calls[2], Patch { params, .. } if params.get("Pz").is_some()));
-    assert!(matches!(&calls[3], PatchMesh { ty, nu: 3, uperiodic: false, nv: 2, vperiodic: false, .. } if ty == "bilinear"));
-    assert!(matches!(&calls[5], PatchMesh { ty, nu: 4, uperiodic: true, nv: 4, vperiodic: false, .. } if ty == "bicubic"));
-    // 7x4 Bezier (step 3) nonperiodic is 2x1 patches: varying 3x2 = 6.
-    let pm = format!(
-        "PatchMesh \"bicubic\" 7 \"nonperiodic\" 4 \"nonperiodic\" \"P\" [{}] \"Cs\" [{}]",
-        "0 0 0 ".repeat(28),
-        "1 1 1 ".repeat(6)
-    );
-    assert!(matches!(one(&pm), PatchMesh { nu: 7, nv: 4, .. }));
-    // Basis steps are attribute state: restored by AttributeEnd.
-    let (calls, report) = rec(&format!("AttributeBegin Basis \"catmull-rom\" 1 \"catmull-rom\" 1 AttributeEnd {pm}"));
-    assert!(report.errors.is_empty() && calls.len() == 4, "{report}");
-    let bad = [
-        "Patch \"bicubic\" \"P\" [0 0 0 1 0 0 0 1 0 1 1 0]".to_string(),
-        "Patch \"trilinear\" \"P\" [0 0 0 1 0 0 0 1 0 1 1 0]".into(),
-        format!("PatchMesh \"bicubic\" 5 \"nonperiodic\" 4 \"nonperiodic\" \"P\" [{}]", "0 0 0 ".repeat(20)),
-        format!("PatchMesh \"bilinear\" 3 \"nonperiodic\" 2 \"nonperiodic\" \"P\" [{}]", "0 0 0 ".repeat(5)),
-        format!("PatchMesh \"bilinear\" 3 \"sometimes\" 2 \"nonperiodic\" \"P\" [{}]", "0 0 0 ".repeat(6)),
-    ];
-    for text in bad {
-        let (calls, report) = rec(&text);
-        assert!(calls.is_empty() && report.errors.len() == 1, "{text}: {report}");
-    }
-}
-
-#[test]
-fn subdivision_mesh() {
-    let Call::SubdivisionMesh { scheme, nverts, verts, tags, params } = one(
-        "SubdivisionMesh \"catmull-clark\" [4 4] [0 1 4 3 1 2 5 4] [\"crease\" \"interpolateboundary\" \"corner\"] \
-         [2 1 0 0 1 1] [1 4 2] [5 10] \"P\" [0 0 0 1 0 0 2 0 0 0 1 0 1 1 0 2 1 0] \"facevarying float[2] st\" [0 0 1 0 1 1 0 1 0 0 1 0 1 1 0 1]",
-    ) else {
-        panic!()
-    };
-    assert_eq!((scheme.as_str(), nverts, verts.len()), ("catmull-clark", vec![4, 4], 8));
-    assert_eq!(tags.len(), 3);
-    assert_eq!((tags[0].name.as_str(), &tags[0].ints[..], &tags[0].floats[..]), ("crease", &[1, 4][..], &[5.0][..]));
-    assert!(tags[1].ints.is_empty() && tags[1].floats.is_empty());
-    assert_eq!((&tags[2].ints[..], &tags[2].floats[..]), (&[2][..], &[10.0][..]));
-    assert_eq!(params.get("st").unwrap().elem_count(), 8);
-    // Tags may be omitted or empty.
-    assert!(matches!(one("SubdivisionMesh \"catmull-clark\" [3] [0 1 2] \"P\" [0 0 0 1 0 0 1 1 0]"),
-        Call::SubdivisionMesh { tags, .. } if tags.is_empty()));
-    assert!(matches!(one("SubdivisionMesh \"loop\" [3] [0 1 2] [] [] [] [] \"P\" [0 0 0 1 0 0 1 1 0]"),
-        Call::SubdivisionMesh { tags, .. } if tags.is_empty()));
-    let (calls, report) = rec("SubdivisionMesh \"catmull-clark\" [3] [0 1 2] [\"crease\"] [2 1] [0 1] [] \"P\" [0 0 0 1 0 0 1 1 0]");
-    assert!(calls.is_empty() && report.errors[0].message.contains("nargs asks for"), "{report}");
-}
-
-#[test]
-fn nupatch_points_curves() {
-    use Call::*;
-    let curves = format!(
-        "Curves \"cubic\" [4 7] \"nonperiodic\" \"P\" [{}] \"width\" [{}]",
-        "0 0 0 ".repeat(11),
-        "0.1 ".repeat(2 + 3)
-    );
-    let calls = ok(&format!(
-        "NuPatch 2 2 [0 0 1 1] 0 1 2 2 [0 0 1 1] 0 1 \"Pw\" [0 0 0 1 1 0 0 1 0 1 0 1 1 1 0 1]\n\
-         Points \"P\" [0 0 0 1 1 1] \"constantwidth\" 0.1\n{curves}"
-    ));
-    assert!(matches!(&calls[0], NuPatch { nu: 2, uorder: 2, uknot, nv: 2, .. } if uknot == &[0.0, 0.0, 1.0, 1.0]));
-    assert!(matches!(&calls[1], Points { params } if params.get_float("constantwidth") == Some(0.1)));
-    assert!(matches!(&calls[2], Curves { ty, nverts, periodic: false, .. } if ty == "cubic" && nverts == &[4, 7]));
-}
-
-#[test]
 fn unsupported_and_declare_reported() {
     let (calls, report) = rec("MakeTexture \"a.tif\" \"a.tex\" \"periodic\" \"periodic\" \"gaussian\" 2 2\n\
                                Declare \"foo\" \"varying color\"\nProcedural \"DelayedReadArchive\" [\"x\"] [0 1 0 1 0 1]");
     assert!(report.errors.is_empty());
     assert_eq!(report.warnings.len(), 2);
     assert!(report.warnings.iter().all(|w| w.kind == ErrorKind::Unsupported));
-    assert_eq!(report.warnings[0].to_string(), "test.rib:1:1: `MakeTexture` is not supported; ignored");
-    assert_eq!(calls[0], Call::Unsupported { name: "MakeTexture".into() });
-    assert!(matches!(&calls[1], Call::Declare { name, decl } if name == "foo" && decl.ty == ParamType::Color));
-    assert_eq!(calls[2], Call::Unsupported { name: "Procedural".into() });
+    assert_eq!(
+        report.warnings[0].to_string(),
+        "test.rib:1:1: `MakeTexture` is not supported; ignored"
+    );
+    assert_eq!(
+        calls[0],
+        Call::Unsupported {
+            name: "MakeTexture".into()
+        }
+    );
+    assert!(
+        matches!(&calls[1], Call::Declare { name, decl } if name == "foo" && decl.ty == ParamType::Color)
+    );
+    assert_eq!(
+        calls[2],
+        Call::Unsupported {
+            name: "Procedural".into()
+        }
+    );
 }
 
 #[test]

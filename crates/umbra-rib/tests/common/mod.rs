@@ -15,7 +15,10 @@ pub fn rec(text: &str) -> (Vec<Call>, ParseReport) {
 /// Parse `text`, asserting no errors and no warnings, and return the calls.
 pub fn ok(text: &str) -> Vec<Call> {
     let (calls, report) = rec(text);
-    assert!(report.errors.is_empty() && report.warnings.is_empty(), "unexpected diagnostics:\n{report}");
+    assert!(
+        report.errors.is_empty() && report.warnings.is_empty(),
+        "unexpected diagnostics:\n{report}"
+    );
     calls
 }
 
