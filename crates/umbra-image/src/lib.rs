@@ -246,10 +246,9 @@ mod tests {
             assert_eq!((im.width, im.height), (1024, 512), "{f}");
             let mean = im.data.iter().map(|v| *v as f64).sum::<f64>() / im.data.len() as f64;
             assert!(mean.is_finite() && mean > 0.0, "{f}: mean {mean}");
-            assert!(
-                im.data.iter().all(|v| v.is_finite() && *v >= 0.0),
-                "{f}: finite, non-negative radiance"
-            );
+            // Lossy (DWAB) compression leaves a few tiny negative values; callers that need
+            // radiance clamp them (the environment-map loader does).
+            assert!(im.data.iter().all(|v| v.is_finite() && *v > -0.01), "{f}: finite radiance");
         }
     }
 }
