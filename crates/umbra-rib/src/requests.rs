@@ -328,7 +328,6 @@ impl Parser<'_> {
                     }
                 };
                 let params = self.plist(a, ParamContext::Shader)?;
-                self.decls.declare(&name, decl);
                 self.target.display_channel(name, decl, params, loc);
             }
             "Hider" => {

@@ -183,7 +183,8 @@ requests! {
     Quantize => fn quantize(ty: String, one: i32, min: i32, max: i32, dither: f32);
     /// `Display "name" "type" "mode" params`
     Display => fn display(name: String, ty: String, mode: String, params: ParamList);
-    /// `DisplayChannel "[class] type name" params` (the channel is also declared).
+    /// `DisplayChannel "[class] type name" params`: an output channel (AOV) for display
+    /// modes. It does not change the declaration of a primitive variable of the same name.
     DisplayChannel => fn display_channel(name: String, decl: Declaration, params: ParamList);
     /// `Hider "type" params`
     Hider => fn hider(ty: String, params: ParamList);

@@ -273,4 +273,3 @@ fn nupatch_points_curves() {
         matches!(&calls[2], Curves { ty, nverts, periodic: false, .. } if ty == "cubic" && nverts == &[4, 7])
     );
 }
-

@@ -277,11 +277,17 @@ fn camera_and_image() {
         panic!()
     };
     assert_eq!(params.get_color("background"), Some([1.0, 1.0, 1.0]));
-    // A channel declared by DisplayChannel can then be used without inline declaration.
+    // A DisplayChannel does not redeclare a primitive variable: "color Cs" leaves Cs varying.
     let calls =
-        ok("DisplayChannel \"color _radiosity\" Polygon \"P\" [0 0 0 1 0 0 1 1 0] \"_radiosity\" [1 0 0]");
+        ok("DisplayChannel \"color Cs\" Polygon \"P\" [0 0 0 1 0 0 1 1 0] \"Cs\" [1 0 0 0 1 0 0 0 1]");
     let Polygon { params } = &calls[1] else { panic!() };
-    assert_eq!(params.get("_radiosity").unwrap().ty, ParamType::Color);
+    assert_eq!(params.get("Cs").unwrap().class, StorageClass::Varying);
+    // A channel must be declared, inline or before.
+    let (calls, report) = rec("DisplayChannel \"_nope\"");
+    assert!(
+        calls.is_empty() && report.errors[0].message.contains("not declared"),
+        "{report}"
+    );
 }
 
 #[test]
