@@ -171,6 +171,60 @@ fn ptfilter_bad_input_is_clear_and_leaves_no_output() {
     assert_eq!(left.len(), 3, "no temporary files left: {left:?}");
 }
 
+/// An ASCII PLY point cloud with the given header properties and rows.
+fn ply(dir: &Path, name: &str, props: &[&str], rows: &[&str]) {
+    let mut t = format!("ply\nformat ascii 1.0\nelement vertex {}\n", rows.len());
+    for p in props {
+        t += &format!("property float {p}\n");
+    }
+    t += "end_header\n";
+    for r in rows {
+        t += r;
+        t += "\n";
+    }
+    std::fs::write(dir.join(name), t).unwrap();
+}
+
+#[test]
+fn ptfilter_rejects_clouds_it_cannot_use() {
+    let d = tempfile::tempdir().unwrap();
+    let dir = d.path();
+    let xyzn = ["x", "y", "z", "nx", "ny", "nz"];
+    // Neither `_area` nor a radius: every disk has zero area.
+    ply(dir, "noarea.ply", &xyzn, &["0 0 0 0 0 1", "1 0 0 0 0 1"]);
+    fails_with(
+        &ptfilter(&["-filter", "occlusion", "noarea.ply", "o.ptc"], dir),
+        "radius",
+    );
+    // Zero area given explicitly.
+    let mut props = xyzn.to_vec();
+    props.extend(["radius", "_area"]);
+    ply(
+        dir,
+        "zero.ply",
+        &props,
+        &["0 0 0 0 0 1 0.1 0.01", "1 0 0 0 0 1 0.1 0"],
+    );
+    fails_with(
+        &ptfilter(&["-filter", "occlusion", "zero.ply", "o.ptc"], dir),
+        "zero.ply",
+    );
+    // NaN normals.
+    let mut props = xyzn.to_vec();
+    props.push("radius");
+    ply(
+        dir,
+        "nan.ply",
+        &props,
+        &["0 0 0 0 0 1 0.1", "1 0 0 nan nan nan 0.1"],
+    );
+    fails_with(
+        &ptfilter(&["-filter", "occlusion", "nan.ply", "o.ptc"], dir),
+        "point 1",
+    );
+    assert!(!dir.join("o.ptc").exists());
+}
+
 #[test]
 fn ptfilter_same_result_for_any_thread_count() {
     let d = tempfile::tempdir().unwrap();
