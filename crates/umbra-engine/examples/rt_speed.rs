@@ -62,6 +62,7 @@ fn main() {
         positions: &p,
         normals: &n,
         areas: &a,
+        radii: None,
     };
 
     let t0 = Instant::now();

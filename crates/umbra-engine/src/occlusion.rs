@@ -35,6 +35,12 @@ use crate::types::{OcclusionResult, Receiver};
 /// Disks seen under a larger projected solid angle (sr) are evaluated exactly.
 pub const NEAR_SOLID_ANGLE: f32 = 0.05;
 
+/// A disk parallel to the receiver whose plane passes within `ε +` this fraction of the
+/// receiver's radius is its own surface (as in the ray-traced reference).
+const COPLANAR_RADIUS_FRACTION: f32 = 1e-2;
+/// `|n_disk · n_receiver|` at or above this counts as parallel (2.6°).
+const COPLANAR_COS: f32 = 0.999;
+
 /// A cluster is used whole only if also `(R/d)² < CLUSTER_EXTENT · maxsolidangle` (`R` the radius
 /// of its bounding sphere around the centroid, `d` the distance to the centroid): a large flat
 /// cluster seen nearly edge-on has a small projected solid angle but is badly represented by one
@@ -85,6 +91,11 @@ struct Query {
     hitsides: HitSides,
     skip: usize,
     radius: f32,
+    /// Disks parallel to the receiver whose plane is within this of it are its own surface;
+    /// facing ones are in contact (the ray tracer's rules).
+    plane_eps: f32,
+    /// Whether a facing disk in contact counts (its front faces the receiver).
+    contact: bool,
 }
 
 impl Query {
@@ -100,6 +111,8 @@ trait Sink {
     fn add(&mut self, q: &Query, w: Vec3, omega: f32, weight: f32);
     /// A near disk with centre offset `v` from the receiver.
     fn near(&mut self, q: &Query, disk: &LeafDisk, v: Vec3, weight: f32);
+    /// A facing disk in contact with the receiver: the whole hemisphere is blocked.
+    fn contact(&mut self, q: &Query, weight: f32);
 }
 
 struct Sum {
@@ -138,8 +151,10 @@ impl Sink for Sum {
     fn near(&mut self, q: &Query, disk: &LeafDisk, v: Vec3, weight: f32) {
         let (t1, b1) = tangent_frame(disk.normal);
         let a = disk.area / 32.0;
+        // Summed solid angle: the disk of its area, not of its (overlapping) geometric radius.
+        let radius = (disk.area * FRAC_1_PI).sqrt();
         for &(r, c, s) in sub_disks() {
-            let x = v + disk.radius * r * (c * t1 + s * b1);
+            let x = v + radius * r * (c * t1 + s * b1);
             let d2 = x.length_squared();
             let d = d2.sqrt();
             let cr = q.n.dot(x) / d;
@@ -150,6 +165,11 @@ impl Sink for Sum {
                 self.dir += f * x / d;
             }
         }
+    }
+
+    fn contact(&mut self, q: &Query, weight: f32) {
+        self.occ += weight;
+        self.dir += (2.0 / 3.0) * weight * q.n;
     }
 }
 
@@ -164,6 +184,10 @@ impl Sink for Rast<'_> {
     fn near(&mut self, q: &Query, disk: &LeafDisk, v: Vec3, weight: f32) {
         self.0
             .disk_exact(q.local(v), q.local(disk.normal), disk.radius, weight);
+    }
+
+    fn contact(&mut self, _q: &Query, weight: f32) {
+        self.0.fill(weight);
     }
 }
 
@@ -181,13 +205,14 @@ impl Octree {
             HitSides::Both => (2.0, 0.0, 1.0, 1.0),
         };
         let limited = s.maxdist < 1e14;
+        let eps = 1e-6 * p.abs().max_element().max(1e-3);
         let q = Query {
             p,
             n,
             n_abs: n.abs(),
             t,
             b,
-            eps: 1e-6 * p.abs().max_element().max(1e-3),
+            eps,
             limited,
             maxdist: s.maxdist,
             maxdist2: s.maxdist * s.maxdist,
@@ -200,6 +225,8 @@ impl Octree {
             hitsides: s.hitsides,
             skip: self.slot_of(r.skip).map_or(usize::MAX, |x| x as usize),
             radius: r.radius.max(0.0),
+            plane_eps: eps + COPLANAR_RADIUS_FRACTION * r.radius.max(0.0),
+            contact: s.hitsides.accepts(-1.0),
         };
         if s.clamp {
             if scratch.raster.tables().res != s.rasterresolution.max(2) {
@@ -297,6 +324,17 @@ impl Octree {
                 let v = dk.position - q.p;
                 let h = q.n.dot(v);
                 let nn = q.n.dot(dk.normal);
+                if h.abs() <= q.plane_eps && nn.abs() >= COPLANAR_COS {
+                    // Own surface (parallel) or contact (facing, not behind the receiver, and
+                    // over it): as in the ray-traced reference.
+                    if nn < 0.0 && h >= -q.eps && q.contact {
+                        let lateral = v - h * q.n;
+                        if lateral.length_squared() <= dk.radius * dk.radius {
+                            sink.contact(q, s.falloff_weight(v.length()));
+                        }
+                    }
+                    continue;
+                }
                 if h + dk.radius * (1.0 - nn * nn).max(0.0).sqrt() <= q.eps {
                     continue;
                 }

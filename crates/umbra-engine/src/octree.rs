@@ -128,7 +128,8 @@ pub struct LeafDisk {
     pub area: f32,
     /// Unit normal (front side).
     pub normal: Vec3,
-    /// `sqrt(area/π)`.
+    /// The geometric radius ([`Disks::radii`], else `√(area/π)`): the extent of the disk for
+    /// bounds, culling and exact near-disk rasterisation. Solid angles use the area.
     pub radius: f32,
 }
 
@@ -336,12 +337,11 @@ impl Octree {
             .par_iter()
             .map(|&i| {
                 let i = i as usize;
-                let area = disks.areas[i];
                 LeafDisk {
                     position: disks.positions[i],
-                    area,
+                    area: disks.areas[i],
                     normal: disks.normals[i].normalize(),
-                    radius: (area / std::f32::consts::PI).sqrt(),
+                    radius: disks.radius(i),
                 }
             })
             .collect();
@@ -583,6 +583,7 @@ mod tests {
             positions: &p,
             normals: &nrm,
             areas: &a,
+            radii: None,
         };
         let t = Octree::build(&d, &OctreeSettings::default()).unwrap();
         assert_eq!(t.statistics().leaves, 1);
@@ -622,6 +623,7 @@ mod tests {
             positions: &[],
             normals: &[],
             areas: &[],
+            radii: None,
         };
         assert_eq!(
             Octree::build(&d, &OctreeSettings::default()).unwrap_err(),

@@ -251,6 +251,12 @@ impl Raster {
         self.cov.fill(0.0);
     }
 
+    /// Adds `weight` to every pixel's coverage (an occluder over the whole hemisphere).
+    #[inline]
+    pub fn fill(&mut self, weight: f32) {
+        self.cov.iter_mut().for_each(|c| *c += weight);
+    }
+
     /// Adds an occluder of solid angle `omega` in the unit direction `d` (receiver frame) as a
     /// square of equal solid angle, with coverage scaled by `weight` (the falloff).
     #[inline]

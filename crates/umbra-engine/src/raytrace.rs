@@ -36,6 +36,14 @@
 //!   0.5° has its plane within `r·sin 0.5° ≈ 0.009·r` of the origin, and would otherwise block
 //!   most of the hemisphere with "both" sides. Requiring parallel normals keeps a perpendicular
 //!   wall a full occluder however close to it a receiver at a corner is.
+//! - **contact**: a disk *facing* the receiver (`n_d · n_r ≤ −0.999`) whose plane passes within
+//!   that distance in front of the origin, or behind it by no more than the rounding `ε`, and
+//!   that contains the origin's projection blocks every ray (that `hitsides` accepts). Two
+//!   surfaces touching face to face (an object standing on the ground with its flat base
+//!   coincident with it) occlude each other completely; without this rule a point of the
+//!   ground under the base would see straight through the base at `t = 0`. A receiver behind a
+//!   facing disk by more than `ε` (the two layers of a zero-thickness two-sided sheet) is not
+//!   in contact.
 //!
 //! `samplebase` moves the ray origin once per receiver, by [`samplebase_offset`] (a
 //! deterministic function of the seed), like the point-based method.
@@ -132,14 +140,27 @@ impl Query {
         }
         let num = (p.center - self.o).dot(p.normal);
         let t = num / den;
+        if num.abs() <= self.plane_eps {
+            let c = p.normal.dot(self.n);
+            if c >= COPLANAR_COS {
+                // The receiver's own surface.
+                return f32::INFINITY;
+            }
+            if c <= -COPLANAR_COS && num <= self.eps_t {
+                // Contact: a facing surface through the origin (or, up to rounding, behind it)
+                // blocks every direction if the origin lies on the disk.
+                let h = self.o + p.normal * num - p.center;
+                if h.length_squared() > p.r2 || p.index == self.skip || self.eps_t >= tmax {
+                    return f32::INFINITY;
+                }
+                return if t > self.eps_t && t < tmax { t } else { self.eps_t };
+            }
+        }
         if !(t > self.eps_t && t < tmax) {
             return f32::INFINITY;
         }
         let h = self.o + self.d * t - p.center;
         if h.length_squared() > p.r2 || p.index == self.skip {
-            return f32::INFINITY;
-        }
-        if num.abs() <= self.plane_eps && p.normal.dot(self.n).abs() >= COPLANAR_COS {
             return f32::INFINITY;
         }
         t
@@ -155,43 +176,26 @@ fn disk_aabb(c: Vec3, n: Vec3, r: f32) -> Aabb {
 }
 
 impl DiskBvh {
-    /// Builds the BVH (a high-quality obvhs preset; single-threaded, about 0.7 s for 500k disks).
-    /// Fails on invalid disks
-    /// ([`Disks::validate`]) or when there are none.
+    /// Builds the BVH (a high-quality obvhs preset; single-threaded, about 0.7 s for 500k disks)
+    /// over disks of their geometric radii ([`Disks::radii`]: for baked or meshed clouds they
+    /// cover the surface element and overlap, so the rays see the surface without gaps). Fails on
+    /// invalid disks ([`Disks::validate`]) or when there are none.
     pub fn build(disks: &Disks) -> Result<DiskBvh, EngineError> {
-        Self::build_with_radii(disks, None)
+        Self::build_with_radii(disks, disks.radii)
     }
 
-    /// [`DiskBvh::build`] with the disks' geometric radii given (a point cloud's `radius`, which
-    /// for baked or meshed clouds covers the surface element and so is larger than
-    /// `√(area/π)`: disks of the area-equivalent radius leave gaps of 5–20 % between them, which a
-    /// ray tracer would see through). `None` uses `√(area/π)`.
+    /// [`DiskBvh::build`] with the radii given separately (overriding [`Disks::radii`]; `None`
+    /// uses `√(area/π)`).
     pub fn build_with_radii(disks: &Disks, radii: Option<&[f32]>) -> Result<DiskBvh, EngineError> {
+        let disks = Disks { radii, ..*disks };
         disks.validate()?;
-        if let Some(r) = radii {
-            if r.len() != disks.len() {
-                return Err(EngineError::LengthMismatch);
-            }
-            if let Some(i) = r.iter().position(|r| !(r.is_finite() && *r > 0.0)) {
-                return Err(EngineError::BadDisk {
-                    index: i,
-                    what: "radius is not positive and finite",
-                });
-            }
-        }
         if disks.is_empty() {
             return Err(EngineError::Empty);
         }
         let n = disks.len();
         let data: Vec<(Vec3, Vec3, f32)> = (0..n)
             .into_par_iter()
-            .map(|i| {
-                let r = match radii {
-                    Some(r) => r[i],
-                    None => (disks.areas[i] / std::f32::consts::PI).sqrt(),
-                };
-                (disks.positions[i], disks.normals[i].normalize(), r)
-            })
+            .map(|i| (disks.positions[i], disks.normals[i].normalize(), disks.radius(i)))
             .collect();
         let aabbs: Vec<Aabb> = data.par_iter().map(|&(c, nn, r)| disk_aabb(c, nn, r)).collect();
         let mut total = Aabb::empty();
@@ -479,6 +483,7 @@ mod tests {
                 positions: &self.p,
                 normals: &self.n,
                 areas: &self.a,
+                radii: None,
             })
             .unwrap()
         }
@@ -940,12 +945,14 @@ mod tests {
             positions: &[],
             normals: &[],
             areas: &[],
+            radii: None,
         };
         assert_eq!(DiskBvh::build(&d).unwrap_err(), EngineError::Empty);
         let d = Disks {
             positions: &[Vec3::ZERO],
             normals: &[Vec3::Z],
             areas: &[0.0],
+            radii: None,
         };
         assert!(matches!(
             DiskBvh::build(&d),

@@ -16,6 +16,8 @@ pub struct Geometry {
     pub normals: Vec<Vec3>,
     /// Disk areas.
     pub areas: Vec<f32>,
+    /// Geometric radii, one per disk, or empty for the area-equivalent radii.
+    pub radii: Vec<f32>,
 }
 
 impl Geometry {
@@ -25,6 +27,7 @@ impl Geometry {
             positions: &self.positions,
             normals: &self.normals,
             areas: &self.areas,
+            radii: (!self.radii.is_empty()).then_some(&self.radii[..]),
         }
     }
 
@@ -40,6 +43,13 @@ impl Geometry {
 
     /// Appends `other`.
     pub fn append(&mut self, other: &Geometry) {
+        if !self.radii.is_empty() || !other.radii.is_empty() {
+            let (a, b) = (self.disks(), other.disks());
+            self.radii = (0..a.len())
+                .map(|i| a.radius(i))
+                .chain((0..b.len()).map(|i| b.radius(i)))
+                .collect();
+        }
         self.positions.extend_from_slice(&other.positions);
         self.normals.extend_from_slice(&other.normals);
         self.areas.extend_from_slice(&other.areas);
@@ -51,7 +61,7 @@ impl Geometry {
             .map(|i| Receiver {
                 position: self.positions[i],
                 normal: self.normals[i],
-                radius: (self.areas[i] / std::f32::consts::PI).sqrt(),
+                radius: self.disks().radius(i),
                 skip: i as u32,
                 seed: i as u32,
             })

@@ -10,9 +10,34 @@ pub struct Disks<'a> {
     pub normals: &'a [Vec3],
     /// Disk areas (`_area`, or π·radius²); every one > 0 and finite.
     pub areas: &'a [f32],
+    /// The disks' geometric radii (a point cloud's `radius`), or `None` for the
+    /// area-equivalent `√(area/π)`. Baked and meshed disks cover their surface element, so their
+    /// radius is larger than `√(area/π)` and neighbours overlap (disks of the area-equivalent
+    /// radius leave gaps of 5–20 % between them). Exact evaluations (the ray tracer, the
+    /// point-based method's near disks) use these radii; sums of solid angle use the areas.
+    pub radii: Option<&'a [f32]>,
 }
 
-impl Disks<'_> {
+impl<'a> Disks<'a> {
+    /// Disks of the area-equivalent radius.
+    pub fn new(positions: &'a [Vec3], normals: &'a [Vec3], areas: &'a [f32]) -> Disks<'a> {
+        Disks {
+            positions,
+            normals,
+            areas,
+            radii: None,
+        }
+    }
+
+    /// The geometric radius of disk `i`.
+    #[inline]
+    pub fn radius(&self, i: usize) -> f32 {
+        match self.radii {
+            Some(r) => r[i],
+            None => (self.areas[i] / std::f32::consts::PI).sqrt(),
+        }
+    }
+
     pub fn len(&self) -> usize {
         self.positions.len()
     }
@@ -24,7 +49,7 @@ impl Disks<'_> {
     /// Checks lengths and values; the first bad disk is named by index.
     pub fn validate(&self) -> Result<(), EngineError> {
         let n = self.positions.len();
-        if self.normals.len() != n || self.areas.len() != n {
+        if self.normals.len() != n || self.areas.len() != n || self.radii.is_some_and(|r| r.len() != n) {
             return Err(EngineError::LengthMismatch);
         }
         for i in 0..n {
@@ -47,6 +72,14 @@ impl Disks<'_> {
                     index: i,
                     what: "area is not positive and finite",
                 });
+            }
+            if let Some(r) = self.radii {
+                if !(r[i].is_finite() && r[i] > 0.0) {
+                    return Err(EngineError::BadDisk {
+                        index: i,
+                        what: "radius is not positive and finite",
+                    });
+                }
             }
         }
         Ok(())
@@ -83,7 +116,7 @@ pub struct OcclusionResult {
 
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum EngineError {
-    #[error("the disks' positions, normals and areas differ in length")]
+    #[error("the disks' positions, normals, areas and radii differ in length")]
     LengthMismatch,
     #[error("disk {index}: {what}")]
     BadDisk { index: usize, what: &'static str },

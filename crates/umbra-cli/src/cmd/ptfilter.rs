@@ -27,7 +27,8 @@ pub struct SourceDisks {
     pub positions: Vec<Vec3>,
     pub normals: Vec<Vec3>,
     pub areas: Vec<f32>,
-    /// The geometric radii, for the ray tracer (the point-based method uses the areas).
+    /// The geometric radii (exact evaluations: the ray tracer, near disks of the point-based
+    /// method; solid-angle sums use the areas).
     pub radii: Vec<f32>,
 }
 
@@ -77,12 +78,13 @@ impl SourceDisks {
             positions: &self.positions,
             normals: &self.normals,
             areas: &self.areas,
+            radii: Some(&self.radii),
         }
     }
 
     /// The ray tracer of these disks, with their geometric radii.
     pub fn bvh(&self) -> Result<umbra_engine::DiskBvh, umbra_engine::EngineError> {
-        umbra_engine::DiskBvh::build_with_radii(&self.disks(), Some(&self.radii))
+        umbra_engine::DiskBvh::build(&self.disks())
     }
 }
 
