@@ -5,11 +5,13 @@
 //! The engine does no I/O. Callers hand it flat arrays of disks ([`Disks`]), build an octree of
 //! spherical-harmonic clusters once, and query it per receiver from any number of threads.
 
+pub mod bounces;
 pub mod envmap;
 pub mod occlusion;
 pub mod octree;
 pub mod raster;
 pub mod raytrace;
+pub mod raytrace_bleeding;
 pub mod sampling;
 pub mod settings;
 pub mod sh;
@@ -17,10 +19,12 @@ pub mod sh;
 pub mod testgeom;
 pub mod types;
 
+pub use bounces::bounce_radiosity;
 pub use envmap::EnvironmentMap;
 pub use occlusion::{occlusion_batch, Scratch, NEAR_SOLID_ANGLE};
 pub use octree::{Octree, OctreeSettings, OctreeStatistics};
 pub use raster::{Raster, RasterTables};
+pub use raytrace_bleeding::{raytrace_bleeding, raytrace_bleeding_batch, BleedingResult};
 pub use raytrace::{raytrace_batch, DiskBvh, Hit};
 pub use settings::{FalloffMode, HitSides, OcclusionSettings};
 pub use types::{Disks, EngineError, OcclusionResult, Receiver};

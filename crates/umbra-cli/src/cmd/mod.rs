@@ -1,6 +1,7 @@
 //! The subcommands.
 
 pub mod bench;
+pub mod colorbleeding;
 pub mod demo;
 pub mod ptconvert;
 pub mod ptfilter;

@@ -110,7 +110,7 @@ pub fn receivers(cloud: &PointCloud, what: &str, skip_self: bool) -> Result<Vec<
 
 fn filter(a: &PtfilterArgs) -> Result<()> {
     if a.filter == Filter::ColorBleeding {
-        bail!("-filter colorbleeding is not available yet in this version; use -filter occlusion");
+        return super::colorbleeding::run(a);
     }
     let t0 = Instant::now();
     let sources = umbra_pointcloud::read_clouds(&a.sources)?;

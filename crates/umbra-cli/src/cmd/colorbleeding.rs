@@ -1,0 +1,113 @@
+//! `ptfilter -filter colorbleeding`: irradiance from the source disks' `_radiosity` (and, with
+//! `-environmentmap`, environment illumination), with `-bounces n` iterated at the source points
+//! (needs `Cs`). Writes the positions' points with `_indirectdiffuse`, `_occlusion`, and with
+//! `-envdirs 1` `_environmentdir`, with an environment map `_environmentcolor`.
+
+use super::ptfilter::{receivers, SourceDisks};
+use super::ptfilter_args::PtfilterArgs;
+use crate::progress;
+use anyhow::{anyhow, bail, Context, Result};
+use glam::Vec3;
+use std::time::Instant;
+use umbra_engine::{EnvironmentMap, Receiver};
+use umbra_pointcloud::{ChannelType, PointCloud};
+
+/// Loads a lat-long environment map (OpenEXR, Radiance HDR or float TIFF). Tiny negative values
+/// that lossy compression leaves are clamped to zero.
+pub fn load_environment(path: &str) -> Result<EnvironmentMap> {
+    let im = umbra_image::read_image(path)?.to_rgb();
+    let rgb: Vec<f32> = im.data.iter().map(|v| v.max(0.0)).collect();
+    EnvironmentMap::from_latlong(im.width, im.height, &rgb)
+        .with_context(|| format!("{path}: environment map"))
+}
+
+/// A colour channel of a cloud as Vec3s, or an error naming the file and what needs it.
+fn colors(cloud: &PointCloud, name: &str, what: &str, why: &str) -> Result<Vec<Vec3>> {
+    let c = cloud
+        .channel(name)
+        .ok_or_else(|| anyhow!("{what}: has no `{name}` channel ({why})"))?;
+    if c.ty.floats() != 3 {
+        bail!("{what}: channel `{name}` is a {}, not a color", c.ty);
+    }
+    let v = cloud.channel_values(c);
+    Ok(v.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect())
+}
+
+pub fn run(a: &PtfilterArgs) -> Result<()> {
+    let Some(rays) = a.raytrace else {
+        bail!(
+            "point-based -filter colorbleeding is not available yet in this version; \
+             use -raytrace n for the ray-traced result"
+        );
+    };
+    let t0 = Instant::now();
+    let env = a.environmentmap.as_deref().map(load_environment).transpose()?;
+    let sources = umbra_pointcloud::read_clouds(&a.sources)?;
+    let src_name = a.sources.join(", ");
+    let disks = SourceDisks::from_cloud(&sources, &src_name)?;
+    let b0 = colors(
+        &sources,
+        "_radiosity",
+        &src_name,
+        "colour bleeding needs the disks' radiosity",
+    )?;
+    let cs = if a.bounces > 1 {
+        colors(&sources, "Cs", &src_name, "-bounces needs the disks' albedo")?
+    } else {
+        Vec::new()
+    };
+    let same = a.positions.is_empty() || a.positions == a.sources;
+    let bvh = disks.bvh()?;
+    let s = &a.settings;
+
+    let radiosity = if a.bounces > 1 {
+        let src_recv: Vec<Receiver> = receivers(&sources, &src_name, true)?;
+        umbra_engine::bounce_radiosity(&b0, &cs, a.bounces, |b| {
+            umbra_engine::raytrace_bleeding_batch(Some(&bvh), b, None, &src_recv, s, rays, &|_| {})
+                .iter()
+                .map(|r| r.irradiance)
+                .collect()
+        })
+    } else {
+        b0
+    };
+    let mut positions = if same {
+        sources
+    } else {
+        umbra_pointcloud::read_clouds(&a.positions)?
+    };
+    let pos_name = if same { src_name } else { a.positions.join(", ") };
+    let recv = receivers(&positions, &pos_name, same)?;
+
+    let pb = progress::bar(recv.len(), "ray tracing", a.progress);
+    let t1 = Instant::now();
+    let tick = |done: usize| pb.set_position(done as u64);
+    let res =
+        umbra_engine::raytrace_bleeding_batch(Some(&bvh), &radiosity, env.as_ref(), &recv, s, rays, &tick);
+    pb.finish_and_clear();
+    let secs = t1.elapsed().as_secs_f64();
+
+    let irr: Vec<f32> = res.iter().flat_map(|r| r.irradiance.to_array()).collect();
+    positions.set_channel("_indirectdiffuse", ChannelType::Color, &irr);
+    let occ: Vec<f32> = res.iter().map(|r| r.occlusion).collect();
+    positions.set_channel("_occlusion", ChannelType::Float, &occ);
+    if s.envdirs {
+        let d: Vec<f32> = res.iter().flat_map(|r| r.envdir.to_array()).collect();
+        positions.set_channel("_environmentdir", ChannelType::Vector, &d);
+    }
+    if env.is_some() {
+        let e: Vec<f32> = res.iter().flat_map(|r| r.envcolor.to_array()).collect();
+        positions.set_channel("_environmentcolor", ChannelType::Color, &e);
+    }
+    umbra_pointcloud::write_cloud(&a.output, &positions)?;
+    eprintln!(
+        "ptfilter: colour bleeding at {} receivers from {} disks in {:.2} s ({:.0} receivers/s; total {:.2} s) -> {}",
+        recv.len(),
+        disks.positions.len(),
+        secs,
+        recv.len() as f64 / secs.max(1e-9),
+        t0.elapsed().as_secs_f64(),
+        a.output
+    );
+    Ok(())
+}
