@@ -7,6 +7,7 @@ pub mod ptconvert;
 pub mod ptfilter;
 pub mod ptfilter_args;
 pub mod ptinfo;
+pub mod render;
 
 use anyhow::{bail, Result};
 
@@ -29,6 +30,7 @@ pub fn run(cmd: &str, args: &[String]) -> Result<()> {
         "ptinfo" => ptinfo::run(args),
         "ptconvert" | "mesh2ptc" => ptconvert::run(args),
         "ptfilter" => ptfilter::run(args),
+        "render" => render::run(args),
         "help" | "-h" | "--help" | "-help" => {
             println!("{USAGE}");
             Ok(())

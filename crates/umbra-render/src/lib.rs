@@ -1,0 +1,38 @@
+//! The renderer layer of umbra: RIB scenes (RenderMan Interface Specification 3.2) turned into
+//! micropolygons and baked into point clouds (Christensen, "Point-based approximate ambient
+//! occlusion and color bleeding", PRMan application note).
+//!
+//! - [`state`]: the graphics state, a [`umbra_rib::RibTarget`] building plain-data [`Scene`]s.
+//! - [`scene`]: options, camera, attributes, lights and primitives of a frame.
+//! - [`geometry`]: the primitives of SPEC §4 reduced to parametric pieces.
+//! - [`dice`]: pieces diced into micropolygon grids by `ShadingRate`.
+//! - [`shaders`]: the built-in bake shaders (`bake_areas`, `bake_radiosity`) and `bake3d`.
+//! - [`lights`]: the built-in lights and `ambient()` / `diffuse()`.
+//! - [`shadow`]: ray-traced shadows through a BVH of micropolygon triangles.
+//! - [`render`]: [`render_file`], running each frame.
+//!
+//! ```no_run
+//! let report = umbra_render::render_file("bake.rib", &umbra_render::RenderSettings::default()).unwrap();
+//! for f in &report.frames {
+//!     for o in &f.outputs {
+//!         println!("{}: {} points", o.path.display(), o.points);
+//!     }
+//! }
+//! ```
+
+#![warn(missing_docs)]
+
+pub mod dice;
+pub mod error;
+pub mod geometry;
+pub mod lights;
+pub mod render;
+pub mod scene;
+pub mod shaders;
+pub mod shadow;
+pub mod state;
+
+pub use error::RenderError;
+pub use render::{render_file, render_scene, BakeOutput, FrameReport, RenderReport, RenderSettings};
+pub use scene::Scene;
+pub use state::SceneBuilder;

@@ -1,0 +1,296 @@
+//! The scene as plain data, built from the RIB requests by [`crate::state::SceneBuilder`]: one
+//! [`Scene`] per frame (RI spec 3.2 §4.1 `RiFrameBegin`/`RiWorldBegin`), holding the camera
+//! and image options in force at `WorldBegin` (§4.1.1–4.1.3), the lights (§4.2.3) and the
+//! primitives (chapter 5), each with its object→world transform and a snapshot of its
+//! attributes (§4.2, `Attribute` table of PRMan's `cull`, `dice`, `visibility`).
+
+use std::sync::Arc;
+
+use glam::{Mat4, Vec3, Vec4Swizzles};
+use umbra_rib::{Basis, Declaration, Location, ParamList};
+
+use crate::geometry::Shape;
+
+/// `Projection` (RIB-NOTES §2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    /// `"orthographic"` (and the default when there is no `Projection`).
+    Orthographic,
+    /// `"perspective"` with the full field of view in degrees.
+    Perspective {
+        /// Field of view in degrees (default 90).
+        fov: f32,
+    },
+}
+
+/// One `Display` request.
+#[derive(Clone, Debug)]
+pub struct Display {
+    /// File name (a leading `+` already removed).
+    pub name: String,
+    /// `"tiff"`, `"file"`, `"it"`, `"png"`, `"openexr"`, ...
+    pub ty: String,
+    /// `"rgb"`, `"rgba"`, an AOV name, ...
+    pub mode: String,
+    /// Extra parameters.
+    pub params: ParamList,
+}
+
+/// The options of a frame (RI spec 3.2 Table 4.1–4.4; RIB-NOTES §8 defaults).
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// `Format xres yres pixelaspect`.
+    pub xres: u32,
+    /// Vertical resolution.
+    pub yres: u32,
+    /// Pixel aspect ratio.
+    pub pixel_aspect: f32,
+    /// `FrameAspectRatio`, when given.
+    pub frame_aspect: Option<f32>,
+    /// `Projection`.
+    pub projection: Projection,
+    /// `ScreenWindow`, when given.
+    pub screen_window: Option<[f32; 4]>,
+    /// `Clipping near far`.
+    pub clipping: (f32, f32),
+    /// `PixelSamples`.
+    pub pixel_samples: (f32, f32),
+    /// `PixelFilter name xwidth ywidth`.
+    pub pixel_filter: (String, f32, f32),
+    /// `Exposure gain gamma`.
+    pub exposure: (f32, f32),
+    /// `Display` requests in order (the first one replaced by a later one without `+`).
+    pub displays: Vec<Display>,
+    /// `DisplayChannel` declarations (name, declaration).
+    pub display_channels: Vec<(String, Declaration)>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            xres: 640,
+            yres: 480,
+            pixel_aspect: 1.0,
+            frame_aspect: None,
+            projection: Projection::Orthographic,
+            screen_window: None,
+            clipping: (1e-10, 1e38),
+            pixel_samples: (2.0, 2.0),
+            pixel_filter: ("gaussian".into(), 2.0, 2.0),
+            exposure: (1.0, 1.0),
+            displays: Vec::new(),
+            display_channels: Vec::new(),
+        }
+    }
+}
+
+/// The camera of a frame: world→camera (left-handed camera space), projection and raster.
+#[derive(Clone, Debug)]
+pub struct Camera {
+    /// World → camera space.
+    pub world_to_camera: Mat4,
+    /// Camera → world.
+    pub camera_to_world: Mat4,
+    /// The projection.
+    pub projection: Projection,
+    /// Raster size.
+    pub xres: u32,
+    /// Raster size.
+    pub yres: u32,
+    /// Screen window (left, right, bottom, top).
+    pub screen_window: [f32; 4],
+    /// Near and far clipping planes (camera-space z).
+    pub clipping: (f32, f32),
+}
+
+impl Camera {
+    /// The camera of `opts` with world→camera `world_to_camera`.
+    pub fn new(opts: &Options, world_to_camera: Mat4) -> Camera {
+        let (xres, yres) = (opts.xres.max(1), opts.yres.max(1));
+        let a = opts
+            .frame_aspect
+            .unwrap_or(xres as f32 * opts.pixel_aspect / yres as f32);
+        let default_window = if a >= 1.0 {
+            [-a, a, -1.0, 1.0]
+        } else {
+            [-1.0, 1.0, -1.0 / a, 1.0 / a]
+        };
+        let inv = world_to_camera.inverse();
+        Camera {
+            world_to_camera,
+            camera_to_world: if inv.is_finite() { inv } else { Mat4::IDENTITY },
+            projection: opts.projection,
+            xres,
+            yres,
+            screen_window: opts.screen_window.unwrap_or(default_window),
+            clipping: opts.clipping,
+        }
+    }
+
+    /// The eye position in world space.
+    pub fn eye(&self) -> Vec3 {
+        self.camera_to_world.w_axis.xyz()
+    }
+
+    /// `tan(fov/2)` for perspective, `None` for orthographic.
+    fn tan_half_fov(&self) -> Option<f32> {
+        match self.projection {
+            Projection::Perspective { fov } => Some((fov.clamp(1e-3, 179.9).to_radians() * 0.5).tan()),
+            Projection::Orthographic => None,
+        }
+    }
+
+    /// Raster pixels per world unit for a surface facing the camera at camera-space distance
+    /// `dist` (the larger of the x and y scales).
+    pub fn pixels_per_unit(&self, dist: f32) -> f32 {
+        let [l, r, b, t] = self.screen_window;
+        let sx = self.xres as f32 / (r - l).abs().max(1e-20);
+        let sy = self.yres as f32 / (t - b).abs().max(1e-20);
+        let s = sx.max(sy);
+        match self.tan_half_fov() {
+            Some(tf) => s / (dist.max(1e-6) * tf),
+            None => s,
+        }
+    }
+
+    /// Camera-space position of a world point.
+    pub fn to_camera(&self, p: Vec3) -> Vec3 {
+        self.world_to_camera.transform_point3(p)
+    }
+
+    /// Raster position (x right, y down, in pixels) of a camera-space point in front of the
+    /// eye; `None` when it is behind the near plane (perspective).
+    pub fn camera_to_raster(&self, pc: Vec3) -> Option<(f32, f32)> {
+        let (xs, ys) = match self.tan_half_fov() {
+            Some(tf) => {
+                if pc.z <= self.clipping.0.max(1e-6) {
+                    return None;
+                }
+                (pc.x / (pc.z * tf), pc.y / (pc.z * tf))
+            }
+            None => (pc.x, pc.y),
+        };
+        let [l, r, b, t] = self.screen_window;
+        let xr = self.xres as f32 * (xs - l) / (r - l);
+        let yr = self.yres as f32 * (t - ys) / (t - b);
+        Some((xr, yr))
+    }
+
+    /// Whether a world point is inside the viewing frustum (raster bounds and clipping range).
+    pub fn in_view(&self, p: Vec3) -> bool {
+        let pc = self.to_camera(p);
+        if pc.z < self.clipping.0 || pc.z > self.clipping.1 {
+            return false;
+        }
+        match self.camera_to_raster(pc) {
+            Some((x, y)) => x >= 0.0 && y >= 0.0 && x <= self.xres as f32 && y <= self.yres as f32,
+            None => false,
+        }
+    }
+}
+
+/// A shader instance: name, parameters and where it was requested.
+#[derive(Clone, Debug)]
+pub struct ShaderRef {
+    /// Shader name.
+    pub name: String,
+    /// Its parameters.
+    pub params: ParamList,
+    /// Location of the request.
+    pub loc: Location,
+}
+
+/// The attributes that a primitive carries (RI spec 3.2 §4.2; PRMan attributes).
+#[derive(Clone, Debug)]
+pub struct Attributes {
+    /// `Color`.
+    pub color: Vec3,
+    /// `Opacity`.
+    pub opacity: Vec3,
+    /// `Surface`.
+    pub surface: Option<Arc<ShaderRef>>,
+    /// Indices into [`Scene::lights`] of the lights that are on.
+    pub lights_on: Vec<usize>,
+    /// `Sides`.
+    pub sides: i32,
+    /// Relative orientation flag (RIB-NOTES §3): normals are negated when set.
+    pub inside_out: bool,
+    /// `Attribute "cull" "hidden"`.
+    pub cull_hidden: bool,
+    /// `Attribute "cull" "backfacing"`.
+    pub cull_backfacing: bool,
+    /// `Attribute "dice" "rasterorient"`.
+    pub raster_orient: bool,
+    /// `Attribute "visibility" "transmission"` is `"opaque"` (or non-zero).
+    pub transmission_opaque: bool,
+    /// `Attribute "visibility" "trace"`.
+    pub visibility_trace: bool,
+    /// `ShadingRate`.
+    pub shading_rate: f32,
+    /// `ShadingInterpolation "smooth"`.
+    pub smooth: bool,
+    /// `Basis` for u and v.
+    pub basis: (Basis, Basis),
+}
+
+impl Default for Attributes {
+    fn default() -> Self {
+        Attributes {
+            color: Vec3::ONE,
+            opacity: Vec3::ONE,
+            surface: None,
+            lights_on: Vec::new(),
+            sides: 2,
+            inside_out: false,
+            cull_hidden: true,
+            cull_backfacing: true,
+            raster_orient: true,
+            transmission_opaque: false,
+            visibility_trace: false,
+            shading_rate: 1.0,
+            smooth: false,
+            basis: (Basis::bezier(), Basis::bezier()),
+        }
+    }
+}
+
+/// A light source instance.
+#[derive(Clone, Debug)]
+pub struct Light {
+    /// Shader name (`pointlight`, `cosinelight_rts`, ...).
+    pub name: String,
+    /// Its parameters.
+    pub params: ParamList,
+    /// Shader space (the CTM at the `LightSource` request) → world.
+    pub to_world: Mat4,
+    /// Location of the request.
+    pub loc: Location,
+}
+
+/// A geometric primitive with its transform and attributes.
+#[derive(Clone, Debug)]
+pub struct Primitive {
+    /// The geometry and its primitive variables.
+    pub shape: Shape,
+    /// Object → world.
+    pub to_world: Mat4,
+    /// Attributes at the request.
+    pub attrs: Arc<Attributes>,
+    /// Location of the request.
+    pub loc: Location,
+}
+
+/// One frame: options, camera, lights and primitives.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The `FrameBegin` number, if any.
+    pub frame: Option<i32>,
+    /// Options at `WorldBegin`.
+    pub options: Options,
+    /// The camera.
+    pub camera: Camera,
+    /// Lights declared in the world block.
+    pub lights: Vec<Light>,
+    /// Primitives in request order.
+    pub prims: Vec<Primitive>,
+}
