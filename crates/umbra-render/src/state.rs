@@ -775,6 +775,14 @@ impl RibTarget for SceneBuilder {
         let (Some(nverts), Some(verts)) = (to_u32(&nverts), to_u32(&verts)) else {
             return self.warn(loc, "SubdivisionMesh: negative count or index");
         };
+        for t in &tags {
+            if t.name != "hole" && t.name != "interpolateboundary" {
+                self.warn(
+                    loc,
+                    format!("SubdivisionMesh tag \"{}\" is not supported; ignored", t.name),
+                );
+            }
+        }
         self.add_shape(
             Shape::Subdiv {
                 nverts,

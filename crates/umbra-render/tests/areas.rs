@@ -258,3 +258,60 @@ fn general_polygon_with_hole_and_points_polygons() {
 fn opacity_scales_area() {
     check("Opacity 0.5 0.5 0.5 Sphere 1 -1 1 360", 2.0 * PI, 0.01);
 }
+
+const CUBE: &str = r#"SubdivisionMesh "catmull-clark" [4 4 4 4 4 4]
+    [0 1 3 2  2 3 5 4  4 5 7 6  6 7 1 0  1 7 5 3  6 0 2 4] [] [] [] []
+    "P" [-0.5 -0.5 0.5  0.5 -0.5 0.5  -0.5 0.5 0.5  0.5 0.5 0.5  -0.5 0.5 -0.5  0.5 0.5 -0.5
+         -0.5 -0.5 -0.5  0.5 -0.5 -0.5]"#;
+
+#[test]
+fn subdivision_cube_is_a_closed_rounded_surface() {
+    let (c, report) = bake_text(&scene(CUBE), "out.ptc");
+    assert!(report.warnings.is_empty(), "{:?}", report.warnings);
+    let a = total_area(&c);
+    eprintln!("subdivided cube: {} points, area {a}", c.len());
+    // The limit surface of a unit cube is a blob inside it: corners' limit points are at
+    // (±¼, ±¼, ±¼), so it lies between spheres of radius 0.3 and 0.5.
+    assert!(a > 4.0 * PI * 0.09 && a < PI, "{a}");
+    // Normals point away from the centre.
+    for i in 0..c.len() {
+        let (p, n) = (c.positions[i], c.normals[i]);
+        assert!(p[0] * n[0] + p[1] * n[1] + p[2] * n[2] > 0.0, "{p:?} {n:?}");
+    }
+    // Same area with the cube's faces rotated (independent of the face order).
+    let rotated = scene(&format!("Rotate 30 1 1 0 {CUBE}"));
+    let (c2, _) = bake_text(&rotated, "out.ptc");
+    assert!((total_area(&c2) - a).abs() < 0.01 * a);
+}
+
+#[test]
+fn subdivision_flat_grid_with_holes_stays_flat() {
+    // 3×3 quads in z = 0 with the centre face a hole; boundary interpolated.
+    let mut p = String::new();
+    for j in 0..4 {
+        for i in 0..4 {
+            p += &format!("{} {} 0  ", i as f32 - 1.5, j as f32 - 1.5);
+        }
+    }
+    let mut idx = String::new();
+    for j in 0..3 {
+        for i in 0..3 {
+            let v = j * 4 + i;
+            idx += &format!("{} {} {} {}  ", v, v + 1, v + 5, v + 4);
+        }
+    }
+    let rib = format!(
+        r#"SubdivisionMesh "catmull-clark" [4 4 4 4 4 4 4 4 4] [{idx}] ["interpolateboundary" "hole"] [0 0 1 0] [4] [] "P" [{p}]"#
+    );
+    let (c, _) = bake_text(&scene(&rib), "out.ptc");
+    let a = total_area(&c);
+    eprintln!("flat grid: {} points, area {a}", c.len());
+    // A planar regular grid with straight, interpolated boundaries keeps its extent: 9 − 1.
+    assert!((a - 8.0).abs() < 0.01 * 8.0, "{a}");
+    for i in 0..c.len() {
+        assert!(c.positions[i][2].abs() < 1e-5);
+        assert!(c.normals[i][2].abs() > 0.999);
+        let (x, y) = (c.positions[i][0], c.positions[i][1]);
+        assert!(x.abs() > 0.4 || y.abs() > 0.4, "point in the hole at {x} {y}");
+    }
+}
