@@ -286,9 +286,16 @@ impl Octree {
             let node = &nodes[i as usize];
             counters[0] += 1;
             let rel = node.center - q.p;
-            // Entirely below the tangent plane: the box's highest point is not above it.
-            if q.n.dot(rel) + q.n_abs.dot(node.half) <= q.eps {
-                continue;
+            // Entirely below the tangent plane: the box's highest point is not above it. A node
+            // lying in the plane is kept if it may hold facing disks in contact with the
+            // receiver (its vector area is not all along the receiver's normal).
+            let top = q.n.dot(rel) + q.n_abs.dot(node.half);
+            if top <= q.eps {
+                let m = node.lobe.vec_area;
+                let area = 4.0 * node.lobe.residual.0[0] + m.length();
+                if !(q.contact && top >= -q.eps && m.dot(q.n) < 0.99 * area) {
+                    continue;
+                }
             }
             let gap = rel.abs() - node.half;
             if q.limited && gap.max(Vec3::ZERO).length_squared() > q.maxdist2 {

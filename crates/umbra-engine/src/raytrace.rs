@@ -128,7 +128,15 @@ impl Query {
     fn ray(&self, tmax: f32) -> Ray {
         // `+ 0.0` turns −0 into +0: obvhs takes the octant from `d < 0` but the slab sign from
         // the inverse, and the two disagree for −0 (an axis-aligned ray would miss everything).
-        Ray::new(Vec3A::from(self.o), Vec3A::from(self.d + Vec3::ZERO), 0.0, tmax)
+        // A surface query's traversal starts `plane_eps` behind the origin, so that the boxes of
+        // disks through the origin (contact) are entered; the hits are measured from the origin.
+        let back = self.plane_eps;
+        Ray::new(
+            Vec3A::from(self.o - back * self.d),
+            Vec3A::from(self.d + Vec3::ZERO),
+            0.0,
+            tmax + back,
+        )
     }
 
     /// Distance to `p` along the ray if it is an accepted hit before `tmax`, else infinity.
@@ -293,19 +301,21 @@ impl DiskBvh {
         let mut ray = q.ray(tmax);
         let mut state = self.bvh.new_traversal(ray.direction);
         let mut best = u32::MAX;
+        let mut best_t = tmax;
         let mut node;
         obvhs::traverse!(self.bvh, node, state, node.intersect_ray(&ray, state.oct_inv4), {
             // SAFETY-free: primitive ids index `primitive_indices`, which `prims` mirrors.
             let id = state.primitive_id as usize;
-            let t = q.intersect(&self.prims[id], ray.tmax);
-            if t < ray.tmax {
-                ray.tmax = t;
+            let t = q.intersect(&self.prims[id], best_t);
+            if t < best_t {
+                best_t = t;
+                ray.tmax = t + q.plane_eps;
                 best = id as u32;
             }
         });
         (best != u32::MAX).then(|| Hit {
             disk: self.prims[best as usize].index,
-            t: ray.tmax,
+            t: best_t,
         })
     }
 

@@ -312,3 +312,73 @@ fn thread_count_does_not_change_results() {
         assert!(a.iter().any(|o| o.occlusion > 0.2));
     }
 }
+
+/// A square grid of disks (`n × n`, spacing `g`, centred on `c`, normal `nrm`) whose areas are
+/// their cells' but whose radii cover the cells (`0.75·g`), as meshed and baked disks overlap.
+fn covering_grid(c: Vec3, nrm: Vec3, n: usize, g: f32) -> Geometry {
+    let (t, b) = testgeom::tangent_frame(nrm);
+    let mut geo = Geometry::default();
+    let off = 0.5 * (n as f32 - 1.0);
+    for j in 0..n {
+        for i in 0..n {
+            geo.positions
+                .push(c + (i as f32 - off) * g * t + (j as f32 - off) * g * b);
+            geo.normals.push(nrm);
+        }
+    }
+    geo.areas = vec![g * g; n * n];
+    geo.radii = vec![0.75 * g; n * n];
+    geo
+}
+
+#[test]
+fn overlapping_near_disks_leave_no_gaps() {
+    // A facing square of overlapping disks at height h, half side L: on its axis
+    // occ = (4/π)·(X/√(1+X²))·atan(X/√(1+X²)), X = L/h (four corner rectangles). The near disks
+    // are rasterised at their geometric radius; at the area-equivalent radius (0.56·g, less
+    // than the half diagonal 0.71·g) they would leave gaps.
+    let g = 0.02;
+    let geo = covering_grid(Vec3::new(0.0, 0.0, 0.05), -Vec3::Z, 200, g);
+    let t = build(&geo);
+    let bvh = umbra_engine::DiskBvh::build(&geo.disks()).unwrap();
+    let r = receiver(Vec3::new(0.003, -0.004, 0.0), Vec3::Z);
+    let x = 100.0 * g as f64 / 0.05;
+    let k = x / (1.0 + x * x).sqrt();
+    let expect = (4.0 / std::f64::consts::PI * k * k.atan()) as f32;
+    let o = query(&t, &r, &fine(true, 0.01)).occlusion;
+    let rt = bvh.raytrace_occlusion(&r, &fine(true, 0.01), 4096).occlusion;
+    assert!((o - expect).abs() < 0.01, "point-based {o} vs {expect}");
+    assert!((rt - expect).abs() < 0.01, "ray traced {rt} vs {expect}");
+}
+
+#[test]
+fn surfaces_in_contact_occlude_each_other() {
+    // A receiver on the ground (normal +z) under an object's flat base lying on the ground
+    // (disks at z = 0 facing −z): the base covers the whole hemisphere, occ = 1, for both
+    // methods. Behind the receiver by more than rounding (z = −1e-3: the other layer of a
+    // two-sided sheet), or with hitsides back, it does not occlude.
+    for (z, sides, expect) in [
+        (0.0f32, HitSides::Front, 1.0f32),
+        (0.0, HitSides::Both, 1.0),
+        (0.0, HitSides::Back, 0.0),
+        (-1e-3, HitSides::Front, 0.0),
+    ] {
+        let geo = covering_grid(Vec3::new(0.0, 0.0, z), -Vec3::Z, 20, 0.05);
+        let t = build(&geo);
+        let bvh = umbra_engine::DiskBvh::build(&geo.disks()).unwrap();
+        let r = Receiver {
+            radius: 0.035,
+            ..receiver(Vec3::new(0.01, 0.02, 0.0), Vec3::Z)
+        };
+        for clamp in [false, true] {
+            let s = OcclusionSettings {
+                hitsides: sides,
+                ..settings(clamp)
+            };
+            let o = query(&t, &r, &s).occlusion;
+            assert!((o - expect).abs() < 1e-3, "z={z} {sides:?} clamp={clamp}: {o}");
+            let rt = bvh.raytrace_occlusion(&r, &s, 256).occlusion;
+            assert!((rt - expect).abs() < 1e-3, "z={z} {sides:?} ray traced: {rt}");
+        }
+    }
+}
