@@ -60,8 +60,64 @@ fn parse(args: &[String]) -> Result<Opts> {
 pub fn run(args: &[String]) -> Result<()> {
     match args.first().map(|s| s.as_str()) {
         Some("occlusion") => occlusion(&parse(&args[1..])?),
-        _ => bail!("usage: umbra bench occlusion [options]"),
+        Some("bake") => bake(&args[1..]),
+        _ => bail!("usage: umbra bench occlusion [options] | umbra bench bake [FILE.rib] [-runs n]"),
     }
+}
+
+/// `umbra bench bake [FILE.rib] [-runs n]`: the bake pass end to end (parse, dice, shadow BVH,
+/// shade, write), by default the seed's Cornell box bake, into a temporary directory; prints
+/// each run's points/s and the median.
+fn bake(args: &[String]) -> Result<()> {
+    let mut file = super::demo::examples_dir().join("seed/ribs/cornell_bake_radiosity.rib");
+    let mut runs = 3usize;
+    let mut i = 0;
+    while i < args.len() {
+        match args[i].as_str() {
+            "-runs" => {
+                i += 1;
+                let v = args.get(i).ok_or_else(|| anyhow!("-runs needs a value"))?;
+                runs = v
+                    .parse()
+                    .map_err(|_| anyhow!("-runs: `{v}` is not a whole number"))?;
+            }
+            f => file = f.into(),
+        }
+        i += 1;
+    }
+    let dir = std::env::temp_dir().join(format!("umbra-bench-bake-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let settings = umbra_render::RenderSettings {
+        output_dir: Some(dir.clone()),
+        ..Default::default()
+    };
+    println!(
+        "umbra bench bake: {} ({} threads)",
+        file.display(),
+        rayon::current_num_threads()
+    );
+    let mut rates = Vec::new();
+    for run in 0..runs.max(1) {
+        let t = Instant::now();
+        let report = umbra_render::render_file(&file, &settings)?;
+        let secs = t.elapsed().as_secs_f64();
+        let points: usize = report
+            .frames
+            .iter()
+            .flat_map(|f| &f.outputs)
+            .map(|o| o.points)
+            .sum();
+        rates.push(points as f64 / secs);
+        println!(
+            "run {}: {points} points in {secs:.3} s: {:.0} points/s",
+            run + 1,
+            points as f64 / secs
+        );
+    }
+    rates.sort_by(f64::total_cmp);
+    println!("median: {:.0} points/s", rates[rates.len() / 2]);
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(())
 }
 
 fn rmse(a: &[f32], b: &[f32]) -> (f64, f64) {
