@@ -14,7 +14,10 @@ pub fn run(args: &[String]) -> Result<()> {
         let stats = umbra_pointcloud::CloudStats::compute(&cloud);
         let sep = if k > 0 { "\n" } else { "" };
         // A closed pipe (`umbra ptinfo a.ptc | head`) ends the output quietly.
-        if write!(out, "{sep}{path}:\n{stats}").and_then(|_| out.flush()).is_err() {
+        if write!(out, "{sep}{path}:\n{stats}")
+            .and_then(|_| out.flush())
+            .is_err()
+        {
             return Ok(());
         }
     }
