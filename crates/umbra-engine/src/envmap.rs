@@ -11,6 +11,7 @@
 use crate::types::EngineError;
 use glam::Vec3;
 use std::f32::consts::PI;
+use std::sync::OnceLock;
 
 /// One level of the pyramid.
 #[derive(Debug, Clone)]
@@ -66,7 +67,14 @@ impl Level {
 #[derive(Debug, Clone)]
 pub struct EnvironmentMap {
     levels: Vec<Level>,
+    /// The cosine convolution `E_cos(n) = (1/π) ∫ E(ω) max(0, n·ω) dω` as a lat-long map of
+    /// [`IRRADIANCE_WIDTH`] × half that, computed on first use.
+    irradiance: OnceLock<Level>,
 }
+
+/// Width of the irradiance map (height: half); it is convolved from the first pyramid level at
+/// most twice as wide.
+pub const IRRADIANCE_WIDTH: usize = 64;
 
 impl EnvironmentMap {
     /// From `width × height` RGB texels (3 f32 each, rows from the top, i.e. from +y).
@@ -84,12 +92,18 @@ impl EnvironmentMap {
             let next = levels.last().map(Level::downsample).expect("a level");
             levels.push(next);
         }
-        Ok(EnvironmentMap { levels })
+        Ok(EnvironmentMap {
+            levels,
+            irradiance: OnceLock::new(),
+        })
     }
 
     /// A map of constant radiance `c`.
     pub fn constant(c: Vec3) -> EnvironmentMap {
-        EnvironmentMap { levels: vec![Level { w: 1, h: 1, texels: vec![c] }] }
+        EnvironmentMap {
+            levels: vec![Level { w: 1, h: 1, texels: vec![c] }],
+            irradiance: OnceLock::new(),
+        }
     }
 
     /// Width and height of the finest level.
@@ -135,6 +149,47 @@ impl EnvironmentMap {
             return a;
         }
         a.lerp(self.levels[l0 + 1].bilinear(u, v), t)
+    }
+
+    /// The cosine-weighted irradiance `E_cos(n) = (1/π) ∫ E(ω) max(0, n·ω) dω` for the unit `n`
+    /// (all of the map, nothing occluded): bilinear in a 64 × 32 lat-long table, convolved once
+    /// (on first use, by direct summation over the texels of a pyramid level at most 128 wide,
+    /// each weighted by its solid angle). Used by `clamp 0` colour bleeding.
+    pub fn irradiance(&self, n: Vec3) -> Vec3 {
+        let t = self.irradiance.get_or_init(|| self.convolve());
+        let (u, v) = Self::direction_to_uv(n);
+        t.bilinear(u, v)
+    }
+
+    fn convolve(&self) -> Level {
+        let src = self
+            .levels
+            .iter()
+            .find(|l| l.w <= 2 * IRRADIANCE_WIDTH)
+            .unwrap_or(&self.levels[self.levels.len() - 1]);
+        // Texel directions and radiance times solid angle (dω = (2π/w)(π/h) sin θ).
+        let mut texels = Vec::with_capacity(src.w * src.h);
+        for y in 0..src.h {
+            let v = (y as f32 + 0.5) / src.h as f32;
+            let domega = (2.0 * PI / src.w as f32) * (PI / src.h as f32) * (v * PI).sin();
+            for x in 0..src.w {
+                let d = Self::uv_to_direction((x as f32 + 0.5) / src.w as f32, v);
+                texels.push((d, src.texels[y * src.w + x] * (domega / PI)));
+            }
+        }
+        let (w, h) = (IRRADIANCE_WIDTH, IRRADIANCE_WIDTH / 2);
+        let mut out = Vec::with_capacity(w * h);
+        for y in 0..h {
+            for x in 0..w {
+                let n = Self::uv_to_direction((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
+                let mut sum = Vec3::ZERO;
+                for (d, e) in &texels {
+                    sum += *e * n.dot(*d).max(0.0);
+                }
+                out.push(sum);
+            }
+        }
+        Level { w, h, texels: out }
     }
 
     /// The radiance-weighted mean over the sphere, weighting texels by their solid angle.

@@ -5,10 +5,12 @@
 //! The engine does no I/O. Callers hand it flat arrays of disks ([`Disks`]), build an octree of
 //! spherical-harmonic clusters once, and query it per receiver from any number of threads.
 
+pub mod bleeding;
 pub mod bounces;
 pub mod envmap;
 pub mod occlusion;
 pub mod octree;
+pub mod radiosity;
 pub mod raster;
 pub mod raytrace;
 pub mod raytrace_bleeding;
@@ -17,12 +19,15 @@ pub mod settings;
 pub mod sh;
 #[doc(hidden)]
 pub mod testgeom;
+pub mod traversal;
 pub mod types;
 
+pub use bleeding::bleeding_batch;
 pub use bounces::bounce_radiosity;
 pub use envmap::EnvironmentMap;
 pub use occlusion::{occlusion_batch, Scratch, NEAR_SOLID_ANGLE};
 pub use octree::{Octree, OctreeSettings, OctreeStatistics};
+pub use radiosity::RadiosityTree;
 pub use raster::{Raster, RasterTables};
 pub use raytrace_bleeding::{raytrace_bleeding, raytrace_bleeding_batch, BleedingResult};
 pub use raytrace::{raytrace_batch, DiskBvh, Hit};

@@ -32,6 +32,8 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use glam::Vec3;
 
+use crate::envmap::EnvironmentMap;
+
 /// An orthonormal basis `(t, b)` completing the unit `n` (Duff et al., "Building an
 /// Orthonormal Basis, Revisited", 2017); `(t, b, n)` is the receiver frame of the raster.
 #[inline]
@@ -213,11 +215,74 @@ fn tent_cdf(u: f32) -> f32 {
     0.5 + (0.5 - 0.5 * a * a).copysign(v)
 }
 
-/// A per-thread coverage buffer over shared [`RasterTables`].
+/// How a contribution's coverage `a` of a pixel is written (monomorphised into the splats).
+pub(crate) trait PixelOp: Copy {
+    /// Pixel `i` gets coverage `a`.
+    fn add(self, cov: &mut [f32], col: &mut [Vec3], i: usize, a: f32);
+    /// Pixels `base..base + w.len()` get coverage `scale·w[k]`.
+    #[inline(always)]
+    fn add_row(self, cov: &mut [f32], col: &mut [Vec3], base: usize, w: &[f32], scale: f32) {
+        for (k, w) in w.iter().enumerate() {
+            self.add(cov, col, base + k, scale * w);
+        }
+    }
+}
+
+/// Occlusion: coverage only.
+#[derive(Clone, Copy)]
+pub(crate) struct Coverage;
+
+impl PixelOp for Coverage {
+    #[inline(always)]
+    fn add(self, cov: &mut [f32], _col: &mut [Vec3], i: usize, a: f32) {
+        cov[i] += a;
+    }
+
+    #[inline(always)]
+    fn add_row(self, cov: &mut [f32], _col: &mut [Vec3], base: usize, w: &[f32], scale: f32) {
+        for (c, w) in cov[base..base + w.len()].iter_mut().zip(w) {
+            *c += scale * w;
+        }
+    }
+}
+
+/// `sortbleeding 0`: the colour is accumulated in proportion to the coverage (mixed regardless
+/// of distance; [`Raster::resolve_color`] divides by the coverage where it exceeds 1).
+#[derive(Clone, Copy)]
+pub(crate) struct Mix(pub Vec3);
+
+impl PixelOp for Mix {
+    #[inline(always)]
+    fn add(self, cov: &mut [f32], col: &mut [Vec3], i: usize, a: f32) {
+        cov[i] += a;
+        col[i] += a * self.0;
+    }
+}
+
+/// `sortbleeding 1` (contributions arrive front to back): a contribution takes what is left of
+/// the pixel, `take = min(a, 1 − cov)`; `cov += take`, `colour += c·take`. A nearer source that
+/// covers a pixel hides everything behind it, and the pixel's coverage is `min(1, Σ a)` as in
+/// occlusion. (The multiplicative "over" operator `α += a(1 − α)` would leave a finely tiled
+/// surface, whose squares each cover a small part of a pixel, at `1 − e^{−1}` coverage.)
+#[derive(Clone, Copy)]
+pub(crate) struct Front(pub Vec3);
+
+impl PixelOp for Front {
+    #[inline(always)]
+    fn add(self, cov: &mut [f32], col: &mut [Vec3], i: usize, a: f32) {
+        let take = a.min(1.0 - cov[i]).max(0.0);
+        cov[i] += take;
+        col[i] += take * self.0;
+    }
+}
+
+/// A per-thread coverage (and colour) buffer over shared [`RasterTables`].
 #[derive(Debug, Clone)]
 pub struct Raster {
     tables: Arc<RasterTables>,
     cov: Vec<f32>,
+    /// Colour of each pixel (colour bleeding; cleared by [`Raster::clear_color`]).
+    col: Vec<Vec3>,
     span: Vec<f32>,
 }
 
@@ -230,6 +295,7 @@ impl Raster {
         Raster {
             tables,
             cov: vec![0.0; n],
+            col: vec![Vec3::ZERO; n],
             span,
         }
     }
@@ -251,16 +317,40 @@ impl Raster {
         self.cov.fill(0.0);
     }
 
+    /// Clears the colours (the coverage is cleared by [`Raster::clear`]).
+    #[inline]
+    pub fn clear_color(&mut self) {
+        self.col.fill(Vec3::ZERO);
+    }
+
+    /// The colour of each pixel, in the layout of [`Raster::coverage`].
+    pub fn colors(&self) -> &[Vec3] {
+        &self.col
+    }
+
     /// Adds `weight` to every pixel's coverage (an occluder over the whole hemisphere).
     #[inline]
     pub fn fill(&mut self, weight: f32) {
-        self.cov.iter_mut().for_each(|c| *c += weight);
+        self.fill_op(Coverage, weight);
+    }
+
+    #[inline]
+    pub(crate) fn fill_op<P: PixelOp>(&mut self, op: P, weight: f32) {
+        for i in 0..self.cov.len() {
+            op.add(&mut self.cov, &mut self.col, i, weight);
+        }
     }
 
     /// Adds an occluder of solid angle `omega` in the unit direction `d` (receiver frame) as a
     /// square of equal solid angle, with coverage scaled by `weight` (the falloff).
     #[inline]
     pub fn splat(&mut self, d: Vec3, omega: f32, weight: f32) {
+        self.splat_op(Coverage, d, omega, weight);
+    }
+
+    /// [`Raster::splat`] writing through `op`.
+    #[inline]
+    pub(crate) fn splat_op<P: PixelOp>(&mut self, op: P, d: Vec3, omega: f32, weight: f32) {
         let (ax, ay) = (d.x.abs(), d.y.abs());
         let mx = ax.max(ay);
         // Components along each face's axis: top, ±x, ±y (the bottom face does not exist).
@@ -276,19 +366,19 @@ impl Raster {
         if m <= 0.0 || d.z < -mx {
             return;
         }
-        if !self.face(primary, d, m, omega, weight) {
+        if !self.face(op, primary, d, m, omega, weight) {
             return;
         }
         // The square crosses an edge: the other faces with a positive component get their part.
         let lim = 0.2 * m;
         if primary != 0 && d.z > lim {
-            self.face(0, d, d.z, omega, weight);
+            self.face(op, 0, d, d.z, omega, weight);
         }
         if primary != fx && ax > lim {
-            self.face(fx, d, ax, omega, weight);
+            self.face(op, fx, d, ax, omega, weight);
         }
         if primary != fy && ay > lim {
-            self.face(fy, d, ay, omega, weight);
+            self.face(op, fy, d, ay, omega, weight);
         }
     }
 
@@ -296,8 +386,14 @@ impl Raster {
     /// a tent of one pixel's half-width; returns whether it (with the filter) reaches beyond the
     /// face.
     #[inline(always)]
-    fn face(&mut self, face: usize, d: Vec3, m: f32, omega: f32, weight: f32) -> bool {
-        let t = &*self.tables;
+    fn face<P: PixelOp>(&mut self, op: P, face: usize, d: Vec3, m: f32, omega: f32, weight: f32) -> bool {
+        let Raster {
+            tables,
+            cov,
+            col,
+            span,
+        } = self;
+        let t = &**tables;
         let inv = 1.0 / m;
         let (a, b) = match face {
             0 => (d.x, d.y),
@@ -329,10 +425,7 @@ impl Raster {
             }
             let base = off + (jc as usize - row0) * stride + ic as usize;
             for (ky, wy) in wy.iter().enumerate() {
-                let row = &mut self.cov[base + ky * stride..base + ky * stride + 3];
-                for (c, wx) in row.iter_mut().zip(&wx) {
-                    *c += wy * wx;
-                }
+                op.add_row(cov, col, base + ky * stride, &wx, *wy);
             }
             return crossed;
         }
@@ -346,16 +439,13 @@ impl Raster {
         let w = (ix1 - ix0) as usize;
         for (k, ix) in (ix0..ix1).enumerate() {
             let c = ix as f32 + 0.5;
-            self.span[k] = weight * (tent_cdf(x + h - c) - tent_cdf(x - h - c));
+            span[k] = weight * (tent_cdf(x + h - c) - tent_cdf(x - h - c));
         }
         for iy in iy0..iy1 {
             let c = iy as f32 + 0.5;
             let oy = tent_cdf(y + h - c) - tent_cdf(y - h - c);
             let base = off + (iy as usize + 1 - row0) * stride + ix0 as usize + 1;
-            let row = &mut self.cov[base..base + w];
-            for (c, s) in row.iter_mut().zip(&self.span[..w]) {
-                *c += oy * s;
-            }
+            op.add_row(cov, col, base, &span[..w], oy);
         }
         crossed
     }
@@ -363,6 +453,11 @@ impl Raster {
     /// Rasterises a near disk exactly: centre `c` relative to the receiver and unit normal `m`,
     /// both in the receiver frame, radius `r`, coverage scaled by `weight`.
     pub fn disk_exact(&mut self, c: Vec3, m: Vec3, r: f32, weight: f32) {
+        self.disk_exact_op(Coverage, c, m, r, weight);
+    }
+
+    /// [`Raster::disk_exact`] writing through `op`.
+    pub(crate) fn disk_exact_op<P: PixelOp>(&mut self, op: P, c: Vec3, m: Vec3, r: f32, weight: f32) {
         let t = &*self.tables;
         let d = c.length();
         if d <= 0.0 {
@@ -393,7 +488,7 @@ impl Raster {
             let dist = (u * th - c).length();
             let foot = (th * t.width[i] / den.abs()).min(r);
             let cov = (0.5 + (r - dist) / foot).clamp(0.0, 1.0);
-            self.cov[i] += weight * cov;
+            op.add(&mut self.cov, &mut self.col, i, weight * cov);
         }
     }
 
@@ -415,6 +510,38 @@ impl Raster {
             }
         }
         (occ.min(1.0), e)
+    }
+
+    /// The irradiance of the colour buffer, `Σ_pixels colour·∫ cos dω/π`, each pixel's colour
+    /// divided by its coverage where that exceeds 1 (`sortbleeding 0`; with front-to-back
+    /// compositing the coverage never does).
+    #[inline]
+    pub fn resolve_color(&self) -> Vec3 {
+        let t = &*self.tables;
+        let mut irr = Vec3::ZERO;
+        for ((c, cov), w) in self.col.iter().zip(&self.cov).zip(&t.weight) {
+            irr += *c * (w / cov.max(1.0));
+        }
+        irr
+    }
+
+    /// The environment illumination through the uncovered part of each pixel,
+    /// `Σ_pixels (1 − min(1, cov))·E(ω_pixel, dω_pixel)·∫ cos dω/π`, with `E` looked up in the
+    /// pixel's world-space centre direction pre-filtered to its solid angle; `(t, b, n)` is the
+    /// receiver frame.
+    pub fn resolve_env(&self, t_axis: Vec3, b_axis: Vec3, n: Vec3, env: &EnvironmentMap) -> Vec3 {
+        let t = &*self.tables;
+        let [dx, dy, dz] = &t.dir;
+        let mut sum = Vec3::ZERO;
+        for i in 0..self.cov.len() {
+            let f = (1.0 - self.cov[i].min(1.0)) * t.weight[i];
+            if f <= 0.0 {
+                continue;
+            }
+            let d = dx[i] * t_axis + dy[i] * b_axis + dz[i] * n;
+            sum += f * env.lookup(d, t.width[i] * t.width[i]);
+        }
+        sum
     }
 }
 

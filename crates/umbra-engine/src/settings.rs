@@ -67,6 +67,10 @@ pub struct OcclusionSettings {
     pub rasterresolution: usize,
     /// Compute environment directions (bent normals). Default false.
     pub envdirs: bool,
+    /// Colour bleeding with `clamp 1`: composite the contributions front to back by distance
+    /// (a nearer disk hides what is behind it) instead of mixing them in proportion to their
+    /// coverage. Default false.
+    pub sortbleeding: bool,
 }
 
 impl Default for OcclusionSettings {
@@ -82,6 +86,7 @@ impl Default for OcclusionSettings {
             clamp: false,
             rasterresolution: 12,
             envdirs: false,
+            sortbleeding: false,
         }
     }
 }

@@ -1,0 +1,230 @@
+//! Point-based approximate colour bleeding and environment illumination (Christensen, "Point-Based
+//! Approximate Color Bleeding", Pixar Technical Memo #08-01, 2008; SPEC §3):
+//! `irr = (1/π) ∫ L(ω) max(0, n·ω) dω` with `L` the `_radiosity` of the nearest visible disk, and
+//! `envcolor = (1/π) ∫ (1 − V(ω)) E(ω) max(0, n·ω) dω`, in the same traversal
+//! ([`crate::traversal`]) and the same pass as the occlusion.
+//!
+//! A node used whole has the colour `P(−ω)/a(−ω)` ([`RadiosityTree`]); a disk its radiosity `B_i`.
+//!
+//! - `clamp 0`: the contributions are summed, `irr = Σ B·Ω·max(0, n·ω)/π` (near disks: the 32
+//!   sub-disk form factors of [`crate::occlusion`] times `B`; a disk in contact: `B`), the
+//!   occlusion as for [`Octree::occlusion`]. The environment is approximated as
+//!   `envcolor = (1 − occ)·E_cos(bent normal)`, the unoccluded fraction times the map's cosine
+//!   convolution ([`EnvironmentMap::irradiance`]) towards the bent normal `normalise((2/3)·n − Σ
+//!   occ_k ω_k)`.
+//! - `clamp 1`, `sortbleeding 0`: the contributions are rasterised as for occlusion; each
+//!   pixel's colour accumulates `c·coverage`, and is divided by the coverage where that exceeds 1
+//!   (mixing regardless of distance): `irr = Σ_pixels colour·∫ cos dω/π`.
+//! - `clamp 1`, `sortbleeding 1`: the contributions are collected in a per-thread list
+//!   (distance, what to splat, colour), sorted by distance (ties by emission order, so
+//!   deterministic) and rasterised front to back, each taking what is left of a pixel's
+//!   coverage ([`crate::raster`]'s `Front`): a nearer disk hides what is behind it.
+//! - `clamp 1` environment: `envcolor = Σ_pixels (1 − min(1, cov))·E(ω_pixel, dω_pixel)·∫ cos
+//!   dω/π`, the map pre-filtered to each pixel's solid angle, looked up in the pixel's
+//!   world-space direction (recomputed per receiver: the raster is in the receiver's frame).
+//!
+//! Every receiver is computed on its own, so batches do not depend on the thread count.
+
+use glam::Vec3;
+
+use crate::envmap::EnvironmentMap;
+use crate::occlusion::Sum;
+use crate::octree::{LeafDisk, Octree};
+use crate::radiosity::RadiosityTree;
+use crate::raster::{Front, Mix, Raster};
+use crate::raytrace_bleeding::BleedingResult;
+use crate::settings::OcclusionSettings;
+use crate::traversal::{batch, prepare_raster, Item, ItemKind, Query, Scratch, Sink, Src};
+use crate::types::Receiver;
+
+/// The colour of a contribution towards the receiver.
+#[inline(always)]
+fn color(rad: &RadiosityTree, q: &Query, src: Src, w: Vec3) -> Vec3 {
+    match src {
+        Src::Node(i, a) => rad.node_color(i as usize, w, q, a),
+        Src::Disk(slot) => rad.disk(slot as usize),
+    }
+}
+
+/// clamp 0: sums.
+struct BleedSum<'a> {
+    sum: Sum,
+    irr: Vec3,
+    rad: &'a RadiosityTree,
+}
+
+impl Sink for BleedSum<'_> {
+    #[inline(always)]
+    fn add(&mut self, q: &Query, src: Src, w: Vec3, _d: f32, omega: f32, weight: f32) {
+        let o = self.sum.add_source(q, w, omega, weight);
+        if o > 0.0 {
+            self.irr += o * color(self.rad, q, src, w);
+        }
+    }
+
+    fn near(&mut self, q: &Query, slot: usize, disk: &LeafDisk, v: Vec3, weight: f32) {
+        let o = self.sum.add_near(q, disk, v, weight);
+        self.irr += o * self.rad.disk(slot);
+    }
+
+    fn contact(&mut self, q: &Query, slot: usize, weight: f32) {
+        let o = self.sum.add_contact(q, weight);
+        self.irr += o * self.rad.disk(slot);
+    }
+}
+
+/// clamp 1, sortbleeding 0: colours mixed in proportion to coverage.
+struct BleedRast<'a> {
+    raster: &'a mut Raster,
+    rad: &'a RadiosityTree,
+}
+
+impl Sink for BleedRast<'_> {
+    #[inline(always)]
+    fn add(&mut self, q: &Query, src: Src, w: Vec3, _d: f32, omega: f32, weight: f32) {
+        let c = color(self.rad, q, src, w);
+        self.raster.splat_op(Mix(c), q.local(w), omega, weight);
+    }
+
+    fn near(&mut self, q: &Query, slot: usize, disk: &LeafDisk, v: Vec3, weight: f32) {
+        let c = Mix(self.rad.disk(slot));
+        self.raster
+            .disk_exact_op(c, q.local(v), q.local(disk.normal), disk.radius, weight);
+    }
+
+    fn contact(&mut self, _q: &Query, slot: usize, weight: f32) {
+        self.raster.fill_op(Mix(self.rad.disk(slot)), weight);
+    }
+}
+
+/// clamp 1, sortbleeding 1: the contributions, to be sorted by distance.
+struct Collect<'a> {
+    items: &'a mut Vec<Item>,
+    rad: &'a RadiosityTree,
+}
+
+impl Collect<'_> {
+    #[inline(always)]
+    fn push(&mut self, dist: f32, color: Vec3, weight: f32, what: ItemKind) {
+        let seq = self.items.len() as u32;
+        self.items.push(Item {
+            dist,
+            seq,
+            color,
+            weight,
+            what,
+        });
+    }
+}
+
+impl Sink for Collect<'_> {
+    #[inline(always)]
+    fn add(&mut self, q: &Query, src: Src, w: Vec3, d: f32, omega: f32, weight: f32) {
+        let c = color(self.rad, q, src, w);
+        self.push(d, c, weight, ItemKind::Square { d: q.local(w), omega });
+    }
+
+    fn near(&mut self, q: &Query, slot: usize, disk: &LeafDisk, v: Vec3, weight: f32) {
+        let what = ItemKind::Near {
+            c: q.local(v),
+            m: q.local(disk.normal),
+            r: disk.radius,
+        };
+        self.push(v.length(), self.rad.disk(slot), weight, what);
+    }
+
+    fn contact(&mut self, _q: &Query, slot: usize, weight: f32) {
+        self.push(0.0, self.rad.disk(slot), weight, ItemKind::Contact);
+    }
+}
+
+/// Sorts `items` by distance (ties by emission order) and rasterises them front to back.
+fn composite(items: &mut [Item], raster: &mut Raster) {
+    items.sort_unstable_by(|a, b| a.dist.total_cmp(&b.dist).then(a.seq.cmp(&b.seq)));
+    for it in items.iter() {
+        let op = Front(it.color);
+        match it.what {
+            ItemKind::Square { d, omega } => raster.splat_op(op, d, omega, it.weight),
+            ItemKind::Near { c, m, r } => raster.disk_exact_op(op, c, m, r, it.weight),
+            ItemKind::Contact => raster.fill_op(op, it.weight),
+        }
+    }
+}
+
+impl Octree {
+    /// Colour bleeding at one receiver: irradiance from `rad` (the disks' radiosity projected
+    /// on this octree), occlusion, environment direction (with `envdirs`, else the normal) and,
+    /// with `env`, environment illumination. See the [module docs](crate::bleeding).
+    pub fn bleeding(
+        &self,
+        r: &Receiver,
+        s: &OcclusionSettings,
+        rad: &RadiosityTree,
+        env: Option<&EnvironmentMap>,
+        scratch: &mut Scratch,
+    ) -> BleedingResult {
+        assert_eq!(rad.len(), self.nodes.len(), "the radiosity was projected on another octree");
+        let q = self.query(r, s);
+        if s.clamp {
+            let Scratch {
+                stack,
+                raster,
+                items,
+                counters,
+            } = scratch;
+            prepare_raster(raster, s.rasterresolution);
+            raster.clear_color();
+            if s.sortbleeding {
+                items.clear();
+                self.traverse(&q, s, stack, counters, &mut Collect { items, rad });
+                composite(items, raster);
+            } else {
+                self.traverse(&q, s, stack, counters, &mut BleedRast { raster, rad });
+            }
+            let (occlusion, e) = raster.resolve(s.envdirs);
+            BleedingResult {
+                irradiance: raster.resolve_color(),
+                occlusion,
+                envdir: if s.envdirs { q.world_dir(e) } else { q.n },
+                envcolor: env.map_or(Vec3::ZERO, |m| raster.resolve_env(q.t, q.b, q.n, m)),
+            }
+        } else {
+            let mut sink = BleedSum {
+                sum: Sum::new(),
+                irr: Vec3::ZERO,
+                rad,
+            };
+            self.traverse(&q, s, &mut scratch.stack, &mut scratch.counters, &mut sink);
+            let occlusion = sink.sum.occ.min(1.0);
+            let bent = sink.sum.bent_normal(q.n);
+            BleedingResult {
+                irradiance: sink.irr,
+                occlusion,
+                envdir: if s.envdirs { bent } else { q.n },
+                envcolor: env.map_or(Vec3::ZERO, |m| (1.0 - occlusion) * m.irradiance(bent)),
+            }
+        }
+    }
+}
+
+/// [`Octree::bleeding`] at many receivers in parallel (rayon), as [`crate::occlusion_batch`]:
+/// Morton-ordered chunks of 256, results in the receivers' order, `progress` called with the
+/// number done; identical results for any number of threads.
+pub fn bleeding_batch(
+    octree: &Octree,
+    rad: &RadiosityTree,
+    env: Option<&EnvironmentMap>,
+    receivers: &[Receiver],
+    s: &OcclusionSettings,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Vec<BleedingResult> {
+    let init = BleedingResult {
+        irradiance: Vec3::ZERO,
+        occlusion: 0.0,
+        envdir: Vec3::ZERO,
+        envcolor: Vec3::ZERO,
+    };
+    batch(octree, receivers, s, progress, init, |r, scratch| {
+        octree.bleeding(r, s, rad, env, scratch)
+    })
+}

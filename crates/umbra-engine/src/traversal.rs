@@ -1,0 +1,342 @@
+//! The octree traversal shared by point-based occlusion and colour bleeding (Christensen,
+//! "Point-Based Approximate Color Bleeding", Pixar Technical Memo #08-01, 2008; SPEC §3).
+//!
+//! For one receiver (moved `bias` along `n`, jittered by `samplebase` in its tangent plane,
+//! deterministically from its seed), from the root: a node is skipped when its AABB lies
+//! entirely below the tangent plane (`max over the box of n·(x − p) ≤ 0`) or beyond `maxdist`;
+//! when the receiver is outside the AABB, the node's bounding sphere is small enough
+//! ([`CLUSTER_EXTENT`]) and the node's estimated solid angle `Ω = a(−ω)/d²` (its projected-area
+//! lobe, [`crate::sh::ClusterLobe`], towards the receiver, negative values clamped to 0; `a(ω)`
+//! for hitsides back, `a(ω) + a(−ω)` for both) is below `maxsolidangle`, the node is used whole;
+//! else its children (or, in a leaf, its disks) are visited. A disk contributes
+//! `Ω = A·|n_i·ω|/d²` when `hitsides` accepts it and it reaches above the tangent plane; a near
+//! disk (`Ω > 0.05` sr, or closer than the sum of the radii) is evaluated exactly. Contributions
+//! are weighted by the falloff.
+//!
+//! What a contribution does is up to a [`Sink`]: occlusion sums or rasterises coverage
+//! ([`crate::occlusion`]); colour bleeding also carries the source's colour
+//! ([`crate::bleeding`]). The sink learns which node or disk contributed ([`Src`]), so the
+//! traversal is written once. Every receiver is computed on its own, so batch results do not
+//! depend on the thread count.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+use crate::octree::{LeafDisk, Octree};
+use crate::raster::{tangent_frame, Raster};
+use crate::sampling::samplebase_offset;
+use crate::settings::{HitSides, OcclusionSettings};
+use crate::types::Receiver;
+
+/// Disks seen under a larger projected solid angle (sr) are evaluated exactly.
+pub const NEAR_SOLID_ANGLE: f32 = 0.05;
+
+/// A disk parallel to the receiver whose plane passes within `ε +` this fraction of the
+/// receiver's radius is its own surface (as in the ray-traced reference).
+const COPLANAR_RADIUS_FRACTION: f32 = 1e-2;
+/// `|n_disk · n_receiver|` at or above this counts as parallel (2.6°).
+const COPLANAR_COS: f32 = 0.999;
+
+/// A cluster is used whole only if also `(R/d)² < CLUSTER_EXTENT · maxsolidangle` (`R` the radius
+/// of its bounding sphere around the centroid, `d` the distance to the centroid): a large flat
+/// cluster seen nearly edge-on has a small projected solid angle but is badly represented by one
+/// square at its centroid.
+pub const CLUSTER_EXTENT: f32 = 2.0;
+
+/// Receivers per parallel work item in the batch queries.
+const CHUNK: usize = 256;
+
+/// One contribution kept for front-to-back compositing (`sortbleeding 1`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Item {
+    /// Distance from the receiver (sort key).
+    pub dist: f32,
+    /// Emission order (deterministic tie-break).
+    pub seq: u32,
+    /// The source's colour towards the receiver.
+    pub color: Vec3,
+    pub weight: f32,
+    pub what: ItemKind,
+}
+
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum ItemKind {
+    /// A square of solid angle `omega` in the unit direction `d` (receiver frame).
+    Square { d: Vec3, omega: f32 },
+    /// A near disk: centre `c` and normal `m` in the receiver frame, radius `r`.
+    Near { c: Vec3, m: Vec3, r: f32 },
+    /// A disk in contact: the whole hemisphere.
+    Contact,
+}
+
+/// Per-thread working memory of a query: the traversal stack, the clamp-1 raster and the
+/// contribution list of `sortbleeding`. Reused across queries, so a query allocates nothing
+/// once the buffers have grown.
+#[derive(Debug, Clone)]
+pub struct Scratch {
+    pub(crate) stack: Vec<u32>,
+    pub(crate) raster: Raster,
+    pub(crate) items: Vec<Item>,
+    /// Nodes visited and contributions made by the queries so far (for profiling).
+    pub counters: [u64; 2],
+}
+
+impl Scratch {
+    /// Scratch for queries with `settings` (its raster resolution).
+    pub fn new(settings: &OcclusionSettings) -> Scratch {
+        Scratch {
+            stack: Vec::with_capacity(256),
+            raster: Raster::new(settings.rasterresolution),
+            items: Vec::new(),
+            counters: [0; 2],
+        }
+    }
+
+}
+
+/// Makes `raster` a cleared raster of resolution `res`.
+pub(crate) fn prepare_raster(raster: &mut Raster, res: usize) {
+    if raster.tables().res != res.max(2) {
+        *raster = Raster::new(res);
+    }
+    raster.clear();
+}
+
+/// Receiver-dependent constants of one query.
+pub(crate) struct Query {
+    pub p: Vec3,
+    pub n: Vec3,
+    n_abs: Vec3,
+    pub t: Vec3,
+    pub b: Vec3,
+    pub eps: f32,
+    limited: bool,
+    maxdist2: f32,
+    maxsa: f32,
+    max_size: f32,
+    /// How the lobes combine into the projected area seen by the receiver (hitsides):
+    /// `even·e + odd·o + pos·max(0, m·ω) + neg·max(0, −m·ω)`.
+    pub even: f32,
+    pub odd: f32,
+    pub lobe_pos: f32,
+    pub lobe_neg: f32,
+    hitsides: HitSides,
+    skip: usize,
+    radius: f32,
+    /// Disks parallel to the receiver whose plane is within this of it are its own surface;
+    /// facing ones are in contact (the ray tracer's rules).
+    plane_eps: f32,
+    /// Whether a facing disk in contact counts (its front faces the receiver).
+    contact: bool,
+}
+
+impl Query {
+    /// The receiver-frame components of the world vector `v`.
+    #[inline(always)]
+    pub fn local(&self, v: Vec3) -> Vec3 {
+        Vec3::new(self.t.dot(v), self.b.dot(v), self.n.dot(v))
+    }
+
+    /// The receiver-frame vector `e` in world space, normalised (`n` when it vanishes).
+    pub fn world_dir(&self, e: Vec3) -> Vec3 {
+        let w = e.x * self.t + e.y * self.b + e.z * self.n;
+        if w.length_squared() > 1e-12 {
+            w.normalize()
+        } else {
+            self.n
+        }
+    }
+}
+
+/// Which source made a contribution.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Src {
+    /// Node `i` used whole, seen with projected area `a` (> 0).
+    Node(u32, f32),
+    /// The disk in leaf-order slot `i`.
+    Disk(u32),
+}
+
+/// Where contributions go: a sum (clamp 0), the raster (clamp 1), or a list (sortbleeding).
+pub(crate) trait Sink {
+    /// A source of solid angle `omega` in the unit direction `w` at distance `d`, weighted by
+    /// `weight` (the falloff).
+    fn add(&mut self, q: &Query, src: Src, w: Vec3, d: f32, omega: f32, weight: f32);
+    /// The near disk in `slot` with centre offset `v` from the receiver.
+    fn near(&mut self, q: &Query, slot: usize, disk: &LeafDisk, v: Vec3, weight: f32);
+    /// The facing disk in `slot` in contact with the receiver: the whole hemisphere is blocked.
+    fn contact(&mut self, q: &Query, slot: usize, weight: f32);
+}
+
+impl Octree {
+    /// The constants of a query at receiver `r`.
+    pub(crate) fn query(&self, r: &Receiver, s: &OcclusionSettings) -> Query {
+        let n = r.normal.normalize_or(Vec3::Z);
+        let (t, b) = tangent_frame(n);
+        // The same jitter as the ray-traced reference (a PCG stream seeded by `seed`).
+        let p = r.position + s.bias * n + samplebase_offset(n, r.radius, s.samplebase, r.seed);
+        // a(−ω) for front, a(ω) for back, a(ω) + a(−ω) for both (ω: receiver → node).
+        let (even, odd, lobe_pos, lobe_neg) = match s.hitsides {
+            HitSides::Front => (1.0, -1.0, 0.0, 1.0),
+            HitSides::Back => (1.0, 1.0, 1.0, 0.0),
+            HitSides::Both => (2.0, 0.0, 1.0, 1.0),
+        };
+        let eps = 1e-6 * p.abs().max_element().max(1e-3);
+        Query {
+            p,
+            n,
+            n_abs: n.abs(),
+            t,
+            b,
+            eps,
+            limited: s.maxdist < 1e14,
+            maxdist2: s.maxdist * s.maxdist,
+            maxsa: s.maxsolidangle,
+            max_size: s.maxsolidangle * CLUSTER_EXTENT,
+            even,
+            odd,
+            lobe_pos,
+            lobe_neg,
+            hitsides: s.hitsides,
+            skip: self.slot_of(r.skip).map_or(usize::MAX, |x| x as usize),
+            radius: r.radius.max(0.0),
+            plane_eps: eps + COPLANAR_RADIUS_FRACTION * r.radius.max(0.0),
+            contact: s.hitsides.accepts(-1.0),
+        }
+    }
+
+    /// Visits the nodes and disks that contribute at `q`, handing each to `sink`.
+    #[inline(always)]
+    pub(crate) fn traverse<S: Sink>(
+        &self,
+        q: &Query,
+        s: &OcclusionSettings,
+        stack: &mut Vec<u32>,
+        counters: &mut [u64; 2],
+        sink: &mut S,
+    ) {
+        let nodes = &self.nodes[..];
+        let disks = &self.disks[..];
+        stack.clear();
+        stack.push(0);
+        while let Some(i) = stack.pop() {
+            let node = &nodes[i as usize];
+            counters[0] += 1;
+            let rel = node.center - q.p;
+            // Entirely below the tangent plane: the box's highest point is not above it. A node
+            // lying in the plane is kept if it may hold facing disks in contact with the
+            // receiver (its vector area is not all along the receiver's normal).
+            let top = q.n.dot(rel) + q.n_abs.dot(node.half);
+            if top <= q.eps {
+                let m = node.lobe.vec_area;
+                let area = 4.0 * node.lobe.residual.0[0] + m.length();
+                if !(q.contact && top >= -q.eps && m.dot(q.n) < 0.99 * area) {
+                    continue;
+                }
+            }
+            let gap = rel.abs() - node.half;
+            if q.limited && gap.max(Vec3::ZERO).length_squared() > q.maxdist2 {
+                continue;
+            }
+            if gap.max_element() > 0.0 {
+                let v = node.centroid - q.p;
+                let d2 = v.length_squared();
+                let d = d2.sqrt();
+                let w = v / d;
+                let (e, o) = node.lobe.residual.even_odd(w);
+                let mw = node.lobe.vec_area.dot(w);
+                let a = q.even * e + q.odd * o + q.lobe_pos * mw.max(0.0) + q.lobe_neg * (-mw).max(0.0);
+                let omega = a.max(0.0) / d2;
+                let straddles = q.limited && (rel.abs() + node.half).length_squared() > q.maxdist2;
+                if omega < q.maxsa && node.radius2 < q.max_size * d2 && !straddles {
+                    if omega > 0.0 {
+                        counters[1] += 1;
+                        sink.add(q, Src::Node(i, a), w, d, omega, s.falloff_weight(d));
+                    }
+                    continue;
+                }
+            }
+            if !node.is_leaf() {
+                stack.extend(node.range().map(|c| c as u32));
+                continue;
+            }
+            for slot in node.range() {
+                if slot == q.skip {
+                    continue;
+                }
+                let dk = &disks[slot];
+                let v = dk.position - q.p;
+                let h = q.n.dot(v);
+                let nn = q.n.dot(dk.normal);
+                if h.abs() <= q.plane_eps && nn.abs() >= COPLANAR_COS {
+                    // Own surface (parallel) or contact (facing, not behind the receiver, and
+                    // over it): as in the ray-traced reference.
+                    if nn < 0.0 && h >= -q.eps && q.contact {
+                        let lateral = v - h * q.n;
+                        if lateral.length_squared() <= dk.radius * dk.radius {
+                            sink.contact(q, slot, s.falloff_weight(v.length()));
+                        }
+                    }
+                    continue;
+                }
+                if h + dk.radius * (1.0 - nn * nn).max(0.0).sqrt() <= q.eps {
+                    continue;
+                }
+                let nd = dk.normal.dot(v);
+                if !q.hitsides.accepts(nd) {
+                    continue;
+                }
+                let d2 = v.length_squared();
+                let d = d2.sqrt();
+                if q.limited && d - dk.radius > s.maxdist {
+                    continue;
+                }
+                let weight = s.falloff_weight(d);
+                let omega = dk.area * nd.abs() / (d2 * d);
+                if omega > NEAR_SOLID_ANGLE || d < dk.radius + q.radius {
+                    sink.near(q, slot, dk, v, weight);
+                } else if omega > 0.0 {
+                    counters[1] += 1;
+                    sink.add(q, Src::Disk(slot as u32), v / d, d, omega, weight);
+                }
+            }
+        }
+    }
+}
+
+/// Runs `f` at every receiver in parallel (rayon): the receivers are processed in Morton order
+/// of their positions (for cache reuse between neighbours), in chunks of 256 with one
+/// [`Scratch`] a work item; the results come back in the receivers' order. `progress` is called
+/// after each chunk, from any thread, with the number of receivers done so far. Every receiver
+/// is computed on its own, so the results do not depend on the number of threads.
+pub(crate) fn batch<T: Copy + Send + Sync>(
+    octree: &Octree,
+    receivers: &[Receiver],
+    s: &OcclusionSettings,
+    progress: &(dyn Fn(usize) + Sync),
+    init: T,
+    f: impl Fn(&Receiver, &mut Scratch) -> T + Sync,
+) -> Vec<T> {
+    let order = octree.spatial_order(receivers.par_iter().map(|r| r.position));
+    let done = AtomicUsize::new(0);
+    let mut sorted = vec![init; receivers.len()];
+    sorted
+        .par_chunks_mut(CHUNK)
+        .zip(order.par_chunks(CHUNK))
+        .for_each_init(
+            || Scratch::new(s),
+            |scratch, (o, idx)| {
+                for (oi, &i) in o.iter_mut().zip(idx) {
+                    *oi = f(&receivers[i as usize], scratch);
+                }
+                progress(done.fetch_add(idx.len(), Ordering::Relaxed) + idx.len());
+            },
+        );
+    let mut out = vec![init; receivers.len()];
+    for (k, &i) in order.iter().enumerate() {
+        out[i as usize] = sorted[k];
+    }
+    out
+}
