@@ -119,27 +119,75 @@ fn to_u8(v: f32) -> u8 {
     (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
 }
 
+/// An image file format that [`write_image_as`] writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ImageFileFormat {
+    /// OpenEXR, 32-bit float.
+    OpenExr,
+    /// TIFF, 8-bit.
+    Tiff,
+    /// PNG, 8-bit.
+    Png,
+}
+
 /// Writes an image by extension (`.exr`, `.tif`/`.tiff`, `.png`), atomically.
 pub fn write_image(path: impl AsRef<Path>, im: &Image) -> Result<(), ImageError> {
     let path = path.as_ref();
-    let werr = |m: String| ImageError::Write {
-        path: path.display().to_string(),
-        message: m,
-    };
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
         .unwrap_or("")
         .to_ascii_lowercase();
     let format = match ext.as_str() {
-        "exr" => image::ImageFormat::OpenExr,
-        "tif" | "tiff" => image::ImageFormat::Tiff,
-        "png" => image::ImageFormat::Png,
+        "exr" => ImageFileFormat::OpenExr,
+        "tif" | "tiff" => ImageFileFormat::Tiff,
+        "png" => ImageFileFormat::Png,
         _ => {
-            return Err(werr(format!(
-                "unknown image extension `.{ext}` (use .exr, .tif or .png)"
-            )))
+            return Err(ImageError::Write {
+                path: path.display().to_string(),
+                message: format!("unknown image extension `.{ext}` (use .exr, .tif or .png)"),
+            })
         }
+    };
+    write_image_as(path, im, format)
+}
+
+/// Writes an image in `format` whatever the file's name, atomically. Images of 1, 3 or 4
+/// channels are written as they are; 2 channels as grey and alpha (RGBA in OpenEXR); more than
+/// 4 keep the first 4.
+pub fn write_image_as(path: impl AsRef<Path>, im: &Image, format: ImageFileFormat) -> Result<(), ImageError> {
+    let path = path.as_ref();
+    let werr = |m: String| ImageError::Write {
+        path: path.display().to_string(),
+        message: m,
+    };
+    if im.data.len() != im.width * im.height * im.channels || im.channels == 0 {
+        return Err(werr("bad image size".into()));
+    }
+    let fixed;
+    let im = match im.channels {
+        1 | 3 | 4 => im,
+        2 => {
+            let mut o = Image::new(im.width, im.height, 4);
+            for (d, s) in o.data.chunks_exact_mut(4).zip(im.data.chunks_exact(2)) {
+                d.copy_from_slice(&[s[0], s[0], s[0], s[1]]);
+            }
+            fixed = o;
+            &fixed
+        }
+        n => {
+            let mut o = Image::new(im.width, im.height, 4);
+            for (d, s) in o.data.chunks_exact_mut(4).zip(im.data.chunks_exact(n)) {
+                d.copy_from_slice(&s[..4]);
+            }
+            fixed = o;
+            &fixed
+        }
+    };
+    let format = match format {
+        ImageFileFormat::OpenExr => image::ImageFormat::OpenExr,
+        ImageFileFormat::Tiff => image::ImageFormat::Tiff,
+        ImageFileFormat::Png => image::ImageFormat::Png,
     };
     let (w, h) = (im.width as u32, im.height as u32);
     let dynamic = if format == image::ImageFormat::OpenExr {
@@ -248,7 +296,10 @@ mod tests {
             assert!(mean.is_finite() && mean > 0.0, "{f}: mean {mean}");
             // Lossy (DWAB) compression leaves a few tiny negative values; callers that need
             // radiance clamp them (the environment-map loader does).
-            assert!(im.data.iter().all(|v| v.is_finite() && *v > -0.01), "{f}: finite radiance");
+            assert!(
+                im.data.iter().all(|v| v.is_finite() && *v > -0.01),
+                "{f}: finite radiance"
+            );
         }
     }
 }

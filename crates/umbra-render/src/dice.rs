@@ -72,6 +72,26 @@ impl Grid {
     }
 }
 
+/// One grid vertex with what the shaders need (world space), for shading at grid vertices.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Vertex {
+    /// Position.
+    pub p: Vec3,
+    /// Shading normal (unit).
+    pub n: Vec3,
+    /// Geometric normal (unit, orientation applied): the normalised sum of the adjacent
+    /// micropolygons' normals.
+    pub ng: Vec3,
+    /// Surface colour.
+    pub cs: Vec3,
+    /// Surface opacity.
+    pub os: Vec3,
+    /// Texture coordinates.
+    pub st: Vec2,
+    /// Half the largest distance to a neighbouring vertex times √2 (a micropolygon's radius).
+    pub radius: f32,
+}
+
 /// What dicing needs to know about the primitive.
 #[derive(Clone, Copy, Debug)]
 pub struct DiceContext<'a> {
@@ -135,6 +155,74 @@ impl DiceContext<'_> {
         self.dice_n(piece, nu, nv)
     }
 
+    /// Whether normals are negated (orientation flag against the transform's handedness).
+    pub fn flips(&self) -> bool {
+        (Mat3::from_mat4(self.to_world).determinant() < 0.0) != self.attrs.inside_out
+    }
+
+    /// The `(nu+1)·(nv+1)` vertices of `grid` (diced from `piece`) with normals, colours,
+    /// opacities and texture coordinates.
+    pub fn vertices(&self, piece: &Piece, grid: &Grid) -> Vec<Vertex> {
+        let (nu, nv) = (grid.nu, grid.nv);
+        let w = nu + 1;
+        let c = &grid.corners;
+        if c.len() != w * (nv + 1) {
+            return Vec::new();
+        }
+        let flip = self.flips();
+        let nm = Mat3::from_mat4(self.to_world).inverse().transpose();
+        let attrs = self.attrs;
+        let vars = &piece.vars;
+        let quad_normal = |i: usize, j: usize| -> Vec3 {
+            let k = |a: usize, b: usize| c[(j + b) * w + i + a];
+            (k(1, 1) - k(0, 0)).cross(k(0, 1) - k(1, 0))
+        };
+        let vertex = |idx: usize| -> Vertex {
+            let (i, j) = (idx % w, idx / w);
+            let mut sum = Vec3::ZERO;
+            for (di, dj) in [(0usize, 0usize), (1, 0), (0, 1), (1, 1)] {
+                if i >= di && j >= dj && i - di < nu && j - dj < nv {
+                    sum += quad_normal(i - di, j - dj);
+                }
+            }
+            let mut ng = sum.normalize_or_zero();
+            if flip {
+                ng = -ng;
+            }
+            let p = c[idx];
+            let mut radius = 0.0f32;
+            for (di, dj) in [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)] {
+                let (a, b) = (i as i64 + di, j as i64 + dj);
+                if a >= 0 && b >= 0 && a <= nu as i64 && b <= nv as i64 {
+                    radius = radius.max((c[b as usize * w + a as usize] - p).length());
+                }
+            }
+            let (u, v) = (i as f32 / nu.max(1) as f32, j as f32 / nv.max(1) as f32);
+            let n = vars
+                .n
+                .as_ref()
+                .map(|n| (nm * n.eval(u, v, &piece.surf)).normalize_or_zero())
+                .filter(|n| *n != Vec3::ZERO)
+                .unwrap_or(ng);
+            Vertex {
+                p,
+                n,
+                ng,
+                cs: vars
+                    .cs
+                    .as_ref()
+                    .map_or(attrs.color, |x| x.eval(u, v, &piece.surf)),
+                os: vars
+                    .os
+                    .as_ref()
+                    .map_or(attrs.opacity, |x| x.eval(u, v, &piece.surf)),
+                st: vars.st.eval(u, v, &piece.surf).truncate(),
+                radius: radius * std::f32::consts::FRAC_1_SQRT_2,
+            }
+        };
+        (0..c.len()).map(vertex).collect()
+    }
+
     /// Dices `piece` into `nu × nv` micropolygons.
     pub fn dice_n(&self, piece: &Piece, nu: usize, nv: usize) -> Grid {
         let w = nu + 1;
@@ -146,7 +234,7 @@ impl DiceContext<'_> {
             })
             .collect();
         let nm = Mat3::from_mat4(m).inverse().transpose();
-        let flip = (Mat3::from_mat4(m).determinant() < 0.0) != self.attrs.inside_out;
+        let flip = self.flips();
         let attrs = self.attrs;
         let row = |j: usize| -> Vec<Micropolygon> {
             let mut out = Vec::with_capacity(nu);

@@ -16,6 +16,12 @@ pub enum RenderError {
     /// A texture could not be read.
     #[error("{0}")]
     Texture(String),
+    /// An image could not be written.
+    #[error("{0}")]
+    Image(String),
+    /// A shader cannot run (its point cloud is missing, or it is not available yet).
+    #[error("{0}")]
+    Shader(String),
     /// A resource limit was exceeded.
     #[error("{0}")]
     Limit(String),

@@ -22,15 +22,20 @@
 
 #![warn(missing_docs)]
 
+pub mod beauty;
 pub mod dice;
+pub mod display;
 pub mod error;
 pub mod geometry;
+pub mod hider;
 pub mod lights;
 pub mod render;
 pub mod scene;
+pub mod shade;
 pub mod shaders;
 pub mod shadow;
 pub mod state;
+pub mod trace;
 
 pub use error::RenderError;
 pub use render::{render_file, render_scene, BakeOutput, FrameReport, RenderReport, RenderSettings};

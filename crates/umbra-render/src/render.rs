@@ -16,24 +16,49 @@ use std::time::Instant;
 
 use glam::Vec3;
 use rayon::prelude::*;
+use umbra_engine::{Octree, OctreeSettings};
 use umbra_image::Image;
 use umbra_rib::ParseReport;
 
+use crate::beauty::{render_image, GridRef, ImageReport};
 use crate::dice::{DiceContext, Grid};
 use crate::error::RenderError;
+use crate::geometry::Piece;
 use crate::lights::{ambient_diffuse, LightInst};
 use crate::scene::Scene;
+use crate::shade::{texture_lookup, ShadeEnv};
 use crate::shaders::{self, bake::BakeSink, Diagnostics, SurfaceShader};
 use crate::shadow::ShadowBvh;
 use crate::state::SceneBuilder;
+use crate::trace::TraceBvh;
+
+/// A progress callback: `(phase, done, total)`, called from any thread.
+pub type Progress = Arc<dyn Fn(&str, usize, usize) + Send + Sync>;
 
 /// How to render.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct RenderSettings {
-    /// Directory that relative output names are resolved against (`None`: the current one).
+    /// Directory that relative output names are resolved against, and relative point-cloud
+    /// names read from (`None`: the current one).
     pub output_dir: Option<PathBuf>,
     /// Most micropolygons in one frame (a clear error beyond).
     pub max_micropolygons: usize,
+    /// Overrides `Format`'s resolution (the screen window stays as the RIB gives it or as the
+    /// original resolution's aspect implies), e.g. for quick previews and tests.
+    pub resolution: Option<(u32, u32)>,
+    /// Progress reports.
+    pub progress: Option<Progress>,
+}
+
+impl std::fmt::Debug for RenderSettings {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RenderSettings")
+            .field("output_dir", &self.output_dir)
+            .field("max_micropolygons", &self.max_micropolygons)
+            .field("resolution", &self.resolution)
+            .field("progress", &self.progress.is_some())
+            .finish()
+    }
 }
 
 impl Default for RenderSettings {
@@ -41,6 +66,8 @@ impl Default for RenderSettings {
         RenderSettings {
             output_dir: None,
             max_micropolygons: 100_000_000,
+            resolution: None,
+            progress: None,
         }
     }
 }
@@ -65,10 +92,14 @@ pub struct FrameReport {
     pub micropolygons: usize,
     /// Point clouds written.
     pub outputs: Vec<BakeOutput>,
+    /// Images written, with the image pass's statistics.
+    pub image: Option<ImageReport>,
     /// Things not done (for example image output).
     pub notes: Vec<String>,
-    /// Wall-clock seconds for dicing, shading and writing.
+    /// Wall-clock seconds for the whole frame (dicing, baking, image, writing).
     pub seconds: f64,
+    /// Seconds dicing.
+    pub dice_seconds: f64,
 }
 
 /// What a render did.
@@ -101,29 +132,6 @@ pub fn render_file(path: impl AsRef<Path>, settings: &RenderSettings) -> Result<
     Ok(report)
 }
 
-/// A texture, bilinearly filtered, clamped at the edges.
-fn texture_lookup(im: &Image, s: f32, t: f32) -> Vec3 {
-    if im.width == 0 || im.height == 0 {
-        return Vec3::ONE;
-    }
-    let x = (s.clamp(0.0, 1.0) * im.width as f32 - 0.5).clamp(0.0, (im.width - 1) as f32);
-    let y = (t.clamp(0.0, 1.0) * im.height as f32 - 0.5).clamp(0.0, (im.height - 1) as f32);
-    let (x0, y0) = (x.floor() as usize, y.floor() as usize);
-    let (x1, y1) = ((x0 + 1).min(im.width - 1), (y0 + 1).min(im.height - 1));
-    let (fx, fy) = (x - x0 as f32, y - y0 as f32);
-    let px = |x: usize, y: usize| {
-        let p = im.pixel(x, y);
-        match p.len() {
-            0 => Vec3::ONE,
-            1 | 2 => Vec3::splat(p[0]),
-            _ => Vec3::new(p[0], p[1], p[2]),
-        }
-    };
-    let a = px(x0, y0).lerp(px(x1, y0), fx);
-    let b = px(x0, y1).lerp(px(x1, y1), fx);
-    a.lerp(b, fy)
-}
-
 /// Renders one frame.
 pub fn render_scene(
     scene: &Scene,
@@ -131,6 +139,25 @@ pub fn render_scene(
     diag: &mut Diagnostics,
 ) -> Result<FrameReport, RenderError> {
     let start = Instant::now();
+    let resized;
+    let scene = match settings.resolution {
+        Some((w, h)) if w > 0 && h > 0 => {
+            let mut opts = scene.options.clone();
+            if opts.frame_aspect.is_none() {
+                opts.frame_aspect = Some(opts.xres as f32 * opts.pixel_aspect / opts.yres.max(1) as f32);
+            }
+            opts.xres = w;
+            opts.yres = h;
+            opts.pixel_aspect = 1.0;
+            resized = Scene {
+                camera: crate::scene::Camera::new(&opts, scene.camera.world_to_camera),
+                options: opts,
+                ..scene.clone()
+            };
+            &resized
+        }
+        _ => scene,
+    };
     let mut fr = FrameReport {
         frame: scene.frame,
         ..Default::default()
@@ -150,16 +177,20 @@ pub fn render_scene(
         })
         .collect();
     let any_bake = shaders.iter().flatten().any(|s| s.is_bake());
-    if !scene.options.displays.is_empty() {
-        let names: Vec<&str> = scene.options.displays.iter().map(|d| d.name.as_str()).collect();
-        fr.notes.push(format!(
-            "image output ({}) is not implemented yet; skipped",
-            names.join(", ")
-        ));
+    let any_image = !scene.options.displays.is_empty();
+    if any_image {
+        if let Some(SurfaceShader::Unavailable(msg)) = shaders
+            .iter()
+            .flatten()
+            .map(|s| s.as_ref())
+            .find(|s| matches!(s, SurfaceShader::Unavailable(_)))
+        {
+            return Err(RenderError::Shader(msg.clone()));
+        }
     }
-    if !any_bake {
+    if !any_bake && !any_image {
         fr.notes
-            .push("no bake shader in this frame; nothing baked".into());
+            .push("no bake shader and no display in this frame; nothing done".into());
         fr.seconds = start.elapsed().as_secs_f64();
         return Ok(fr);
     }
@@ -170,7 +201,9 @@ pub fn render_scene(
         .map(|l| LightInst::from_light(l, diag))
         .collect();
     // Dice.
-    let diced: Vec<Result<Vec<Grid>, String>> = scene
+    let t_dice = Instant::now();
+    type Diced = (Vec<Piece>, Vec<Grid>);
+    let diced: Vec<Result<Diced, String>> = scene
         .prims
         .par_iter()
         .map(|prim| {
@@ -180,22 +213,29 @@ pub fn render_scene(
                 to_world: prim.to_world,
                 attrs: &prim.attrs,
             };
-            Ok(pieces.iter().map(|pc| ctx.dice(pc)).collect())
+            let grids = pieces.iter().map(|pc| ctx.dice(pc)).collect();
+            Ok((pieces, grids))
         })
         .collect();
     let mut grids: Vec<Vec<Grid>> = Vec::with_capacity(diced.len());
+    let mut pieces: Vec<Vec<Piece>> = Vec::with_capacity(diced.len());
     for (prim, d) in scene.prims.iter().zip(diced) {
         match d {
-            Ok(g) => grids.push(g),
+            Ok((p, g)) => {
+                pieces.push(p);
+                grids.push(g);
+            }
             Err(msg) => {
                 diag.once(
                     format!("dice:{}", prim.loc),
                     format!("{}: warning: {msg}; primitive skipped", prim.loc),
                 );
+                pieces.push(Vec::new());
                 grids.push(Vec::new());
             }
         }
     }
+    fr.dice_seconds = t_dice.elapsed().as_secs_f64();
     fr.micropolygons = grids.iter().flatten().map(|g| g.mps.len()).sum();
     if fr.micropolygons > settings.max_micropolygons {
         return Err(RenderError::Limit(format!(
@@ -205,11 +245,14 @@ pub fn render_scene(
     }
     // Shadow BVH, when a shadowing light lights a radiosity-baked primitive.
     let needs_shadows = scene.prims.iter().zip(&shaders).any(|(p, s)| {
-        matches!(s.as_deref(), Some(SurfaceShader::BakeRadiosity(_)))
-            && p.attrs
-                .lights_on
-                .iter()
-                .any(|&i| lights.get(i).and_then(|l| l.as_ref()).is_some_and(|l| l.shadows))
+        matches!(
+            s.as_deref(),
+            Some(SurfaceShader::BakeRadiosity(_) | SurfaceShader::Matte(_) | SurfaceShader::Plastic(_))
+        ) && p
+            .attrs
+            .lights_on
+            .iter()
+            .any(|&i| lights.get(i).and_then(|l| l.as_ref()).is_some_and(|l| l.shadows))
     });
     let bvh = if needs_shadows {
         let casters = scene
@@ -223,7 +266,7 @@ pub fn render_scene(
     };
     // Textures.
     let mut textures: HashMap<String, Arc<Image>> = HashMap::new();
-    for s in shaders.iter().flatten() {
+    for s in shaders.iter().flatten().filter(|_| any_bake || any_image) {
         if let SurfaceShader::BakeRadiosity(b) = s.as_ref() {
             if !b.texfile.is_empty() && !textures.contains_key(&b.texfile) {
                 let im = umbra_image::read_image(&b.texfile)
@@ -312,12 +355,7 @@ pub fn render_scene(
                     }
                 }
             }
-            SurfaceShader::Other(name) => {
-                diag.once(
-                    format!("other:{name}"),
-                    format!("shader \"{name}\" is not a bake shader; its primitives are not baked"),
-                );
-            }
+            _ => {}
         }
     }
     for file in &sink.files {
@@ -337,6 +375,141 @@ pub fn render_scene(
             total_area,
         });
     }
+    if any_image {
+        let env_shadows = bvh.as_ref();
+        let rep = image_pass(
+            scene,
+            settings,
+            &shaders,
+            &pieces,
+            &grids,
+            lights,
+            env_shadows,
+            &textures,
+            diag,
+        )?;
+        fr.image = Some(rep);
+    }
     fr.seconds = start.elapsed().as_secs_f64();
     Ok(fr)
+}
+
+/// The image pass of a frame: reflection BVH and point clouds, then [`render_image`].
+#[allow(clippy::too_many_arguments)]
+fn image_pass(
+    scene: &Scene,
+    settings: &RenderSettings,
+    shaders: &[Option<Arc<SurfaceShader>>],
+    pieces: &[Vec<Piece>],
+    grids: &[Vec<Grid>],
+    lights: Vec<Option<LightInst>>,
+    shadows: Option<&ShadowBvh>,
+    textures: &HashMap<String, Arc<Image>>,
+    diag: &mut Diagnostics,
+) -> Result<ImageReport, RenderError> {
+    let any_mirror = shaders
+        .iter()
+        .flatten()
+        .any(|s| matches!(s.as_ref(), SurfaceShader::Mirror(_)));
+    let trace = if any_mirror {
+        let tris = scene
+            .prims
+            .iter()
+            .zip(grids)
+            .enumerate()
+            .filter(|(_, (p, _))| p.attrs.visibility_trace)
+            .flat_map(|(i, (_, g))| g.iter().flat_map(move |g| g.triangles().map(move |t| (i, t))));
+        TraceBvh::build(tris)
+    } else {
+        None
+    };
+    // Point clouds, each loaded once for the frame.
+    let mut clouds: HashMap<String, Arc<Octree>> = HashMap::new();
+    for s in shaders.iter().flatten() {
+        if let SurfaceShader::PointBasedOcclusion(pb) = s.as_ref() {
+            if clouds.contains_key(&pb.filename) {
+                continue;
+            }
+            let path = match &settings.output_dir {
+                Some(d) if Path::new(&pb.filename).is_relative() => d.join(&pb.filename),
+                _ => PathBuf::from(&pb.filename),
+            };
+            clouds.insert(pb.filename.clone(), Arc::new(load_octree(&path, &pb.filename)?));
+        }
+    }
+    let env = ShadeEnv {
+        lights,
+        shadows,
+        trace: trace.as_ref(),
+        trace_bias: 1e-4,
+        textures,
+        clouds: &clouds,
+        shaders,
+    };
+    let refs: Vec<GridRef> = pieces
+        .iter()
+        .zip(grids)
+        .enumerate()
+        .flat_map(|(prim, (p, g))| {
+            p.iter()
+                .zip(g)
+                .map(move |(piece, grid)| GridRef { prim, piece, grid })
+        })
+        .collect();
+    let noop = |_: &str, _: usize, _: usize| {};
+    let progress: &(dyn Fn(&str, usize, usize) + Sync) = match &settings.progress {
+        Some(p) => p.as_ref(),
+        None => &noop,
+    };
+    render_image(
+        scene,
+        &refs,
+        shaders,
+        &env,
+        settings.output_dir.as_deref(),
+        progress,
+        diag,
+    )
+}
+
+/// Reads the point cloud at `path` (named `name` in the shader) and builds its octree.
+fn load_octree(path: &Path, name: &str) -> Result<Octree, RenderError> {
+    if name.is_empty() {
+        return Err(RenderError::Shader(
+            "pointbasedocclusion: no \"filename\" given for the point cloud".into(),
+        ));
+    }
+    let cloud = umbra_pointcloud::read_cloud(path)
+        .map_err(|e| RenderError::Shader(format!("point cloud \"{name}\": {e}")))?;
+    let areas = cloud.areas();
+    let mut pos = Vec::with_capacity(cloud.len());
+    let mut nor = Vec::with_capacity(cloud.len());
+    let mut ar = Vec::with_capacity(cloud.len());
+    let mut rad = Vec::with_capacity(cloud.len());
+    for (i, &a) in areas.iter().enumerate() {
+        let n = Vec3::from_array(cloud.normals[i]);
+        let l = n.length();
+        let p = Vec3::from_array(cloud.positions[i]);
+        // Points without an orientation or an area cannot occlude; they are dropped.
+        if !(l.is_finite() && l > 0.5 && p.is_finite() && a.is_finite() && a > 0.0) {
+            continue;
+        }
+        pos.push(p);
+        nor.push(n / l);
+        ar.push(a);
+        let r = cloud.radii[i];
+        rad.push(if r.is_finite() && r > 0.0 {
+            r
+        } else {
+            (a / std::f32::consts::PI).sqrt()
+        });
+    }
+    let disks = umbra_engine::Disks {
+        positions: &pos,
+        normals: &nor,
+        areas: &ar,
+        radii: Some(&rad),
+    };
+    Octree::build(&disks, &OctreeSettings::default())
+        .map_err(|e| RenderError::Shader(format!("point cloud \"{name}\" ({}): {e}", path.display())))
 }

@@ -63,6 +63,8 @@ pub struct Options {
     pub displays: Vec<Display>,
     /// `DisplayChannel` declarations (name, declaration).
     pub display_channels: Vec<(String, Declaration)>,
+    /// `Quantize "rgba"` (`None`: the default 255 0 255 0.5).
+    pub quantize: Option<crate::display::Quantize>,
 }
 
 impl Default for Options {
@@ -80,6 +82,7 @@ impl Default for Options {
             exposure: (1.0, 1.0),
             displays: Vec::new(),
             display_channels: Vec::new(),
+            quantize: None,
         }
     }
 }

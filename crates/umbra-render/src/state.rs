@@ -398,6 +398,18 @@ impl RibTarget for SceneBuilder {
         self.opts.exposure = (gain, gamma);
     }
 
+    fn quantize(&mut self, ty: String, one: i32, min: i32, max: i32, dither: f32, loc: &Location) {
+        if ty != "rgba" {
+            return self.warn(loc, format!("Quantize \"{ty}\" is not used (only \"rgba\")"));
+        }
+        self.opts.quantize = Some(crate::display::Quantize {
+            one: one.max(0) as f32,
+            min: min as f32,
+            max: max.max(min) as f32,
+            dither: if dither.is_finite() { dither.max(0.0) } else { 0.0 },
+        });
+    }
+
     fn display(&mut self, name: String, ty: String, mode: String, params: ParamList, _loc: &Location) {
         let (add, name) = match name.strip_prefix('+') {
             Some(n) => (true, n.to_string()),

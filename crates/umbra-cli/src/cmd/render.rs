@@ -1,19 +1,73 @@
-//! `umbra render FILE.rib...`: runs the frames of each RIB file (bake passes write the point
-//! clouds their shaders name, relative to the current directory). Parser diagnostics are
-//! printed as `file:line:col: error|warning: message`; any parse error makes the exit status 1
-//! (after the frames have run, as RenderMan carries on past a bad request).
+//! `umbra render [-progress 0|1] [-res W H] FILE.rib...`: runs the frames of each RIB file. Bake
+//! passes write the point clouds their shaders name and every frame writes the images its
+//! `Display` requests name (relative to the current directory). Parser diagnostics are printed
+//! as `file:line:col: error|warning: message`; any parse error makes the exit status 1 (after
+//! the frames have run, as RenderMan carries on past a bad request). Each frame's time is
+//! printed. A progress bar shows on a terminal unless `-progress 0`.
 
-use anyhow::{bail, Result};
+use std::sync::{Arc, Mutex};
+
+use anyhow::{bail, Context, Result};
 use umbra_render::{render_file, RenderSettings};
+
+use crate::progress;
+
+const USAGE: &str = "usage: umbra render [-progress 0|1] [-res WIDTH HEIGHT] FILE.rib...";
 
 pub fn run(args: &[String]) -> Result<()> {
     if args.is_empty() || args.iter().any(|a| a == "-h" || a == "--help") {
-        bail!("usage: umbra render FILE.rib...");
+        bail!("{USAGE}");
     }
-    let settings = RenderSettings::default();
+    let mut settings = RenderSettings::default();
+    let mut show_progress = true;
+    let mut files = Vec::new();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "-progress" => {
+                let v = it.next().context(USAGE)?;
+                show_progress = v != "0";
+            }
+            "-res" => {
+                let w: u32 = it.next().context(USAGE)?.parse().context("-res: width")?;
+                let h: u32 = it.next().context(USAGE)?.parse().context("-res: height")?;
+                if w == 0 || h == 0 {
+                    bail!("-res: the resolution must be at least 1×1");
+                }
+                settings.resolution = Some((w, h));
+            }
+            s if s.starts_with('-') && s.len() > 1 => bail!("unknown option {s}\n{USAGE}"),
+            _ => files.push(a.clone()),
+        }
+    }
+    if files.is_empty() {
+        bail!("{USAGE}");
+    }
+    let bar: Arc<Mutex<Option<(String, indicatif::ProgressBar)>>> = Arc::new(Mutex::new(None));
+    if show_progress {
+        let bar = bar.clone();
+        settings.progress = Some(Arc::new(move |phase: &str, done: usize, total: usize| {
+            let Ok(mut b) = bar.lock() else { return };
+            if b.as_ref().is_none_or(|(p, _)| p != phase) {
+                if let Some((_, old)) = b.take() {
+                    old.finish_and_clear();
+                }
+                *b = Some((phase.to_string(), progress::bar(total, phase, true)));
+            }
+            if let Some((_, pb)) = b.as_ref() {
+                pb.set_position(done as u64);
+            }
+        }));
+    }
     let mut errors = 0usize;
-    for path in args {
-        let report = render_file(path, &settings)?;
+    for path in &files {
+        let result = render_file(path, &settings);
+        if let Ok(mut b) = bar.lock() {
+            if let Some((_, pb)) = b.take() {
+                pb.finish_and_clear();
+            }
+        }
+        let report = result?;
         eprint!("{}", report.parse);
         for w in &report.warnings {
             eprintln!("{w}");
@@ -35,6 +89,33 @@ pub fn run(args: &[String]) -> Result<()> {
                     rate
                 );
             }
+            if let Some(im) = &f.image {
+                for o in &im.outputs {
+                    println!(
+                        "{path}: frame{frame}: wrote {} ({}×{}, {} channels)",
+                        o.path.display(),
+                        o.size.0,
+                        o.size.1,
+                        o.channels
+                    );
+                }
+            }
+            let detail = f.image.as_ref().map_or(String::new(), |im| {
+                format!(
+                    " (dice {:.2} s, hide {:.2} s, shade {:.2} s for {} of {} grids, filter {:.2} s, write {:.2} s)",
+                    f.dice_seconds,
+                    im.seconds[0],
+                    im.seconds[1],
+                    im.grids_shaded.0,
+                    im.grids_shaded.1,
+                    im.seconds[2],
+                    im.seconds[3]
+                )
+            });
+            println!(
+                "{path}: frame{frame}: {} micropolygons, {:.2} s{detail}",
+                f.micropolygons, f.seconds
+            );
         }
     }
     if errors > 0 {

@@ -3,6 +3,7 @@
 //! parameters are reported once per shader and name.
 
 pub mod bake;
+pub mod surface;
 
 use std::collections::HashSet;
 
@@ -10,6 +11,7 @@ use umbra_rib::ParamList;
 
 use crate::scene::ShaderRef;
 pub use bake::{BakeAreas, BakeRadiosity};
+pub use surface::{Plastic, PointBasedOcclusion};
 
 /// Warnings reported once each.
 #[derive(Clone, Debug, Default)]
@@ -35,14 +37,31 @@ pub enum SurfaceShader {
     BakeAreas(BakeAreas),
     /// `bake_radiosity`.
     BakeRadiosity(BakeRadiosity),
-    /// Any other shader (not a bake shader; used by beauty passes).
+    /// `constant`.
+    Constant,
+    /// `matte` (Ks unused).
+    Matte(Plastic),
+    /// `plastic`.
+    Plastic(Plastic),
+    /// `defaultsurface` (Ka, Kd used).
+    DefaultSurface(Plastic),
+    /// `mirror` with `Kr`.
+    Mirror(f32),
+    /// `pointbasedocclusion`.
+    PointBasedOcclusion(PointBasedOcclusion),
+    /// A shader that cannot run: the message says why (a render using it fails with it).
+    Unavailable(String),
+    /// Any other shader name: not built in, rendered as `defaultsurface` (reported once).
     Other(String),
 }
 
 impl SurfaceShader {
     /// Whether this shader writes a point cloud.
     pub fn is_bake(&self) -> bool {
-        !matches!(self, SurfaceShader::Other(_))
+        matches!(
+            self,
+            SurfaceShader::BakeAreas(_) | SurfaceShader::BakeRadiosity(_)
+        )
     }
 }
 
@@ -77,6 +96,58 @@ pub fn resolve(s: &ShaderRef, diag: &mut Diagnostics) -> SurfaceShader {
             check_params(s, BakeRadiosity::PARAMS, diag);
             SurfaceShader::BakeRadiosity(BakeRadiosity::from_params(&s.params))
         }
-        other => SurfaceShader::Other(other.to_string()),
+        "constant" => {
+            check_params(s, &[], diag);
+            SurfaceShader::Constant
+        }
+        "matte" => {
+            check_params(s, &["Ka", "Kd"], diag);
+            SurfaceShader::Matte(Plastic::from_params(&s.params, 1.0, 1.0, 0.0))
+        }
+        "plastic" => {
+            check_params(s, Plastic::PARAMS, diag);
+            SurfaceShader::Plastic(Plastic::from_params(&s.params, 1.0, 0.5, 0.5))
+        }
+        "defaultsurface" => {
+            check_params(s, &["Ka", "Kd"], diag);
+            SurfaceShader::DefaultSurface(Plastic::from_params(&s.params, 0.2, 0.8, 0.0))
+        }
+        "mirror" => {
+            check_params(s, &["Kr"], diag);
+            SurfaceShader::Mirror(s.params.get_float("Kr").unwrap_or(1.0))
+        }
+        "pointbasedocclusion" => {
+            check_params(s, PointBasedOcclusion::PARAMS, diag);
+            match PointBasedOcclusion::from_params(&s.params) {
+                Ok(p) => SurfaceShader::PointBasedOcclusion(p),
+                Err(e) => SurfaceShader::Unavailable(format!("{}: shader \"{}\": {e}", s.loc, s.name)),
+            }
+        }
+        "pointbasedenvcolor" | "pointbasedcolorbleeding" | "occlusion" | "indirectdiffuse" => {
+            let env = s.params.get_string("envmap").unwrap_or("");
+            let why = if env.to_ascii_lowercase().ends_with(".tex") {
+                format!(
+                    "envmap \"{env}\" is a PRMan .tex texture, which umbra cannot read; \
+                     convert it to a lat-long OpenEXR (.exr), Radiance (.hdr) or float TIFF"
+                )
+            } else if s.name.starts_with("pointbased") {
+                "point-based colour bleeding and environment colour are not yet available \
+                 (the engine has no point-based colour-bleeding query yet)"
+                    .to_string()
+            } else {
+                "the ray-traced occlusion()/indirectdiffuse() shaders are not yet available".to_string()
+            };
+            SurfaceShader::Unavailable(format!("{}: shader \"{}\": {why}", s.loc, s.name))
+        }
+        other => {
+            diag.once(
+                format!("unknown-shader:{other}"),
+                format!(
+                    "{}: warning: surface shader \"{other}\" is not built in; defaultsurface used",
+                    s.loc
+                ),
+            );
+            SurfaceShader::Other(other.to_string())
+        }
     }
 }

@@ -1,0 +1,368 @@
+//! Rendering a frame's image: the diced grids are projected and hidden ([`crate::hider`]),
+//! the grids that some sample sees are shaded once at their vertices ([`shade`]), each sample
+//! takes its value from the vertices of the triangle it hit (`ShadingInterpolation "smooth"`:
+//! barycentric, Gouraud; `"constant"`: the mean of the micropolygon's four vertices, flat), and
+//! the samples are filtered into pixels and written by the displays ([`crate::display`]).
+//!
+//! Opacity: the nearest surface at a sample is taken as opaque for visibility (no compositing
+//! of what is behind a translucent surface); the sample's alpha is its mean `Oi`, and the
+//! colour is `Ci` (premultiplied, as the shaders compute it), so alpha is coverage × opacity.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use glam::Vec3;
+use rayon::prelude::*;
+use umbra_image::Image;
+
+use crate::dice::{DiceContext, Grid};
+use crate::display::{self, Source};
+use crate::geometry::Piece;
+use crate::hider::{self, Filter, Hit, RasterGrid, SampleLayout};
+use crate::scene::{Projection, Scene};
+use crate::shade::{self, Aov, ShadeEnv};
+use crate::shaders::{Diagnostics, SurfaceShader};
+use crate::RenderError;
+
+/// One diced grid with the primitive and piece it came from.
+#[derive(Clone, Copy, Debug)]
+pub struct GridRef<'a> {
+    /// Primitive index.
+    pub prim: usize,
+    /// The piece.
+    pub piece: &'a Piece,
+    /// The grid.
+    pub grid: &'a Grid,
+}
+
+/// One written image.
+#[derive(Clone, Debug)]
+pub struct ImageOutput {
+    /// Where it was written.
+    pub path: PathBuf,
+    /// Width and height.
+    pub size: (usize, usize),
+    /// Channels written.
+    pub channels: usize,
+}
+
+/// What rendering an image did.
+#[derive(Clone, Debug, Default)]
+pub struct ImageReport {
+    /// Files written.
+    pub outputs: Vec<ImageOutput>,
+    /// Grids shaded (seen by some sample) and in all.
+    pub grids_shaded: (usize, usize),
+    /// Vertices shaded.
+    pub vertices_shaded: usize,
+    /// Seconds hiding, shading, filtering and writing.
+    pub seconds: [f64; 4],
+}
+
+/// Projects `g` to raster space for the hider (culling back faces for `Sides 1`).
+fn project(scene: &Scene, r: &GridRef) -> RasterGrid {
+    let cam = &scene.camera;
+    let near = cam.clipping.0.max(1e-6);
+    let verts: Vec<Vec3> = r
+        .grid
+        .corners
+        .iter()
+        .map(|&p| {
+            let pc = cam.to_camera(p);
+            if matches!(cam.projection, Projection::Perspective { .. }) && pc.z < near {
+                return Vec3::NAN;
+            }
+            match cam.camera_to_raster(pc) {
+                Some((x, y)) if x.is_finite() && y.is_finite() => Vec3::new(x, y, pc.z),
+                _ => Vec3::NAN,
+            }
+        })
+        .collect();
+    let attrs = &scene.prims[r.prim].attrs;
+    let (nu, nv) = (r.grid.nu, r.grid.nv);
+    let mut culled = Vec::new();
+    if attrs.sides == 1 {
+        let ctx = DiceContext {
+            camera: cam,
+            to_world: scene.prims[r.prim].to_world,
+            attrs,
+        };
+        let flip = ctx.flips();
+        let eye = cam.eye();
+        let forward = cam.camera_to_world.transform_vector3(Vec3::Z);
+        let w = nu + 1;
+        let c = &r.grid.corners;
+        culled = (0..nu * nv)
+            .map(|k| {
+                let (i, j) = (k % nu, k / nu);
+                let p = |a: usize, b: usize| c[(j + b) * w + i + a];
+                let mut ng = (p(1, 1) - p(0, 0)).cross(p(0, 1) - p(1, 0));
+                if flip {
+                    ng = -ng;
+                }
+                let view = match cam.projection {
+                    Projection::Perspective { .. } => p(0, 0) - eye,
+                    Projection::Orthographic => forward,
+                };
+                ng.dot(view) > 0.0
+            })
+            .collect();
+    }
+    let mut g = RasterGrid {
+        nu,
+        nv,
+        verts,
+        culled,
+        bound: [0.0; 4],
+    };
+    g.compute_bound();
+    g
+}
+
+/// The AOVs the displays ask for (in first-use order), with warnings for unknown ones.
+fn requested_aovs(scene: &Scene, diag: &mut Diagnostics) -> Vec<Aov> {
+    let mut aovs: Vec<Aov> = Vec::new();
+    for d in &scene.options.displays {
+        let r = display::mode_channels(&d.mode, &|n| {
+            Aov::named(n, &scene.options.display_channels).map(|a| a.floats())
+        });
+        match r {
+            Ok(chs) => {
+                for c in chs {
+                    if let Source::Aov(name, _) = c {
+                        if !aovs.iter().any(|a| a.name == name) {
+                            if let Some(a) = Aov::named(&name, &scene.options.display_channels) {
+                                aovs.push(a);
+                            }
+                        }
+                    }
+                }
+            }
+            Err(e) => diag.once(
+                format!("mode:{}:{}", d.name, d.mode),
+                format!("{}: {e}; skipped", d.name),
+            ),
+        }
+    }
+    aovs
+}
+
+/// Renders the image of `scene` from its diced grids and writes its displays.
+pub fn render_image(
+    scene: &Scene,
+    grids: &[GridRef],
+    shaders: &[Option<Arc<SurfaceShader>>],
+    env: &ShadeEnv,
+    output_dir: Option<&std::path::Path>,
+    progress: &(dyn Fn(&str, usize, usize) + Sync),
+    diag: &mut Diagnostics,
+) -> Result<ImageReport, RenderError> {
+    let mut rep = ImageReport::default();
+    let t0 = std::time::Instant::now();
+    let opts = &scene.options;
+    let cam = &scene.camera;
+    let filter = match Filter::new(&opts.pixel_filter.0, opts.pixel_filter.1, opts.pixel_filter.2) {
+        Some(f) => f,
+        None => {
+            diag.once(
+                format!("filter:{}", opts.pixel_filter.0),
+                format!(
+                    "warning: pixel filter \"{}\" is not built in; gaussian 2 2 used",
+                    opts.pixel_filter.0
+                ),
+            );
+            Filter::new("gaussian", 2.0, 2.0).unwrap_or(Filter {
+                kind: hider::FilterKind::Gaussian,
+                xwidth: 2.0,
+                ywidth: 2.0,
+            })
+        }
+    };
+    let ns = |x: f32| (x.round() as usize).clamp(1, 64);
+    let layout = SampleLayout {
+        xres: cam.xres as usize,
+        yres: cam.yres as usize,
+        margin: filter.margin(),
+        nx: ns(opts.pixel_samples.0),
+        ny: ns(opts.pixel_samples.1),
+    };
+    let m = layout.margin as f32;
+    let raster: Vec<RasterGrid> = grids
+        .par_iter()
+        .map(|r| {
+            let mut g = project(scene, r);
+            let b = g.bound;
+            if b[2] < -m || b[3] < -m || b[0] > layout.xres as f32 + m || b[1] > layout.yres as f32 + m {
+                g.bound = [f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY];
+            }
+            g
+        })
+        .collect();
+    let clip = (cam.clipping.0, cam.clipping.1);
+    let hits = hider::hide(&layout, &raster, clip, &|d, n| progress("hiding", d, n));
+    rep.seconds[0] = t0.elapsed().as_secs_f64();
+    // Shade the grids some sample sees.
+    let t1 = std::time::Instant::now();
+    let mut visible = vec![false; grids.len()];
+    for h in hits.iter().filter(|h| h.is_hit()) {
+        if let Some(v) = visible.get_mut(h.grid as usize) {
+            *v = true;
+        }
+    }
+    let aovs = requested_aovs(scene, diag);
+    let stride = shade::BASE + aovs.iter().map(|a| a.floats()).sum::<usize>();
+    let to_shade: Vec<usize> = (0..grids.len()).filter(|&i| visible[i]).collect();
+    rep.grids_shaded = (to_shade.len(), grids.len());
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let shaded: Vec<(usize, Vec<f32>)> = to_shade
+        .par_iter()
+        .map(|&gi| {
+            let r = &grids[gi];
+            let prim = &scene.prims[r.prim];
+            let ctx = DiceContext {
+                camera: cam,
+                to_world: prim.to_world,
+                attrs: &prim.attrs,
+            };
+            let verts = ctx.vertices(r.piece, r.grid);
+            let vals =
+                shade::shade_vertices(env, scene, r.prim, shaders[r.prim].as_deref(), &verts, &aovs, gi);
+            let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress("shading", d, to_shade.len());
+            (gi, vals)
+        })
+        .collect();
+    rep.vertices_shaded = shaded.iter().map(|(_, v)| v.len() / stride).sum();
+    let mut values: Vec<Option<Vec<f32>>> = vec![None; grids.len()];
+    for (gi, v) in shaded {
+        values[gi] = Some(v);
+    }
+    rep.seconds[1] = t1.elapsed().as_secs_f64();
+    // Sample values: stride floats per sample (Ci, alpha, aovs).
+    let t2 = std::time::Instant::now();
+    let nch = 4 + (stride - shade::BASE);
+    let mut svals = vec![0.0f32; hits.len() * nch];
+    svals
+        .par_chunks_mut(nch * 4096)
+        .zip(hits.par_chunks(4096))
+        .for_each(|(out, hs)| {
+            for (o, h) in out.chunks_exact_mut(nch).zip(hs) {
+                sample_value(h, grids, &raster, &values, scene, stride, o);
+            }
+        });
+    let pixels = hider::reconstruct(&layout, &filter, &svals, nch);
+    let depth = pixel_depth(&layout, &hits);
+    rep.seconds[2] = t2.elapsed().as_secs_f64();
+    // Displays.
+    let t3 = std::time::Instant::now();
+    let mut aov_offsets = Vec::new();
+    let mut off = 4;
+    for a in &aovs {
+        aov_offsets.push((a.name.clone(), off));
+        off += a.floats();
+    }
+    for d in &opts.displays {
+        let Ok(chs) = display::mode_channels(&d.mode, &|n| {
+            aovs.iter().find(|a| a.name == n).map(|a| a.floats())
+        }) else {
+            continue;
+        };
+        let (w, h) = (layout.xres, layout.yres);
+        let mut im = Image::new(w, h, chs.len());
+        for (k, px) in im.data.chunks_exact_mut(chs.len()).enumerate() {
+            for (c, src) in chs.iter().enumerate() {
+                px[c] = match src {
+                    Source::Color(i) => pixels[k * nch + i],
+                    Source::Alpha => pixels[k * nch + 3],
+                    Source::Depth => depth[k],
+                    Source::Aov(name, i) => aov_offsets
+                        .iter()
+                        .find(|(n, _)| n == name)
+                        .map_or(0.0, |(_, o)| pixels[k * nch + o + i]),
+                };
+            }
+        }
+        let colour: Vec<bool> = chs.iter().map(|c| matches!(c, Source::Color(_))).collect();
+        let format = display::file_format(d);
+        let q = (format != umbra_image::ImageFileFormat::OpenExr).then(|| opts.quantize.unwrap_or_default());
+        display::finish_image(
+            &mut im,
+            &colour,
+            opts.exposure,
+            q,
+            scene.frame.unwrap_or(0) as u32,
+        );
+        let path = display::output_path(d, output_dir);
+        umbra_image::write_image_as(&path, &im, format).map_err(|e| RenderError::Image(e.to_string()))?;
+        rep.outputs.push(ImageOutput {
+            path,
+            size: (w, h),
+            channels: chs.len(),
+        });
+    }
+    rep.seconds[3] = t3.elapsed().as_secs_f64();
+    Ok(rep)
+}
+
+/// The value of one sample: colour, alpha and AOVs interpolated from the shaded vertices.
+fn sample_value(
+    h: &Hit,
+    grids: &[GridRef],
+    raster: &[RasterGrid],
+    values: &[Option<Vec<f32>>],
+    scene: &Scene,
+    stride: usize,
+    out: &mut [f32],
+) {
+    out.iter_mut().for_each(|v| *v = 0.0);
+    if !h.is_hit() {
+        return;
+    }
+    let gi = h.grid as usize;
+    let (Some(Some(vals)), Some(rg), Some(gr)) = (values.get(gi), raster.get(gi), grids.get(gi)) else {
+        return;
+    };
+    let smooth = scene.prims[gr.prim].attrs.smooth;
+    let mut acc = [0.0f32; 64];
+    let n = stride.min(64);
+    if smooth {
+        let tv = rg.tri_vertices(h.tri);
+        let w = [1.0 - h.b[0] - h.b[1], h.b[0], h.b[1]];
+        for (v, wt) in tv.iter().zip(w) {
+            if let Some(s) = vals.get(v * stride..v * stride + n) {
+                for (a, x) in acc.iter_mut().zip(s) {
+                    *a += wt * x;
+                }
+            }
+        }
+    } else {
+        let mp = (h.tri / 2) as usize;
+        let (i, j) = (mp % rg.nu.max(1), mp / rg.nu.max(1));
+        let w = rg.nu + 1;
+        for v in [j * w + i, j * w + i + 1, (j + 1) * w + i, (j + 1) * w + i + 1] {
+            if let Some(s) = vals.get(v * stride..v * stride + n) {
+                for (a, x) in acc.iter_mut().zip(s) {
+                    *a += 0.25 * x;
+                }
+            }
+        }
+    }
+    out[..3].copy_from_slice(&acc[..3]);
+    out[3] = (acc[3] + acc[4] + acc[5]) / 3.0;
+    let extra = (out.len() - 4).min(n.saturating_sub(shade::BASE));
+    out[4..4 + extra].copy_from_slice(&acc[shade::BASE..shade::BASE + extra]);
+}
+
+/// The nearest depth among each pixel's own samples (0 where none hit).
+fn pixel_depth(layout: &SampleLayout, hits: &[Hit]) -> Vec<f32> {
+    let (w, spp, m) = (layout.width(), layout.spp(), layout.margin);
+    let mut out = vec![0.0f32; layout.xres * layout.yres];
+    for y in 0..layout.yres {
+        for x in 0..layout.xres {
+            let k = ((y + m) * w + x + m) * spp;
+            let z = hits[k..k + spp].iter().map(|h| h.z).fold(f32::INFINITY, f32::min);
+            out[y * layout.xres + x] = if z.is_finite() { z } else { 0.0 };
+        }
+    }
+    out
+}

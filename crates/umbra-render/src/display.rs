@@ -1,0 +1,191 @@
+//! Displays (RI spec 3.2 §4.1.2 `RiDisplay`, `RiExposure`, `RiQuantize`; RIB-NOTES §8, §10):
+//! each `Display` writes one image file, whatever its type (`"tiff"`, `"file"`, `"it"`,
+//! `"framebuffer"`, `"png"`, `"openexr"`: there is no interactive viewer, so `it` and
+//! `framebuffer` write the file too).
+//!
+//! - **Modes.** `rgb`, `rgba`, `rgbz`, `rgbaz`, `a`, `z`, `az`, or AOV names (comma separated,
+//!   each a shader output such as `Cs`, `N`, `_occlusion`, or a `DisplayChannel` name).
+//! - **Exposure** `gain gamma` on the colour: `c = (c·gain)^(1/gamma)`.
+//! - **Quantize** (`"rgba" one min max dither`, default 255 0 255 0.5): 8-bit files (TIFF, PNG)
+//!   get `v = clamp(round(one·v + dither·r), min, max)/one` with `r` uniform in [−1, 1) from a
+//!   hash of the pixel (deterministic); `one = 0`, and every OpenEXR file, keep floats.
+//! - **File format** from the name's extension (`.tif`/`.tiff`, `.png`, `.exr`), else from the
+//!   type (`openexr` → OpenEXR, `png` → PNG, others TIFF).
+
+use std::path::{Path, PathBuf};
+
+use umbra_image::{Image, ImageFileFormat};
+
+use crate::hider::hash_unit;
+use crate::scene::Display;
+
+/// `Quantize` settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Quantize {
+    /// `one` (0: no quantisation).
+    pub one: f32,
+    /// `min`.
+    pub min: f32,
+    /// `max`.
+    pub max: f32,
+    /// Dither amplitude.
+    pub dither: f32,
+}
+
+impl Default for Quantize {
+    fn default() -> Self {
+        Quantize {
+            one: 255.0,
+            min: 0.0,
+            max: 255.0,
+            dither: 0.5,
+        }
+    }
+}
+
+/// One channel of a display: where it comes from in the frame's pixel buffer.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Source {
+    /// A channel of the colour (0–2).
+    Color(usize),
+    /// Alpha.
+    Alpha,
+    /// Depth.
+    Depth,
+    /// Float `k` of the AOV named.
+    Aov(String, usize),
+}
+
+/// The channels of a display mode, or a message for a mode it cannot make.
+pub fn mode_channels(mode: &str, aov_floats: &dyn Fn(&str) -> Option<usize>) -> Result<Vec<Source>, String> {
+    let m = mode.trim();
+    if !m.is_empty() && m.chars().all(|c| "rgbaz".contains(c)) {
+        let mut out = Vec::new();
+        if m.contains("rgb") {
+            out.extend((0..3).map(Source::Color));
+        } else if m.contains(['r', 'g', 'b']) {
+            return Err(format!(
+                "display mode \"{mode}\": r, g and b come together as rgb"
+            ));
+        }
+        if m.contains('a') {
+            out.push(Source::Alpha);
+        }
+        if m.contains('z') {
+            out.push(Source::Depth);
+        }
+        return Ok(out);
+    }
+    let mut out = Vec::new();
+    for name in m.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        // "color Cs" style: the last word is the name.
+        let name = name.split_whitespace().last().unwrap_or(name);
+        match aov_floats(name) {
+            Some(n) => out.extend((0..n).map(|k| Source::Aov(name.to_string(), k))),
+            None => {
+                return Err(format!(
+                    "display mode \"{mode}\": \"{name}\" is not an output variable"
+                ))
+            }
+        }
+    }
+    if out.is_empty() {
+        return Err(format!("display mode \"{mode}\" names no channels"));
+    }
+    Ok(out)
+}
+
+/// The file format of a display.
+pub fn file_format(d: &Display) -> ImageFileFormat {
+    let ext = Path::new(&d.name)
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    match ext.as_str() {
+        "exr" => ImageFileFormat::OpenExr,
+        "png" => ImageFileFormat::Png,
+        "tif" | "tiff" => ImageFileFormat::Tiff,
+        _ => match d.ty.as_str() {
+            "openexr" | "exr" => ImageFileFormat::OpenExr,
+            "png" => ImageFileFormat::Png,
+            _ => ImageFileFormat::Tiff,
+        },
+    }
+}
+
+/// Applies exposure to colour channels and quantisation (for 8-bit formats) to all channels.
+pub fn finish_image(
+    im: &mut Image,
+    colour: &[bool],
+    exposure: (f32, f32),
+    quantize: Option<Quantize>,
+    seed: u32,
+) {
+    let (gain, gamma) = exposure;
+    let apply_exposure = gain != 1.0 || gamma != 1.0;
+    let nch = im.channels.max(1);
+    for (k, v) in im.data.iter_mut().enumerate() {
+        let c = k % nch;
+        if apply_exposure && colour.get(c).copied().unwrap_or(false) {
+            let x = (*v * gain).max(0.0);
+            *v = if gamma > 0.0 && gamma != 1.0 {
+                x.powf(1.0 / gamma)
+            } else {
+                x
+            };
+        }
+        if let Some(q) = quantize {
+            if q.one > 0.0 {
+                let pix = (k / nch) as u32;
+                let r = 2.0 * hash_unit(pix, c as u32, seed) - 1.0;
+                let x = (q.one * *v + q.dither * r).round().clamp(q.min, q.max);
+                *v = x / q.one;
+            }
+        }
+    }
+}
+
+/// The path a display writes: relative names under `dir` when given.
+pub fn output_path(d: &Display, dir: Option<&Path>) -> PathBuf {
+    match dir {
+        Some(dir) if Path::new(&d.name).is_relative() => dir.join(&d.name),
+        _ => PathBuf::from(&d.name),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn modes() {
+        let f = |n: &str| (n == "Cs").then_some(3);
+        assert_eq!(mode_channels("rgba", &f).unwrap().len(), 4);
+        assert_eq!(mode_channels("rgbz", &f).unwrap().len(), 4);
+        assert_eq!(mode_channels("a", &f).unwrap(), vec![Source::Alpha]);
+        assert_eq!(mode_channels("Cs", &f).unwrap().len(), 3);
+        assert!(mode_channels("foo", &f).is_err());
+    }
+
+    #[test]
+    fn quantize_rounds_to_steps_of_one_over_255() {
+        let mut im = Image::new(4, 1, 1);
+        im.data = vec![0.0, 0.5, 1.0, 2.0];
+        finish_image(&mut im, &[true], (1.0, 1.0), Some(Quantize::default()), 0);
+        for v in &im.data {
+            let s = v * 255.0;
+            assert!((s - s.round()).abs() < 1e-3 && (0.0..=1.0).contains(v));
+        }
+        assert_eq!(im.data[3], 1.0);
+    }
+
+    #[test]
+    fn exposure_gain_and_gamma() {
+        let mut im = Image::new(1, 1, 2);
+        im.data = vec![0.25, 0.25];
+        finish_image(&mut im, &[true, false], (2.0, 2.0), None, 0);
+        assert!((im.data[0] - 0.5f32.sqrt()).abs() < 1e-6);
+        assert_eq!(im.data[1], 0.25);
+    }
+}
