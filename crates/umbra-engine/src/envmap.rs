@@ -13,6 +13,8 @@ use glam::Vec3;
 use std::f32::consts::PI;
 use std::sync::OnceLock;
 
+use rayon::prelude::*;
+
 /// One level of the pyramid.
 #[derive(Debug, Clone)]
 struct Level {
@@ -68,13 +70,14 @@ impl Level {
 pub struct EnvironmentMap {
     levels: Vec<Level>,
     /// The cosine convolution `E_cos(n) = (1/π) ∫ E(ω) max(0, n·ω) dω` as a lat-long map of
-    /// [`IRRADIANCE_WIDTH`] × half that, computed on first use.
+    /// [`IRRADIANCE_WIDTH`] × half that, computed on first use, with the two poles as extra
+    /// first and last rows.
     irradiance: OnceLock<Level>,
 }
 
 /// Width of the irradiance map (height: half); it is convolved from the first pyramid level at
 /// most twice as wide.
-pub const IRRADIANCE_WIDTH: usize = 64;
+pub const IRRADIANCE_WIDTH: usize = 128;
 
 impl EnvironmentMap {
     /// From `width × height` RGB texels (3 f32 each, rows from the top, i.e. from +y).
@@ -152,21 +155,53 @@ impl EnvironmentMap {
     }
 
     /// The cosine-weighted irradiance `E_cos(n) = (1/π) ∫ E(ω) max(0, n·ω) dω` for the unit `n`
-    /// (all of the map, nothing occluded): bilinear in a 64 × 32 lat-long table, convolved once
-    /// (on first use, by direct summation over the texels of a pyramid level at most 128 wide,
-    /// each weighted by its solid angle). Used by `clamp 0` colour bleeding.
+    /// (all of the map, nothing occluded): bilinear in a 128 × 64 lat-long table (plus exact pole
+    /// rows, so that no lookup is clamped at the poles), convolved once
+    /// (on first use, in parallel, by direct summation over the texels of the first pyramid level at most 128
+    /// wide, each weighted by its solid angle). Used by colour bleeding: `clamp 0` scales it by
+    /// the unoccluded fraction, `clamp 1` by the raster's unoccluded share of the light.
     pub fn irradiance(&self, n: Vec3) -> Vec3 {
         let t = self.irradiance.get_or_init(|| self.convolve());
         let (u, v) = Self::direction_to_uv(n);
-        t.bilinear(u, v)
+        // Row coordinate: the poles (rows 0 and h + 1) at v = 0 and 1, texel row k at
+        // (k + 0.5)/h; bilinear between the two rows around v, wrapping in u.
+        let h = (t.h - 2) as f32;
+        let y = v * h + 0.5;
+        let (y0, fy) = if y < 1.0 {
+            (0, (y - 0.5) * 2.0)
+        } else if y >= h {
+            (t.h - 2, (y - h) * 2.0)
+        } else {
+            (y.floor() as usize, y - y.floor())
+        };
+        let x = u * t.w as f32 - 0.5;
+        let x0 = x.floor();
+        let fx = x - x0;
+        let x0 = x0 as isize;
+        let row = |r: usize| t.texel(x0, r as isize).lerp(t.texel(x0 + 1, r as isize), fx);
+        row(y0).lerp(row(y0 + 1), fy.clamp(0.0, 1.0))
     }
 
     fn convolve(&self) -> Level {
-        let src = self
-            .levels
-            .iter()
-            .find(|l| l.w <= 2 * IRRADIANCE_WIDTH)
-            .unwrap_or(&self.levels[self.levels.len() - 1]);
+        // The first pyramid level at most 256 wide, or the finest one resampled bilinearly to
+        // 128 × 64 when the map is smaller than 64 wide.
+        let picked = self.levels.iter().find(|l| l.w <= IRRADIANCE_WIDTH);
+        let resampled;
+        let src = match picked {
+            Some(l) if 2 * l.w >= IRRADIANCE_WIDTH => l,
+            _ => {
+                let (w, h) = (IRRADIANCE_WIDTH, IRRADIANCE_WIDTH / 2);
+                let mut texels = Vec::with_capacity(w * h);
+                for y in 0..h {
+                    for x in 0..w {
+                        let (u, v) = ((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
+                        texels.push(self.levels[0].bilinear(u, v));
+                    }
+                }
+                resampled = Level { w, h, texels };
+                &resampled
+            }
+        };
         // Texel directions and radiance times solid angle (dω = (2π/w)(π/h) sin θ).
         let mut texels = Vec::with_capacity(src.w * src.h);
         for y in 0..src.h {
@@ -178,18 +213,32 @@ impl EnvironmentMap {
             }
         }
         let (w, h) = (IRRADIANCE_WIDTH, IRRADIANCE_WIDTH / 2);
-        let mut out = Vec::with_capacity(w * h);
-        for y in 0..h {
-            for x in 0..w {
-                let n = Self::uv_to_direction((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
-                let mut sum = Vec3::ZERO;
-                for (d, e) in &texels {
-                    sum += *e * n.dot(*d).max(0.0);
-                }
-                out.push(sum);
+        let conv = |n: Vec3| -> Vec3 {
+            let mut sum = Vec3::ZERO;
+            for (d, e) in &texels {
+                sum += *e * n.dot(*d).max(0.0);
             }
+            sum
+        };
+        // Rows: the +y pole, the h texel rows, the −y pole.
+        let rows: Vec<Vec<Vec3>> = (0..h + 2)
+            .into_par_iter()
+            .map(|y| match y {
+                0 => vec![conv(Vec3::Y); w],
+                _ if y == h + 1 => vec![conv(-Vec3::Y); w],
+                _ => (0..w)
+                    .map(|x| {
+                        let (u, v) = ((x as f32 + 0.5) / w as f32, (y as f32 - 0.5) / h as f32);
+                        conv(Self::uv_to_direction(u, v))
+                    })
+                    .collect(),
+            })
+            .collect();
+        Level {
+            w,
+            h: h + 2,
+            texels: rows.concat(),
         }
-        Level { w, h, texels: out }
     }
 
     /// The radiance-weighted mean over the sphere, weighting texels by their solid angle.

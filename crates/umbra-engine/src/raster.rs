@@ -525,23 +525,30 @@ impl Raster {
         irr
     }
 
-    /// The environment illumination through the uncovered part of each pixel,
-    /// `Σ_pixels (1 − min(1, cov))·E(ω_pixel, dω_pixel)·∫ cos dω/π`, with `E` looked up in the
-    /// pixel's world-space centre direction pre-filtered to its solid angle; `(t, b, n)` is the
-    /// receiver frame.
+    /// The environment illumination through the uncovered part of each pixel:
+    /// `E_cos(n)·Σ_i (1 − min(1, cov_i))·E_i·w_i / Σ_i E_i·w_i` per channel, with `E_i` the map
+    /// looked up in pixel `i`'s world-space centre direction pre-filtered to its solid angle,
+    /// `w_i = ∫_pixel cos dω/π`, and `E_cos(n)` the map's exact cosine convolution
+    /// ([`EnvironmentMap::irradiance`]); `(t, b, n)` is the receiver frame. The pixel lookups
+    /// give the share of the light that is not occluded, the convolution the total: this is
+    /// `Σ (1 − min(1, cov))·E·w` but exact with nothing occluded (432 point lookups of a map of
+    /// small bright lights err by ±5 %) and 0 with everything occluded.
     pub fn resolve_env(&self, t_axis: Vec3, b_axis: Vec3, n: Vec3, env: &EnvironmentMap) -> Vec3 {
         let t = &*self.tables;
         let [dx, dy, dz] = &t.dir;
-        let mut sum = Vec3::ZERO;
+        let (mut free, mut total) = (Vec3::ZERO, Vec3::ZERO);
         for i in 0..self.cov.len() {
-            let f = (1.0 - self.cov[i].min(1.0)) * t.weight[i];
-            if f <= 0.0 {
+            let w = t.weight[i];
+            if w <= 0.0 {
                 continue;
             }
             let d = dx[i] * t_axis + dy[i] * b_axis + dz[i] * n;
-            sum += f * env.lookup(d, t.width[i] * t.width[i]);
+            let e = w * env.lookup(d, t.width[i] * t.width[i]);
+            total += e;
+            free += (1.0 - self.cov[i].min(1.0)) * e;
         }
-        sum
+        let share = Vec3::select(total.cmpgt(Vec3::ZERO), free / total, Vec3::ZERO);
+        env.irradiance(n) * share
     }
 }
 

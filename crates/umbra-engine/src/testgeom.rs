@@ -146,3 +146,76 @@ pub fn sphere_on_plane(n_sphere: usize, half: f32, n_side: usize) -> Geometry {
     g.append(&plane(0.0, half, n_side));
     g
 }
+
+/// A Cornell-box-like scene in the unit cube (open at `y = 0`): white floor, ceiling and back
+/// wall, a red wall at `x = 0` and a blue one at `x = 1`, two boxes on the floor and an emitter
+/// patch in the middle of the ceiling, `n` disks along a unit edge. The disks get the covering
+/// radius `0.75·g` of their `g × g` grid cells (neighbours overlap, as baked disks do). Returns
+/// the disks, their radiosity and their albedo.
+pub fn cornell(n: usize) -> (Geometry, Vec<Vec3>, Vec<Vec3>) {
+    let mut g = Geometry::default();
+    let (mut rad, mut alb) = (Vec::new(), Vec::new());
+    let white = Vec3::splat(0.7);
+    let mut add = |part: Geometry, albedo: Vec3, radiosity: &dyn Fn(Vec3) -> Vec3| {
+        for &p in &part.positions {
+            rad.push(radiosity(p));
+            alb.push(albedo);
+        }
+        g.append(&part);
+    };
+    let cells = |len: f32| ((len * n as f32).round() as usize).max(1);
+    let rect = |o: Vec3, u: Vec3, v: Vec3| {
+        let mut r = rectangle(o, u, v, cells(u.length()), cells(v.length()));
+        let gs = (r.areas[0]).sqrt();
+        r.radii = vec![0.75 * gs; r.len()];
+        r
+    };
+    let lit = |b: f32| move |p: Vec3| Vec3::splat(b) * (0.6 + 0.4 * p.z);
+    let boxes = [
+        (Vec3::new(0.15, 0.45, 0.0), Vec3::new(0.3, 0.3, 0.6), 0.35),
+        (Vec3::new(0.55, 0.15, 0.0), Vec3::new(0.3, 0.3, 0.3), 0.55),
+    ];
+    // Floor (+z; not under the boxes), ceiling (−z) with the emitter, back wall (−y).
+    let mut floor = rect(Vec3::ZERO, Vec3::X, Vec3::Y);
+    let keep: Vec<bool> = floor
+        .positions
+        .iter()
+        .map(|p| {
+            !boxes
+                .iter()
+                .any(|(lo, s, _)| p.x > lo.x && p.x < lo.x + s.x && p.y > lo.y && p.y < lo.y + s.y)
+        })
+        .collect();
+    let mut k = keep.iter();
+    floor.positions.retain(|_| *k.next().unwrap());
+    floor.normals.truncate(floor.positions.len());
+    floor.areas.truncate(floor.positions.len());
+    floor.radii.truncate(floor.positions.len());
+    add(floor, white, &lit(0.5));
+    add(rect(Vec3::new(0.0, 0.0, 1.0), Vec3::Y, Vec3::X), white, &|p: Vec3| {
+        if (p.x - 0.5).abs() < 0.2 && (p.y - 0.5).abs() < 0.2 {
+            Vec3::splat(3.0)
+        } else {
+            Vec3::splat(0.4)
+        }
+    });
+    add(rect(Vec3::new(0.0, 1.0, 0.0), Vec3::X, Vec3::Z), white, &lit(0.45));
+    let red = Vec3::new(0.7, 0.1, 0.1);
+    add(rect(Vec3::ZERO, Vec3::Y, Vec3::Z), red, &|p: Vec3| red * lit(0.6)(p));
+    let blue = Vec3::new(0.1, 0.1, 0.7);
+    add(rect(Vec3::new(1.0, 0.0, 0.0), Vec3::Z, Vec3::Y), blue, &|p: Vec3| blue * lit(0.6)(p));
+    // Two boxes: (min corner, size), each the four sides and the top, normals outward.
+    for (lo, size, b) in boxes {
+        let (sx, sy, sz) = (size.x * Vec3::X, size.y * Vec3::Y, size.z * Vec3::Z);
+        for (o, u, v) in [
+            (lo + sz, sx, sy),
+            (lo, sz, sy),
+            (lo + sx, sy, sz),
+            (lo, sx, sz),
+            (lo + sy, sz, sx),
+        ] {
+            add(rect(o, u, v), white, &lit(b));
+        }
+    }
+    (g, rad, alb)
+}
