@@ -16,7 +16,7 @@ use std::time::Instant;
 
 use glam::Vec3;
 use rayon::prelude::*;
-use umbra_engine::{Octree, OctreeSettings};
+use umbra_engine::{EnvironmentMap, Octree, OctreeSettings, RadiosityTree};
 use umbra_image::Image;
 use umbra_rib::ParseReport;
 
@@ -26,7 +26,7 @@ use crate::error::RenderError;
 use crate::geometry::Piece;
 use crate::lights::{ambient_diffuse, LightInst};
 use crate::scene::Scene;
-use crate::shade::{texture_lookup, ShadeEnv};
+use crate::shade::{texture_lookup, Cloud, ShadeEnv};
 use crate::shaders::{self, bake::BakeSink, Diagnostics, SurfaceShader};
 use crate::shadow::ShadowBvh;
 use crate::state::SceneBuilder;
@@ -423,18 +423,37 @@ fn image_pass(
     } else {
         None
     };
-    // Point clouds, each loaded once for the frame.
-    let mut clouds: HashMap<String, Arc<Octree>> = HashMap::new();
+    // Point clouds and environment maps, each loaded once for the frame.
+    let mut clouds: HashMap<String, Arc<Cloud>> = HashMap::new();
+    let mut envmaps: HashMap<String, Arc<EnvironmentMap>> = HashMap::new();
+    let resolve = |name: &str| match &settings.output_dir {
+        Some(d) if Path::new(name).is_relative() => d.join(name),
+        _ => PathBuf::from(name),
+    };
     for s in shaders.iter().flatten() {
-        if let SurfaceShader::PointBasedOcclusion(pb) = s.as_ref() {
-            if clouds.contains_key(&pb.filename) {
-                continue;
-            }
-            let path = match &settings.output_dir {
-                Some(d) if Path::new(&pb.filename).is_relative() => d.join(&pb.filename),
-                _ => PathBuf::from(&pb.filename),
-            };
-            clouds.insert(pb.filename.clone(), Arc::new(load_octree(&path, &pb.filename)?));
+        let (file, need_rad, envmap) = match s.as_ref() {
+            SurfaceShader::PointBasedOcclusion(pb) => (&pb.filename, None, ""),
+            SurfaceShader::PointBasedBleeding(pb) => (&pb.filename, Some(pb.kind), pb.envmap.as_str()),
+            _ => continue,
+        };
+        if !clouds.contains_key(file) {
+            clouds.insert(file.clone(), Arc::new(load_cloud(&resolve(file), file)?));
+        }
+        if need_rad == Some(crate::shaders::BleedingKind::ColorBleeding)
+            && clouds.get(file).is_some_and(|c| !c.has_radiosity)
+        {
+            return Err(RenderError::Shader(format!(
+                "point cloud \"{file}\" has no _radiosity channel (pointbasedcolorbleeding needs it)"
+            )));
+        }
+        if !envmap.is_empty() && !envmaps.contains_key(envmap) {
+            let im = umbra_image::read_image(resolve(envmap))
+                .map_err(|e| RenderError::Texture(format!("envmap \"{envmap}\": {e}")))?
+                .to_rgb();
+            let rgb: Vec<f32> = im.data.iter().map(|v| v.max(0.0)).collect();
+            let m = EnvironmentMap::from_latlong(im.width, im.height, &rgb)
+                .map_err(|e| RenderError::Texture(format!("envmap \"{envmap}\": {e}")))?;
+            envmaps.insert(envmap.to_string(), Arc::new(m));
         }
     }
     let env = ShadeEnv {
@@ -444,6 +463,7 @@ fn image_pass(
         trace_bias: 1e-4,
         textures,
         clouds: &clouds,
+        envmaps: &envmaps,
         shaders,
     };
     let refs: Vec<GridRef> = pieces
@@ -472,11 +492,12 @@ fn image_pass(
     )
 }
 
-/// Reads the point cloud at `path` (named `name` in the shader) and builds its octree.
-fn load_octree(path: &Path, name: &str) -> Result<Octree, RenderError> {
+/// Reads the point cloud at `path` (named `name` in the shader) and builds its octree, and its
+/// radiosity tree when it has `_radiosity` (else black for environment colour).
+fn load_cloud(path: &Path, name: &str) -> Result<Cloud, RenderError> {
     if name.is_empty() {
         return Err(RenderError::Shader(
-            "pointbasedocclusion: no \"filename\" given for the point cloud".into(),
+            "point-based shader: no \"filename\" given for the point cloud".into(),
         ));
     }
     let cloud = umbra_pointcloud::read_cloud(path)
@@ -486,6 +507,11 @@ fn load_octree(path: &Path, name: &str) -> Result<Octree, RenderError> {
     let mut nor = Vec::with_capacity(cloud.len());
     let mut ar = Vec::with_capacity(cloud.len());
     let mut rad = Vec::with_capacity(cloud.len());
+    let radiosity_values = cloud
+        .channel("_radiosity")
+        .filter(|c| c.ty.floats() == 3)
+        .map(|c| cloud.channel_values(c));
+    let mut radiosity = Vec::new();
     for (i, &a) in areas.iter().enumerate() {
         let n = Vec3::from_array(cloud.normals[i]);
         let l = n.length();
@@ -497,6 +523,9 @@ fn load_octree(path: &Path, name: &str) -> Result<Octree, RenderError> {
         pos.push(p);
         nor.push(n / l);
         ar.push(a);
+        if let Some(v) = &radiosity_values {
+            radiosity.push(Vec3::new(v[3 * i], v[3 * i + 1], v[3 * i + 2]));
+        }
         let r = cloud.radii[i];
         rad.push(if r.is_finite() && r > 0.0 {
             r
@@ -510,6 +539,17 @@ fn load_octree(path: &Path, name: &str) -> Result<Octree, RenderError> {
         areas: &ar,
         radii: Some(&rad),
     };
-    Octree::build(&disks, &OctreeSettings::default())
-        .map_err(|e| RenderError::Shader(format!("point cloud \"{name}\" ({}): {e}", path.display())))
+    let err = |e: umbra_engine::EngineError| {
+        RenderError::Shader(format!("point cloud \"{name}\" ({}): {e}", path.display()))
+    };
+    let octree = Octree::build(&disks, &OctreeSettings::default()).map_err(err)?;
+    if radiosity_values.is_none() {
+        radiosity = vec![Vec3::ZERO; pos.len()];
+    }
+    let rt = RadiosityTree::new(&octree, &radiosity).map_err(err)?;
+    Ok(Cloud {
+        octree,
+        radiosity: rt,
+        has_radiosity: radiosity_values.is_some(),
+    })
 }

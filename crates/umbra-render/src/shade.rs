@@ -7,7 +7,8 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use glam::{Vec2, Vec3};
-use umbra_engine::{Octree, Receiver, Scratch};
+use rayon::prelude::*;
+use umbra_engine::{EnvironmentMap, Octree, RadiosityTree, Receiver, Scratch};
 use umbra_image::Image;
 use umbra_rib::{Declaration, ParamType};
 
@@ -16,7 +17,7 @@ use crate::hider::hash;
 use crate::lights::{ambient_diffuse, LightInst};
 use crate::scene::{Projection, Scene};
 use crate::shaders::surface::{defaultsurface, faceforward, reflect};
-use crate::shaders::SurfaceShader;
+use crate::shaders::{BleedingKind, SurfaceShader};
 use crate::shadow::ShadowBvh;
 use crate::trace::TraceBvh;
 
@@ -117,10 +118,23 @@ pub struct ShadeEnv<'a> {
     pub trace_bias: f32,
     /// Textures by file name.
     pub textures: &'a HashMap<String, Arc<Image>>,
-    /// Point clouds' octrees by shader file name.
-    pub clouds: &'a HashMap<String, Arc<Octree>>,
+    /// Point clouds by shader file name.
+    pub clouds: &'a HashMap<String, Arc<Cloud>>,
+    /// Environment maps by file name.
+    pub envmaps: &'a HashMap<String, Arc<EnvironmentMap>>,
     /// The resolved surface shader of each primitive.
     pub shaders: &'a [Option<Arc<SurfaceShader>>],
+}
+
+/// A point cloud ready for queries: its octree and, when it has `_radiosity` (or for
+/// `pointbasedenvcolor`, black), the radiosity projected on it.
+pub struct Cloud {
+    /// The octree.
+    pub octree: Octree,
+    /// The radiosity (black when the cloud has none).
+    pub radiosity: RadiosityTree,
+    /// Whether the cloud has `_radiosity`.
+    pub has_radiosity: bool,
 }
 
 /// A texture, bilinearly filtered, clamped at the edges.
@@ -245,7 +259,7 @@ fn shade_point(
             }
         }
         Some(SurfaceShader::PointBasedOcclusion(pb)) => {
-            let occ = match (env.clouds.get(&pb.filename), scratch.as_mut()) {
+            let occ = match (env.clouds.get(&pb.filename).map(|c| &c.octree), scratch.as_mut()) {
                 (Some(oct), Some(sc)) => {
                     // shadingnormal(): faceforward for two-sided surfaces.
                     let ns = if attrs.sides == 2 || depth > 0 { nf } else { nn };
@@ -262,6 +276,30 @@ fn shade_point(
             };
             out.occ = occ;
             (1.0 - occ) * os
+        }
+        Some(SurfaceShader::PointBasedBleeding(pb)) => {
+            let cloud = env.clouds.get(&pb.filename);
+            match (cloud, scratch.as_mut()) {
+                (Some(c), Some(sc)) => {
+                    let rad = &c.radiosity;
+                    let ns = if attrs.sides == 2 || depth > 0 { nf } else { nn };
+                    let r = Receiver {
+                        position: v.p,
+                        normal: ns,
+                        radius: v.radius,
+                        skip: Receiver::NO_SKIP,
+                        seed,
+                    };
+                    let em = env.envmaps.get(&pb.envmap).map(|m| m.as_ref());
+                    let b = c.octree.bleeding(&r, &pb.settings, rad, em, sc);
+                    out.occ = b.occlusion;
+                    match pb.kind {
+                        BleedingKind::ColorBleeding => os * cs * b.irradiance,
+                        BleedingKind::EnvColor => b.envcolor,
+                    }
+                }
+                _ => Vec3::ZERO,
+            }
         }
     };
     out
@@ -306,6 +344,7 @@ fn trace_colour(env: &ShadeEnv, scene: &Scene, p: Vec3, r: Vec3) -> Vec3 {
 fn scratch_for(shader: Option<&SurfaceShader>) -> Option<Scratch> {
     match shader {
         Some(SurfaceShader::PointBasedOcclusion(p)) => Some(Scratch::new(&p.settings)),
+        Some(SurfaceShader::PointBasedBleeding(p)) => Some(Scratch::new(&p.settings)),
         _ => None,
     }
 }
@@ -321,12 +360,35 @@ pub fn shade_vertices(
     grid_seed: usize,
 ) -> Vec<f32> {
     let stride = BASE + aovs.iter().map(|a| a.floats()).sum::<usize>();
+    // Chunks of vertices in parallel (large grids are common), in order.
+    let chunks: Vec<Vec<f32>> = verts
+        .par_chunks(256)
+        .enumerate()
+        .map(|(c, vs)| shade_chunk(env, scene, prim, shader, vs, c * 256, aovs, grid_seed, stride))
+        .collect();
+    chunks.concat()
+}
+
+/// Shades `verts` (the grid's vertices from index `first`).
+#[allow(clippy::too_many_arguments)]
+fn shade_chunk(
+    env: &ShadeEnv,
+    scene: &Scene,
+    prim: usize,
+    shader: Option<&SurfaceShader>,
+    verts: &[Vertex],
+    first: usize,
+    aovs: &[Aov],
+    grid_seed: usize,
+    stride: usize,
+) -> Vec<f32> {
     let mut out = Vec::with_capacity(verts.len() * stride);
     let cam = &scene.camera;
     let eye = cam.eye();
     let forward = cam.camera_to_world.transform_vector3(Vec3::Z);
     let mut scratch = scratch_for(shader);
     for (k, v) in verts.iter().enumerate() {
+        let k = k + first;
         let i = match cam.projection {
             Projection::Perspective { .. } => v.p - eye,
             Projection::Orthographic => forward,

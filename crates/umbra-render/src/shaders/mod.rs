@@ -11,7 +11,7 @@ use umbra_rib::ParamList;
 
 use crate::scene::ShaderRef;
 pub use bake::{BakeAreas, BakeRadiosity};
-pub use surface::{Plastic, PointBasedOcclusion};
+pub use surface::{BleedingKind, Plastic, PointBasedBleeding, PointBasedOcclusion};
 
 /// Warnings reported once each.
 #[derive(Clone, Debug, Default)]
@@ -49,6 +49,8 @@ pub enum SurfaceShader {
     Mirror(f32),
     /// `pointbasedocclusion`.
     PointBasedOcclusion(PointBasedOcclusion),
+    /// `pointbasedcolorbleeding` and `pointbasedenvcolor`.
+    PointBasedBleeding(PointBasedBleeding),
     /// A shader that cannot run: the message says why (a render using it fails with it).
     Unavailable(String),
     /// Any other shader name: not built in, rendered as `defaultsurface` (reported once).
@@ -123,22 +125,34 @@ pub fn resolve(s: &ShaderRef, diag: &mut Diagnostics) -> SurfaceShader {
                 Err(e) => SurfaceShader::Unavailable(format!("{}: shader \"{}\": {e}", s.loc, s.name)),
             }
         }
-        "pointbasedenvcolor" | "pointbasedcolorbleeding" | "occlusion" | "indirectdiffuse" => {
+        "pointbasedenvcolor" | "pointbasedcolorbleeding" => {
             let env = s.params.get_string("envmap").unwrap_or("");
-            let why = if env.to_ascii_lowercase().ends_with(".tex") {
-                format!(
-                    "envmap \"{env}\" is a PRMan .tex texture, which umbra cannot read; \
-                     convert it to a lat-long OpenEXR (.exr), Radiance (.hdr) or float TIFF"
-                )
-            } else if s.name.starts_with("pointbased") {
-                "point-based colour bleeding and environment colour are not yet available \
-                 (the engine has no point-based colour-bleeding query yet)"
-                    .to_string()
+            let kind = if s.name == "pointbasedenvcolor" {
+                BleedingKind::EnvColor
             } else {
-                "the ray-traced occlusion()/indirectdiffuse() shaders are not yet available".to_string()
+                BleedingKind::ColorBleeding
             };
-            SurfaceShader::Unavailable(format!("{}: shader \"{}\": {why}", s.loc, s.name))
+            let known = match kind {
+                BleedingKind::EnvColor => PointBasedBleeding::ENV_PARAMS,
+                BleedingKind::ColorBleeding => PointBasedBleeding::BLEEDING_PARAMS,
+            };
+            check_params(s, known, diag);
+            if env.to_ascii_lowercase().ends_with(".tex") {
+                return SurfaceShader::Unavailable(format!(
+                    "{}: shader \"{}\": envmap \"{env}\" is a PRMan .tex texture, which umbra cannot read; \
+                     convert it to a lat-long OpenEXR (.exr), Radiance (.hdr) or float TIFF",
+                    s.loc, s.name
+                ));
+            }
+            match PointBasedBleeding::from_params(kind, &s.params) {
+                Ok(p) => SurfaceShader::PointBasedBleeding(p),
+                Err(e) => SurfaceShader::Unavailable(format!("{}: shader \"{}\": {e}", s.loc, s.name)),
+            }
         }
+        "occlusion" | "indirectdiffuse" => SurfaceShader::Unavailable(format!(
+            "{}: shader \"{}\": the ray-traced occlusion()/indirectdiffuse() shaders are not yet available",
+            s.loc, s.name
+        )),
         other => {
             diag.once(
                 format!("unknown-shader:{other}"),

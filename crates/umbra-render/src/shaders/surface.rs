@@ -128,3 +128,96 @@ pub fn defaultsurface(ka: f32, kd: f32, i: Vec3, n: Vec3) -> f32 {
         ka
     }
 }
+
+/// Which point-based lighting shader.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BleedingKind {
+    /// `pointbasedcolorbleeding`: `Ci = Os·Cs·irr`.
+    ColorBleeding,
+    /// `pointbasedenvcolor`: `Ci = envcol`.
+    EnvColor,
+}
+
+/// `pointbasedcolorbleeding(string filename = "", sides = "front"; float clampbleeding = 1,
+/// sortbleeding = 1, maxdist = 1e15, falloff = 0, falloffmode = 0, samplebase = 0, bias = 0,
+/// maxsolidangle = 0.05)` and `pointbasedenvcolor(string filename = ""; string hitsides =
+/// "both"; float maxdist = 1e15, falloff = 0, falloffmode = 0; float samplebase = 0, bias = 0;
+/// float clampocclusion = 1; float maxsolidangle = 0.05; string envmap = "")`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointBasedBleeding {
+    /// Which shader.
+    pub kind: BleedingKind,
+    /// `filename`.
+    pub filename: String,
+    /// `envmap` (pointbasedenvcolor), empty for none.
+    pub envmap: String,
+    /// The query settings.
+    pub settings: OcclusionSettings,
+}
+
+impl PointBasedBleeding {
+    /// Parameter names of `pointbasedcolorbleeding`.
+    pub const BLEEDING_PARAMS: &'static [&'static str] = &[
+        "filename",
+        "sides",
+        "clampbleeding",
+        "sortbleeding",
+        "maxdist",
+        "falloff",
+        "falloffmode",
+        "samplebase",
+        "bias",
+        "maxsolidangle",
+    ];
+    /// Parameter names of `pointbasedenvcolor`.
+    pub const ENV_PARAMS: &'static [&'static str] = &[
+        "filename",
+        "hitsides",
+        "maxdist",
+        "falloff",
+        "falloffmode",
+        "samplebase",
+        "bias",
+        "clampocclusion",
+        "maxsolidangle",
+        "envmap",
+    ];
+
+    /// From a `Surface` parameter list.
+    pub fn from_params(kind: BleedingKind, p: &ParamList) -> Result<Self, String> {
+        let d = OcclusionSettings::default();
+        let (sides_name, sides_default, clamp_name) = match kind {
+            BleedingKind::ColorBleeding => ("sides", "front", "clampbleeding"),
+            BleedingKind::EnvColor => ("hitsides", "both", "clampocclusion"),
+        };
+        let sides = p.get_string(sides_name).unwrap_or(sides_default);
+        let hitsides = HitSides::parse(sides)
+            .ok_or_else(|| format!("{sides_name} \"{sides}\" is not front, back or both"))?;
+        let settings = OcclusionSettings {
+            maxsolidangle: p.get_float("maxsolidangle").unwrap_or(d.maxsolidangle),
+            hitsides,
+            maxdist: p.get_float("maxdist").unwrap_or(d.maxdist),
+            falloff: p.get_float("falloff").unwrap_or(0.0),
+            falloffmode: if p.get_float("falloffmode").unwrap_or(0.0) >= 0.5 {
+                FalloffMode::Power
+            } else {
+                FalloffMode::Exponential
+            },
+            bias: p.get_float("bias").unwrap_or(0.0),
+            samplebase: p.get_float("samplebase").unwrap_or(0.0),
+            clamp: p.get_float(clamp_name).unwrap_or(1.0) >= 0.5,
+            sortbleeding: kind == BleedingKind::ColorBleeding
+                && p.get_float("sortbleeding").unwrap_or(1.0) >= 0.5,
+            ..d
+        };
+        if !(settings.maxsolidangle.is_finite() && settings.maxsolidangle > 0.0) {
+            return Err(format!("maxsolidangle {} must be > 0", settings.maxsolidangle));
+        }
+        Ok(PointBasedBleeding {
+            kind,
+            filename: string_param(p, "filename"),
+            envmap: string_param(p, "envmap"),
+            settings,
+        })
+    }
+}

@@ -134,4 +134,3 @@ pub(super) fn to_u32(v: &[i32]) -> Option<Vec<u32>> {
 pub(super) fn rib_matrix(m: &[f32; 16]) -> Mat4 {
     Mat4::from_cols_array(m)
 }
-
