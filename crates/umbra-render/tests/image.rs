@@ -144,3 +144,35 @@ fn images_are_the_same_for_one_and_two_threads() {
     }
     assert!(out[0] == out[1], "the 1- and 2-thread images differ");
 }
+
+#[test]
+fn cornell_colour_bleeding_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = RenderSettings {
+        output_dir: Some(dir.path().to_path_buf()),
+        resolution: Some((100, 100)),
+        ..Default::default()
+    };
+    render_file(seed("cornell_bake_radiosity.rib"), &s).unwrap();
+    let rep = render_file(seed("cornell_colorbleeding.rib"), &s).unwrap();
+    assert!(rep.parse.errors.is_empty(), "{}", rep.parse);
+    eprintln!("cornell colour bleeding 100×100: {:.2} s", rep.frames[0].seconds);
+    let im = read_image(dir.path().join("cornell_b.tif")).unwrap();
+    let mut b = SceneBuilder::new();
+    umbra_rib::parse_file(seed("cornell_colorbleeding.rib"), &mut b).unwrap();
+    let (scenes, _) = b.finish();
+    let mut opts = scenes[0].options.clone();
+    (opts.xres, opts.yres) = (100, 100);
+    let cam = umbra_render::scene::Camera::new(&opts, scenes[0].camera.world_to_camera);
+    let rgb = |p: Vec3| {
+        let r = cam.camera_to_raster(cam.to_camera(p)).unwrap();
+        let px = im.pixel(r.0 as usize, r.1 as usize);
+        Vec3::new(px[0], px[1], px[2])
+    };
+    // The floor next to the red (left) wall is reddish, next to the blue (right) wall bluish.
+    let left = rgb(Vec3::new(-0.9, -1.0, -0.2));
+    let right = rgb(Vec3::new(0.9, -1.0, -0.2));
+    eprintln!("floor by the red wall {left}, by the blue wall {right}");
+    assert!(left.x > 1.5 * left.z && left.x > 0.01, "{left}");
+    assert!(right.z > 1.5 * right.x && right.z > 0.01, "{right}");
+}
