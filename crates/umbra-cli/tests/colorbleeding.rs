@@ -1,4 +1,4 @@
-//! `ptfilter -filter colorbleeding -raytrace n` as a user runs it.
+//! `ptfilter -filter colorbleeding` (point-based, and `-raytrace n`) as a user runs it.
 
 use std::path::Path;
 use std::process::Command;
@@ -85,13 +85,9 @@ fn enclosed_points_get_the_radiosity_and_bounces_add_up() {
     assert!((mean - 1.2).abs() < 0.024, "{mean}");
 }
 
-#[test]
-fn environment_colour_matches_the_map_integral() {
-    // One receiver facing +y far from a single small source disk: everything it sees is the
-    // environment, so _environmentcolor = (1/π) Σ_texels E max(0, n·ω) dω, integrated here
-    // directly over the map's texels (u = 0.5 + atan2(x, −z)/2π, v = acos(y)/π).
-    let d = tempfile::tempdir().unwrap();
-    let dir = d.path();
+/// The bundled studio map and its converged integral for a receiver facing +y:
+/// `(1/π) Σ_texels E max(0, n·ω) dω` (u = 0.5 + atan2(x, −z)/2π, v = acos(y)/π).
+fn studio_integral() -> (std::path::PathBuf, [f64; 3]) {
     let map = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/envmaps/studio.exr");
     let im = umbra_image::read_image(&map).unwrap().to_rgb();
     let n = [0.0f32, 1.0, 0.0];
@@ -110,6 +106,17 @@ fn environment_colour_matches_the_map_integral() {
             }
         }
     }
+    (map, want)
+}
+
+#[test]
+fn environment_colour_matches_the_map_integral() {
+    // One receiver facing +y far from a single small source disk: everything it sees is the
+    // environment, so _environmentcolor = (1/π) Σ_texels E max(0, n·ω) dω, integrated here
+    // directly over the map's texels (u = 0.5 + atan2(x, −z)/2π, v = acos(y)/π).
+    let d = tempfile::tempdir().unwrap();
+    let dir = d.path();
+    let (map, want) = studio_integral();
     let mut src =
         PointCloud::with_channels([("_area", ChannelType::Float), ("_radiosity", ChannelType::Color)]);
     src.push(
@@ -123,7 +130,7 @@ fn environment_colour_matches_the_map_integral() {
     // 10⁶-ray estimate; one receiver's 4096 rays scatter by ±8% on this map of small bright lights.
     let mut rec = PointCloud::with_channels::<&str>([]);
     for _ in 0..256 {
-        rec.push([0.0; 3], n, 0.01, &[]);
+        rec.push([0.0; 3], [0.0, 1.0, 0.0], 0.01, &[]);
     }
     umbra_pointcloud::write_cloud(dir.join("rec.ptc"), &rec).unwrap();
     let m = map.to_string_lossy().into_owned();
@@ -189,4 +196,97 @@ fn colour_bleeding_needs_radiosity_and_a_readable_map() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("rosette_hdr.tex"));
     assert!(!dir.join("o.ptc").exists());
+}
+
+fn mean(v: &[[f32; 3]]) -> [f32; 3] {
+    let mut m = [0.0f32; 3];
+    for c in v {
+        for k in 0..3 {
+            m[k] += c[k] / v.len() as f32;
+        }
+    }
+    m
+}
+
+#[test]
+fn point_based_enclosed_points_and_bounces() {
+    // Point-based (the default; clamp 1): inside a closed sphere of radiosity B, irr = B; two
+    // bounces with albedo 0.5 give 1.5·B. maxsolidangle 0.01: at the default 0.05 the clamp-1
+    // raster of an enclosing surface keeps 2–3 % of its pixels uncovered.
+    let d = tempfile::tempdir().unwrap();
+    let dir = d.path();
+    umbra_pointcloud::write_cloud(dir.join("s.ptc"), &sphere(4000, [0.8, 0.4, 0.2], [0.5, 0.5, 0.5]))
+        .unwrap();
+    for (extra, want) in [
+        (vec![], 0.8f32),
+        (vec!["-sortbleeding", "1"], 0.8),
+        (vec!["-clamp", "0"], 0.8),
+        (vec!["-bounces", "2"], 1.2),
+        (vec!["-bounces", "2", "-sortbleeding", "1"], 1.2),
+    ] {
+        let mut args = vec!["-filter", "colorbleeding", "-maxsolidangle", "0.01", "-envdirs", "1"];
+        args.extend(&extra);
+        args.extend(["s.ptc", "o.ptc"]);
+        let o = ptfilter(&args, dir);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let out = umbra_pointcloud::read_cloud(dir.join("o.ptc")).unwrap();
+        let m = mean(&color(&out, "_indirectdiffuse"));
+        // 1 % for one bounce, 2 % for the series (each bounce keeps the clamp-1 losses).
+        let tol = if want > 1.0 { 0.02 } else { 0.01 } * want;
+        assert!((m[0] - want).abs() <= tol, "{extra:?}: {m:?}");
+        assert!((m[1] - want / 2.0).abs() <= tol, "{extra:?}: {m:?}");
+        let occ = out.channel("_occlusion").unwrap();
+        let occ = out.channel_values(occ);
+        assert!(occ.iter().all(|o| *o > 0.97), "{extra:?}");
+        assert!(out.channel("_environmentdir").is_some());
+        assert!(out.channel("_environmentcolor").is_none());
+    }
+}
+
+#[test]
+fn point_based_environment_matches_the_map_integral() {
+    // Nothing occludes the receivers: _environmentcolor = the map's cosine integral (within 2 %)
+    // for clamp 1 and clamp 0; _occlusion = 0.
+    let (map, want) = studio_integral();
+    let d = tempfile::tempdir().unwrap();
+    let dir = d.path();
+    let mut src =
+        PointCloud::with_channels([("_area", ChannelType::Float), ("_radiosity", ChannelType::Color)]);
+    src.push([100.0, -100.0, 0.0], [0.0, 1.0, 0.0], 0.01, &[1e-4, 1.0, 1.0, 1.0]);
+    umbra_pointcloud::write_cloud(dir.join("src.ptc"), &src).unwrap();
+    let mut rec = PointCloud::with_channels::<&str>([]);
+    for _ in 0..4 {
+        rec.push([0.0; 3], [0.0, 1.0, 0.0], 0.01, &[]);
+    }
+    umbra_pointcloud::write_cloud(dir.join("rec.ptc"), &rec).unwrap();
+    let m = map.to_string_lossy().into_owned();
+    for clamp in ["0", "1"] {
+        let args = [
+            "-filter",
+            "colorbleeding",
+            "-clamp",
+            clamp,
+            "-environmentmap",
+            &m,
+            "-sources",
+            "src.ptc",
+            "-positions",
+            "rec.ptc",
+            "-output",
+            "o.ptc",
+        ];
+        let o = ptfilter(&args, dir);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let out = umbra_pointcloud::read_cloud(dir.join("o.ptc")).unwrap();
+        let got = mean(&color(&out, "_environmentcolor"));
+        for c in 0..3 {
+            assert!(
+                (got[c] as f64 - want[c]).abs() <= 0.02 * want[c],
+                "clamp {clamp} channel {c}: {} vs {}",
+                got[c],
+                want[c]
+            );
+        }
+        assert!(out.channel("_environmentdir").is_none());
+    }
 }

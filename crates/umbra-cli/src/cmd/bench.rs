@@ -1,3 +1,6 @@
+//! `umbra bench colorbleeding` (at the end of this file): point-based colour bleeding on the
+//! seed's baked Cornell box against occlusion and the ray tracer.
+//!
 //! `umbra bench occlusion`: point-based occlusion against the ray-traced reference on
 //! mesh-on-plane clouds (the bundled bunny and teapot), as issue "occlusion engine" asks:
 //!
@@ -61,7 +64,11 @@ pub fn run(args: &[String]) -> Result<()> {
     match args.first().map(|s| s.as_str()) {
         Some("occlusion") => occlusion(&parse(&args[1..])?),
         Some("bake") => bake(&args[1..]),
-        _ => bail!("usage: umbra bench occlusion [options] | umbra bench bake [FILE.rib] [-runs n]"),
+        Some("colorbleeding") => colorbleeding(&args[1..]),
+        _ => bail!(
+            "usage: umbra bench occlusion [options] | umbra bench colorbleeding [-receivers n] \
+             [-reference rays] | umbra bench bake [FILE.rib] [-runs n]"
+        ),
     }
 }
 
@@ -273,6 +280,161 @@ fn occlusion(o: &Opts) -> Result<()> {
                 peak as f64 / cloud.len() as f64
             );
         }
+    }
+    Ok(())
+}
+
+/// RMSE of the irradiance over all channels, relative to the reference's mean, and the mean
+/// error relative to it.
+fn rgb_rmse(a: &[umbra_engine::BleedingResult], b: &[umbra_engine::BleedingResult]) -> (f64, f64) {
+    let (mut se, mut sum, mut bias) = (0.0f64, 0.0f64, 0.0f64);
+    for (x, y) in a.iter().zip(b) {
+        for c in 0..3 {
+            let d = (x.irradiance[c] - y.irradiance[c]) as f64;
+            se += d * d;
+            bias += d;
+            sum += y.irradiance[c] as f64;
+        }
+    }
+    let n = 3.0 * a.len() as f64;
+    let mean = sum / n;
+    ((se / n).sqrt() / mean, bias / n / mean)
+}
+
+/// `umbra bench colorbleeding [-receivers n] [-reference rays]`: on the seed's baked Cornell box
+/// (rendered into a temporary directory first), receivers/s of point-based colour bleeding
+/// against point-based occlusion on the same cloud and receivers (the ratio), and against the
+/// ray-traced colour bleeding at 64/256/1024 rays at equal error, all errors against a
+/// converged ray-traced reference (`-reference` rays, default 4096, independent seeds).
+fn colorbleeding(args: &[String]) -> Result<()> {
+    let (mut n_recv, mut reference) = (10_000usize, 4096u32);
+    let mut i = 0;
+    while i < args.len() {
+        let a = args[i].as_str();
+        i += 1;
+        let v: usize = args
+            .get(i)
+            .ok_or_else(|| anyhow!("{a} needs a value"))?
+            .parse()
+            .map_err(|_| anyhow!("{a}: not a whole number"))?;
+        match a {
+            "-receivers" => n_recv = v,
+            "-reference" => reference = v as u32,
+            _ => bail!("usage: umbra bench colorbleeding [-receivers n] [-reference rays]"),
+        }
+        i += 1;
+    }
+    let file = super::demo::examples_dir().join("seed/ribs/cornell_bake_radiosity.rib");
+    let dir = std::env::temp_dir().join(format!("umbra-bench-cb-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let settings = umbra_render::RenderSettings {
+        output_dir: Some(dir.clone()),
+        ..Default::default()
+    };
+    let report = umbra_render::render_file(&file, &settings)?;
+    let path = report
+        .frames
+        .iter()
+        .flat_map(|f| &f.outputs)
+        .map(|o| o.path.clone())
+        .next()
+        .ok_or_else(|| anyhow!("{}: baked no point cloud", file.display()))?;
+    let cloud = umbra_pointcloud::read_cloud(&path)?;
+    let _ = std::fs::remove_dir_all(&dir);
+    let name = "cornell bake";
+    let disks = SourceDisks::from_cloud(&cloud, name)?;
+    let b = super::colorbleeding::colors(&cloud, "_radiosity", name, "colour bleeding")?;
+    let all = receivers(&cloud, name, true)?;
+    let step = (all.len() / n_recv.max(1)).max(1);
+    let recv: Vec<Receiver> = all.iter().step_by(step).take(n_recv).copied().collect();
+    println!(
+        "umbra bench colorbleeding: {} threads; Cornell bake: {} disks, {} receivers, reference {} rays",
+        rayon::current_num_threads(),
+        cloud.len(),
+        recv.len(),
+        reference
+    );
+    let t = Instant::now();
+    let octree = umbra_engine::Octree::build(&disks.disks(), &Default::default())?;
+    let bt = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let rad = umbra_engine::RadiosityTree::new(&octree, &b)?;
+    println!(
+        "octree build {bt:.3} s; radiosity projection {:.3} s",
+        t.elapsed().as_secs_f64()
+    );
+    let bvh = disks.bvh()?;
+    let ref_recv: Vec<Receiver> = recv
+        .iter()
+        .map(|r| Receiver {
+            seed: r.seed ^ 0x5bd1_e995,
+            ..*r
+        })
+        .collect();
+    let base = OcclusionSettings {
+        clamp: true,
+        ..Default::default()
+    };
+    let t = Instant::now();
+    let truth = umbra_engine::raytrace_bleeding_batch(Some(&bvh), &b, None, &ref_recv, &base, reference, &|_| {});
+    println!("reference: {:.1} s", t.elapsed().as_secs_f64());
+
+    println!("\n| method | receivers/s | irradiance RMSE / mean | mean error / mean |");
+    println!("| --- | ---: | ---: | ---: |");
+    let mut curve = Vec::new();
+    for rays in [64u32, 256, 1024] {
+        let t = Instant::now();
+        let r = umbra_engine::raytrace_bleeding_batch(Some(&bvh), &b, None, &recv, &base, rays, &|_| {});
+        let rps = recv.len() as f64 / t.elapsed().as_secs_f64();
+        let (e, bias) = rgb_rmse(&r, &truth);
+        curve.push((e, rps));
+        println!("| ray traced, {rays} rays | {rps:.0} | {:.2} % | {:+.2} % |", 100.0 * e, 100.0 * bias);
+    }
+    let mut rows = Vec::new();
+    for clamp in [false, true] {
+        for msa in [0.05f32, 0.02] {
+            let s = OcclusionSettings {
+                clamp,
+                maxsolidangle: msa,
+                ..Default::default()
+            };
+            let t = Instant::now();
+            let _ = umbra_engine::occlusion_batch(&octree, &recv, &s, &|_| {});
+            let occ_rps = recv.len() as f64 / t.elapsed().as_secs_f64();
+            let sorts: &[bool] = if clamp { &[false, true] } else { &[false] };
+            for &sortbleeding in sorts {
+                let s = OcclusionSettings {
+                    sortbleeding,
+                    ..s.clone()
+                };
+                let t = Instant::now();
+                let r = umbra_engine::bleeding_batch(&octree, &rad, None, &recv, &s, &|_| {});
+                let rps = recv.len() as f64 / t.elapsed().as_secs_f64();
+                let (e, bias) = rgb_rmse(&r, &truth);
+                let label = format!(
+                    "point-based, clamp {}{}, maxsolidangle {msa}",
+                    clamp as u8,
+                    if clamp {
+                        format!(", sortbleeding {}", sortbleeding as u8)
+                    } else {
+                        String::new()
+                    }
+                );
+                println!("| {label} | {rps:.0} | {:.2} % | {:+.2} % |", 100.0 * e, 100.0 * bias);
+                rows.push((label, rps, occ_rps, e));
+            }
+        }
+    }
+    println!("\n| point-based setting | occlusion receivers/s | colour bleeding / occlusion time | speed-up over ray tracing at equal error |");
+    println!("| --- | ---: | ---: | ---: |");
+    for (label, rps, occ_rps, e) in rows {
+        let (rt, extra) = rt_speed_at(&curve, e);
+        println!(
+            "| {label} | {occ_rps:.0} | {:.2}x | {:.1}x{} |",
+            occ_rps / rps,
+            rps / rt,
+            if extra { " (extrapolated)" } else { "" }
+        );
     }
     Ok(())
 }

@@ -1,7 +1,9 @@
 //! `ptfilter -filter colorbleeding`: irradiance from the source disks' `_radiosity` (and, with
 //! `-environmentmap`, environment illumination), with `-bounces n` iterated at the source points
-//! (needs `Cs`). Writes the positions' points with `_indirectdiffuse`, `_occlusion`, and with
-//! `-envdirs 1` `_environmentdir`, with an environment map `_environmentcolor`.
+//! (needs `Cs`). Point-based by default (the octree and the per-node radiosity projection of
+//! `umbra_engine`, `-clamp` default 1, `-sortbleeding`), ray traced with `-raytrace n`. Writes
+//! the positions' points with `_indirectdiffuse`, `_occlusion`, and with `-envdirs 1`
+//! `_environmentdir`, with an environment map `_environmentcolor`.
 
 use super::ptfilter::{receivers, SourceDisks};
 use super::ptfilter_args::PtfilterArgs;
@@ -9,7 +11,7 @@ use crate::progress;
 use anyhow::{anyhow, bail, Context, Result};
 use glam::Vec3;
 use std::time::Instant;
-use umbra_engine::{EnvironmentMap, Receiver};
+use umbra_engine::{BleedingResult, EnvironmentMap, Octree, RadiosityTree, Receiver};
 use umbra_pointcloud::{ChannelType, PointCloud};
 
 /// Loads a lat-long environment map (OpenEXR, Radiance HDR or float TIFF). Tiny negative values
@@ -22,7 +24,7 @@ pub fn load_environment(path: &str) -> Result<EnvironmentMap> {
 }
 
 /// A colour channel of a cloud as Vec3s, or an error naming the file and what needs it.
-fn colors(cloud: &PointCloud, name: &str, what: &str, why: &str) -> Result<Vec<Vec3>> {
+pub fn colors(cloud: &PointCloud, name: &str, what: &str, why: &str) -> Result<Vec<Vec3>> {
     let c = cloud
         .channel(name)
         .ok_or_else(|| anyhow!("{what}: has no `{name}` channel ({why})"))?;
@@ -33,13 +35,35 @@ fn colors(cloud: &PointCloud, name: &str, what: &str, why: &str) -> Result<Vec<V
     Ok(v.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect())
 }
 
+/// The method: the ray tracer with n rays, or the point-based octree.
+enum Method {
+    Rays(umbra_engine::DiskBvh, u32),
+    Points(Octree),
+}
+
+impl Method {
+    /// Colour bleeding at `recv` from disks of radiosity `b`.
+    fn bleed(
+        &self,
+        b: &[Vec3],
+        env: Option<&EnvironmentMap>,
+        recv: &[Receiver],
+        s: &umbra_engine::OcclusionSettings,
+        tick: &(dyn Fn(usize) + Sync),
+    ) -> Result<Vec<BleedingResult>> {
+        Ok(match self {
+            Method::Rays(bvh, rays) => {
+                umbra_engine::raytrace_bleeding_batch(Some(bvh), b, env, recv, s, *rays, tick)
+            }
+            Method::Points(octree) => {
+                let rad = RadiosityTree::new(octree, b)?;
+                umbra_engine::bleeding_batch(octree, &rad, env, recv, s, tick)
+            }
+        })
+    }
+}
+
 pub fn run(a: &PtfilterArgs) -> Result<()> {
-    let Some(rays) = a.raytrace else {
-        bail!(
-            "point-based -filter colorbleeding is not available yet in this version; \
-             use -raytrace n for the ray-traced result"
-        );
-    };
     let t0 = Instant::now();
     let env = a.environmentmap.as_deref().map(load_environment).transpose()?;
     let sources = umbra_pointcloud::read_clouds(&a.sources)?;
@@ -57,17 +81,31 @@ pub fn run(a: &PtfilterArgs) -> Result<()> {
         Vec::new()
     };
     let same = a.positions.is_empty() || a.positions == a.sources;
-    let bvh = disks.bvh()?;
-    let s = &a.settings;
+    let method = match a.raytrace {
+        Some(rays) => Method::Rays(disks.bvh()?, rays),
+        None => Method::Points(Octree::build(&disks.disks(), &Default::default())?),
+    };
+    let s = &umbra_engine::OcclusionSettings {
+        sortbleeding: a.sortbleeding,
+        ..a.settings.clone()
+    };
 
     let radiosity = if a.bounces > 1 {
         let src_recv: Vec<Receiver> = receivers(&sources, &src_name, true)?;
-        umbra_engine::bounce_radiosity(&b0, &cs, a.bounces, |b| {
-            umbra_engine::raytrace_bleeding_batch(Some(&bvh), b, None, &src_recv, s, rays, &|_| {})
-                .iter()
-                .map(|r| r.irradiance)
-                .collect()
-        })
+        let mut failed = None;
+        let b = umbra_engine::bounce_radiosity(&b0, &cs, a.bounces, |b| {
+            match method.bleed(b, None, &src_recv, s, &|_| {}) {
+                Ok(r) => r.iter().map(|r| r.irradiance).collect(),
+                Err(e) => {
+                    failed.get_or_insert(e);
+                    b.to_vec()
+                }
+            }
+        });
+        if let Some(e) = failed {
+            return Err(e);
+        }
+        b
     } else {
         b0
     };
@@ -79,11 +117,14 @@ pub fn run(a: &PtfilterArgs) -> Result<()> {
     let pos_name = if same { src_name } else { a.positions.join(", ") };
     let recv = receivers(&positions, &pos_name, same)?;
 
-    let pb = progress::bar(recv.len(), "ray tracing", a.progress);
+    let label = match method {
+        Method::Rays(..) => "ray tracing",
+        Method::Points(_) => "colour bleeding",
+    };
+    let pb = progress::bar(recv.len(), label, a.progress);
     let t1 = Instant::now();
     let tick = |done: usize| pb.set_position(done as u64);
-    let res =
-        umbra_engine::raytrace_bleeding_batch(Some(&bvh), &radiosity, env.as_ref(), &recv, s, rays, &tick);
+    let res = method.bleed(&radiosity, env.as_ref(), &recv, s, &tick)?;
     pb.finish_and_clear();
     let secs = t1.elapsed().as_secs_f64();
 
