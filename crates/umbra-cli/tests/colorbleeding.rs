@@ -87,6 +87,7 @@ fn enclosed_points_get_the_radiosity_and_bounces_add_up() {
 
 /// The bundled studio map and its converged integral for a receiver facing +y:
 /// `(1/π) Σ_texels E max(0, n·ω) dω` (u = 0.5 + atan2(x, −z)/2π, v = acos(y)/π).
+#[allow(clippy::needless_range_loop)]
 fn studio_integral() -> (std::path::PathBuf, [f64; 3]) {
     let map = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/envmaps/studio.exr");
     let im = umbra_image::read_image(&map).unwrap().to_rgb();
@@ -224,7 +225,14 @@ fn point_based_enclosed_points_and_bounces() {
         (vec!["-bounces", "2"], 1.2),
         (vec!["-bounces", "2", "-sortbleeding", "1"], 1.2),
     ] {
-        let mut args = vec!["-filter", "colorbleeding", "-maxsolidangle", "0.01", "-envdirs", "1"];
+        let mut args = vec![
+            "-filter",
+            "colorbleeding",
+            "-maxsolidangle",
+            "0.01",
+            "-envdirs",
+            "1",
+        ];
         args.extend(&extra);
         args.extend(["s.ptc", "o.ptc"]);
         let o = ptfilter(&args, dir);
@@ -252,7 +260,12 @@ fn point_based_environment_matches_the_map_integral() {
     let dir = d.path();
     let mut src =
         PointCloud::with_channels([("_area", ChannelType::Float), ("_radiosity", ChannelType::Color)]);
-    src.push([100.0, -100.0, 0.0], [0.0, 1.0, 0.0], 0.01, &[1e-4, 1.0, 1.0, 1.0]);
+    src.push(
+        [100.0, -100.0, 0.0],
+        [0.0, 1.0, 0.0],
+        0.01,
+        &[1e-4, 1.0, 1.0, 1.0],
+    );
     umbra_pointcloud::write_cloud(dir.join("src.ptc"), &src).unwrap();
     let mut rec = PointCloud::with_channels::<&str>([]);
     for _ in 0..4 {

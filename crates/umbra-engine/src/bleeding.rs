@@ -163,7 +163,11 @@ impl Octree {
         env: Option<&EnvironmentMap>,
         scratch: &mut Scratch,
     ) -> BleedingResult {
-        assert_eq!(rad.len(), self.nodes.len(), "the radiosity was projected on another octree");
+        assert_eq!(
+            rad.len(),
+            self.nodes.len(),
+            "the radiosity was projected on another octree"
+        );
         let q = self.query(r, s);
         if s.clamp {
             let Scratch {

@@ -90,7 +90,11 @@ impl EnvironmentMap {
             return Err(EngineError::BadEnvironment("radiance is negative or not finite"));
         }
         let texels = rgb.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
-        let mut levels = vec![Level { w: width, h: height, texels }];
+        let mut levels = vec![Level {
+            w: width,
+            h: height,
+            texels,
+        }];
         while levels.last().is_some_and(|l| l.w > 1 || l.h > 1) {
             let next = levels.last().map(Level::downsample).expect("a level");
             levels.push(next);
@@ -104,7 +108,11 @@ impl EnvironmentMap {
     /// A map of constant radiance `c`.
     pub fn constant(c: Vec3) -> EnvironmentMap {
         EnvironmentMap {
-            levels: vec![Level { w: 1, h: 1, texels: vec![c] }],
+            levels: vec![Level {
+                w: 1,
+                h: 1,
+                texels: vec![c],
+            }],
             irradiance: OnceLock::new(),
         }
     }
@@ -265,7 +273,8 @@ mod tests {
         let mut rgb = Vec::new();
         for y in 0..h {
             for x in 0..w {
-                let d = EnvironmentMap::uv_to_direction((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
+                let d =
+                    EnvironmentMap::uv_to_direction((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
                 rgb.extend(f(d).to_array());
             }
         }
@@ -281,7 +290,11 @@ mod tests {
         assert!((uv(-Vec3::Z).0 - 0.5).abs() < 1e-6 && (uv(-Vec3::Z).1 - 0.5).abs() < 1e-6);
         assert!((uv(Vec3::X).0 - 0.75).abs() < 1e-6);
         assert!((uv(-Vec3::X).0 - 0.25).abs() < 1e-6);
-        for d in [Vec3::new(0.3, 0.5, -0.8), Vec3::new(-0.7, -0.2, 0.4), Vec3::new(0.1, 0.9, 0.2)] {
+        for d in [
+            Vec3::new(0.3, 0.5, -0.8),
+            Vec3::new(-0.7, -0.2, 0.4),
+            Vec3::new(0.1, 0.9, 0.2),
+        ] {
             let d = d.normalize();
             let (u, v) = uv(d);
             assert!((EnvironmentMap::uv_to_direction(u, v) - d).length() < 1e-5);
@@ -292,7 +305,12 @@ mod tests {
     fn constant_map_is_constant_at_every_filter_width() {
         let m = map(64, 32, |_| Vec3::new(1.0, 0.5, 0.25));
         for sa in [0.0, 1e-4, 0.01, 0.1, 1.0, 12.0] {
-            for d in [Vec3::X, Vec3::Y, -Vec3::Y, Vec3::new(0.3, -0.4, 0.866).normalize()] {
+            for d in [
+                Vec3::X,
+                Vec3::Y,
+                -Vec3::Y,
+                Vec3::new(0.3, -0.4, 0.866).normalize(),
+            ] {
                 assert!((m.lookup(d, sa) - Vec3::new(1.0, 0.5, 0.25)).length() < 1e-5);
             }
         }

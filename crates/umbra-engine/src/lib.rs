@@ -29,7 +29,7 @@ pub use occlusion::{occlusion_batch, Scratch, NEAR_SOLID_ANGLE};
 pub use octree::{Octree, OctreeSettings, OctreeStatistics};
 pub use radiosity::RadiosityTree;
 pub use raster::{Raster, RasterTables};
-pub use raytrace_bleeding::{raytrace_bleeding, raytrace_bleeding_batch, BleedingResult};
 pub use raytrace::{raytrace_batch, DiskBvh, Hit};
+pub use raytrace_bleeding::{raytrace_bleeding, raytrace_bleeding_batch, BleedingResult};
 pub use settings::{FalloffMode, HitSides, OcclusionSettings};
 pub use types::{Disks, EngineError, OcclusionResult, Receiver};

@@ -15,8 +15,8 @@ use glam::Vec3;
 use crate::octree::{LeafDisk, Octree};
 use crate::raster::{tangent_frame, Raster};
 use crate::settings::OcclusionSettings;
-pub use crate::traversal::{Scratch, NEAR_SOLID_ANGLE};
 use crate::traversal::{batch, prepare_raster, Query, Sink, Src};
+pub use crate::traversal::{Scratch, NEAR_SOLID_ANGLE};
 use crate::types::{OcclusionResult, Receiver};
 
 /// The clamp-0 sum: occlusion and the occlusion-weighted direction.

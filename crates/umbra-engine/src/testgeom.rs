@@ -192,18 +192,32 @@ pub fn cornell(n: usize) -> (Geometry, Vec<Vec3>, Vec<Vec3>) {
     floor.areas.truncate(floor.positions.len());
     floor.radii.truncate(floor.positions.len());
     add(floor, white, &lit(0.5));
-    add(rect(Vec3::new(0.0, 0.0, 1.0), Vec3::Y, Vec3::X), white, &|p: Vec3| {
-        if (p.x - 0.5).abs() < 0.2 && (p.y - 0.5).abs() < 0.2 {
-            Vec3::splat(3.0)
-        } else {
-            Vec3::splat(0.4)
-        }
-    });
-    add(rect(Vec3::new(0.0, 1.0, 0.0), Vec3::X, Vec3::Z), white, &lit(0.45));
+    add(
+        rect(Vec3::new(0.0, 0.0, 1.0), Vec3::Y, Vec3::X),
+        white,
+        &|p: Vec3| {
+            if (p.x - 0.5).abs() < 0.2 && (p.y - 0.5).abs() < 0.2 {
+                Vec3::splat(3.0)
+            } else {
+                Vec3::splat(0.4)
+            }
+        },
+    );
+    add(
+        rect(Vec3::new(0.0, 1.0, 0.0), Vec3::X, Vec3::Z),
+        white,
+        &lit(0.45),
+    );
     let red = Vec3::new(0.7, 0.1, 0.1);
-    add(rect(Vec3::ZERO, Vec3::Y, Vec3::Z), red, &|p: Vec3| red * lit(0.6)(p));
+    add(rect(Vec3::ZERO, Vec3::Y, Vec3::Z), red, &|p: Vec3| {
+        red * lit(0.6)(p)
+    });
     let blue = Vec3::new(0.1, 0.1, 0.7);
-    add(rect(Vec3::new(1.0, 0.0, 0.0), Vec3::Z, Vec3::Y), blue, &|p: Vec3| blue * lit(0.6)(p));
+    add(
+        rect(Vec3::new(1.0, 0.0, 0.0), Vec3::Z, Vec3::Y),
+        blue,
+        &|p: Vec3| blue * lit(0.6)(p),
+    );
     // Two boxes: (min corner, size), each the four sides and the top, normals outward.
     for (lo, size, b) in boxes {
         let (sx, sy, sz) = (size.x * Vec3::X, size.y * Vec3::Y, size.z * Vec3::Z);

@@ -93,7 +93,6 @@ impl Scratch {
             counters: [0; 2],
         }
     }
-
 }
 
 /// Makes `raster` a cleared raster of resolution `res`.

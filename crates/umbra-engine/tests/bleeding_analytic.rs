@@ -5,8 +5,8 @@ use glam::Vec3;
 use std::f32::consts::PI;
 use umbra_engine::testgeom::{self, Geometry};
 use umbra_engine::{
-    bleeding_batch, bounce_radiosity, raytrace_bleeding, BleedingResult, DiskBvh, OcclusionSettings,
-    Octree, OctreeSettings, RadiosityTree, Receiver, Scratch,
+    bleeding_batch, bounce_radiosity, raytrace_bleeding, BleedingResult, DiskBvh, OcclusionSettings, Octree,
+    OctreeSettings, RadiosityTree, Receiver, Scratch,
 };
 
 fn build(g: &Geometry) -> Octree {
@@ -146,7 +146,11 @@ fn sortbleeding_hides_what_is_behind() {
     assert!((o.occlusion - 0.5).abs() < 0.01, "{}", o.occlusion);
     // The ray tracer (closest hits) agrees, within its noise.
     let rt = raytrace_bleeding(Some(&bvh), &b, None, &r, &sorted, 4096);
-    assert!((rt.irradiance - o.irradiance).abs().max_element() < 0.015, "{:?}", rt.irradiance);
+    assert!(
+        (rt.irradiance - o.irradiance).abs().max_element() < 0.015,
+        "{:?}",
+        rt.irradiance
+    );
     // sortbleeding 0 mixes the colours where both cover a pixel: in the red disk's cone each
     // pixel has coverage 2 and half of each colour, so red ≈ F_red/2 and green ≈ 0.2353 +
     // F_red/2 = 0.368.
@@ -156,7 +160,11 @@ fn sortbleeding_hides_what_is_behind() {
     };
     let o = bleed(&t, &rad, &r, &mixed);
     assert!((o.irradiance.x - red / 2.0).abs() < 0.02, "{:?}", o.irradiance);
-    assert!((o.irradiance.y - (green + red / 2.0)).abs() < 0.02, "{:?}", o.irradiance);
+    assert!(
+        (o.irradiance.y - (green + red / 2.0)).abs() < 0.02,
+        "{:?}",
+        o.irradiance
+    );
     assert!((o.irradiance.x + o.irradiance.y - 0.5).abs() < 0.01);
 }
 
@@ -201,7 +209,10 @@ fn area_light_casts_a_soft_shadow() {
         };
         let pb = bleed(&t, &rad, &r, &s).irradiance.x;
         let rt = raytrace_bleeding(Some(&bvh), &b, None, &r, &s, 4096).irradiance.x;
-        assert!((pb - rt).abs() <= 0.01 * e, "x {x}: point-based {pb} vs ray traced {rt}");
+        assert!(
+            (pb - rt).abs() <= 0.01 * e,
+            "x {x}: point-based {pb} vs ray traced {rt}"
+        );
         values.push(pb);
     }
     // Umbra (the occluder hides all of the light for x ≤ 0.3), a penumbra rising to the peak
@@ -209,7 +220,10 @@ fn area_light_casts_a_soft_shadow() {
     let peak = values.iter().copied().fold(0.0, f32::max);
     assert!(values[0] < 0.002 * e && peak > 0.3, "{values:?}");
     assert!(values[4..10].windows(2).all(|w| w[1] > w[0]), "{values:?}");
-    assert!(values.iter().any(|v| *v > 0.3 * peak && *v < 0.7 * peak), "{values:?}");
+    assert!(
+        values.iter().any(|v| *v > 0.3 * peak && *v < 0.7 * peak),
+        "{values:?}"
+    );
 }
 
 #[test]

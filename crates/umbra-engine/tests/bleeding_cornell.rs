@@ -55,5 +55,8 @@ fn cornell_box_matches_ray_tracing() {
             .sum::<Vec3>()
     };
     let (near_red, near_blue) = (floor_at(0.05), floor_at(0.95));
-    assert!(near_red.x / near_red.z > near_blue.x / near_blue.z, "{near_red} {near_blue}");
+    assert!(
+        near_red.x / near_red.z > near_blue.x / near_blue.z,
+        "{near_red} {near_blue}"
+    );
 }

@@ -56,7 +56,11 @@ fn constant_environment_gives_its_radiance() {
     for clamp in [false, true] {
         for n in normals() {
             let r = env_at(&t, &rad, &env, n, clamp);
-            assert!((r.envcolor - Vec3::ONE).abs().max_element() < 0.01, "{n} {clamp}: {:?}", r.envcolor);
+            assert!(
+                (r.envcolor - Vec3::ONE).abs().max_element() < 0.01,
+                "{n} {clamp}: {:?}",
+                r.envcolor
+            );
             assert!((r.envdir - n).length() < 0.02, "{:?}", r.envdir);
             assert!(r.irradiance.length() < 1e-6 && r.occlusion < 1e-6);
         }
@@ -82,7 +86,10 @@ fn half_white_sky() {
             let n = Vec3::new(alpha.sin(), alpha.cos(), 0.0);
             let got = env_at(&t, &rad, &env, n, clamp).envcolor.x;
             let want = (1.0 + alpha.cos()) / 2.0;
-            assert!((got - want).abs() < 0.01, "clamp {clamp} α {alpha}: {got} vs {want}");
+            assert!(
+                (got - want).abs() < 0.01,
+                "clamp {clamp} α {alpha}: {got} vs {want}"
+            );
         }
     }
 }
@@ -134,7 +141,11 @@ fn occluders_block_the_environment() {
     // envcolor = 1 − occ = h²/(R² + h²).
     let g = {
         let mut g = umbra_engine::testgeom::tiled_disk(Vec3::new(0.0, 1.0, 0.0), -Vec3::Y, 1.0, 4000);
-        g.radii = g.areas.iter().map(|a| 1.1 * (a / std::f32::consts::PI).sqrt()).collect();
+        g.radii = g
+            .areas
+            .iter()
+            .map(|a| 1.1 * (a / std::f32::consts::PI).sqrt())
+            .collect();
         g
     };
     let t = Octree::build(&g.disks(), &OctreeSettings::default()).unwrap();
@@ -142,7 +153,11 @@ fn occluders_block_the_environment() {
     let env = EnvironmentMap::constant(Vec3::ONE);
     for clamp in [false, true] {
         let r = env_at(&t, &rad, &env, Vec3::Y, clamp);
-        assert!((r.envcolor.x - 0.5).abs() < 0.015, "clamp {clamp}: {:?}", r.envcolor);
+        assert!(
+            (r.envcolor.x - 0.5).abs() < 0.015,
+            "clamp {clamp}: {:?}",
+            r.envcolor
+        );
         assert!((r.occlusion - 0.5).abs() < 0.015);
     }
 }

@@ -376,7 +376,8 @@ fn colorbleeding(args: &[String]) -> Result<()> {
         ..Default::default()
     };
     let t = Instant::now();
-    let truth = umbra_engine::raytrace_bleeding_batch(Some(&bvh), &b, None, &ref_recv, &base, reference, &|_| {});
+    let truth =
+        umbra_engine::raytrace_bleeding_batch(Some(&bvh), &b, None, &ref_recv, &base, reference, &|_| {});
     println!("reference: {:.1} s", t.elapsed().as_secs_f64());
 
     println!("\n| method | receivers/s | irradiance RMSE / mean | mean error / mean |");
@@ -388,7 +389,11 @@ fn colorbleeding(args: &[String]) -> Result<()> {
         let rps = recv.len() as f64 / t.elapsed().as_secs_f64();
         let (e, bias) = rgb_rmse(&r, &truth);
         curve.push((e, rps));
-        println!("| ray traced, {rays} rays | {rps:.0} | {:.2} % | {:+.2} % |", 100.0 * e, 100.0 * bias);
+        println!(
+            "| ray traced, {rays} rays | {rps:.0} | {:.2} % | {:+.2} % |",
+            100.0 * e,
+            100.0 * bias
+        );
     }
     let mut rows = Vec::new();
     for clamp in [false, true] {
@@ -420,7 +425,11 @@ fn colorbleeding(args: &[String]) -> Result<()> {
                         String::new()
                     }
                 );
-                println!("| {label} | {rps:.0} | {:.2} % | {:+.2} % |", 100.0 * e, 100.0 * bias);
+                println!(
+                    "| {label} | {rps:.0} | {:.2} % | {:+.2} % |",
+                    100.0 * e,
+                    100.0 * bias
+                );
                 rows.push((label, rps, occ_rps, e));
             }
         }
