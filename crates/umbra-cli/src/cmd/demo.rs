@@ -1,10 +1,16 @@
 //! `umbra demo` (what `cargo run --release` runs): the main job on the bundled examples.
 //!
-//! For each bundled mesh (the Stanford bunny and the Utah teapot, each on a ground plane) it
-//! bakes a cloud of disks, writes it to `./out` as `.ptc` and `.ply`, computes point-based
-//! occlusion at every disk (`ptfilter -filter occlusion -clamp 1 -maxsolidangle 0.03`), checks a
-//! sample of the receivers against the ray-traced reference, and prints a table of point
-//! counts, times and errors.
+//! 1. Renders the project's versions of the application note's scenes (`examples/scenes`):
+//!    the bake passes (`simple_bake_areas.rib`, `cornell_bake_radiosity.rib`) and the beauty
+//!    passes that use their point clouds (`simple_occlusion.rib`, `simple_envcolor.rib` with the
+//!    bundled studio HDR map, `cornell_colorbleeding.rib`), and the bunny on a ground plane baked
+//!    and rendered with point-based occlusion and environment light. Images are written to
+//!    `./out` as the TIFFs the RIBs name, each also as a PNG.
+//! 2. For each bundled mesh (bunny, teapot) on a ground plane: disks from the mesh, point-based
+//!    occlusion at every disk (`-clamp 1 -maxsolidangle 0.03`) written as `.ptc` and `.ply`, and
+//!    a sample of the receivers checked against the ray-traced reference.
+//!
+//! It prints a table of point counts and times per pass.
 
 use super::ptfilter::{receivers, SourceDisks};
 use anyhow::{Context, Result};
@@ -40,9 +46,61 @@ struct Row {
     rmse: f64,
 }
 
+/// The scenes, in order: bake passes before the beauty passes that read their clouds.
+const SCENES: [&str; 8] = [
+    "simple_bake_areas.rib",
+    "simple_occlusion.rib",
+    "simple_envcolor.rib",
+    "cornell_bake_radiosity.rib",
+    "cornell_colorbleeding.rib",
+    "bunny_bake_areas.rib",
+    "bunny_occlusion.rib",
+    "bunny_envcolor.rib",
+];
+
 pub fn run(args: &[String]) -> Result<()> {
     let out = Path::new(args.first().map(|s| s.as_str()).unwrap_or("out"));
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    // The environment map the scenes name, beside the outputs (names resolve there).
+    std::fs::copy(examples_dir().join("envmaps/studio.exr"), out.join("studio.exr"))
+        .context("copying examples/envmaps/studio.exr")?;
+    let settings = umbra_render::RenderSettings {
+        output_dir: Some(out.to_path_buf()),
+        ..Default::default()
+    };
+    println!(
+        "{:<28} {:>10} {:>12} {:>8}  output",
+        "pass", "points", "micropolys", "time s"
+    );
+    for name in SCENES {
+        let rib = examples_dir().join("scenes").join(name);
+        let t = Instant::now();
+        let report = umbra_render::render_file(&rib, &settings)?;
+        let secs = t.elapsed().as_secs_f64();
+        if report.parse.has_errors() {
+            anyhow::bail!("{}: {}", rib.display(), report.parse);
+        }
+        for f in &report.frames {
+            let points: usize = f.outputs.iter().map(|o| o.points).sum();
+            let mut names: Vec<String> = f.outputs.iter().map(|o| file_name(&o.path)).collect();
+            for im in f.image.iter().flat_map(|i| &i.outputs) {
+                names.push(file_name(&im.path));
+                let png = im.path.with_extension("png");
+                let image = umbra_image::read_image(&im.path)?;
+                umbra_image::write_image(&png, &image)?;
+            }
+            let pts = if points > 0 {
+                points.to_string()
+            } else {
+                "-".into()
+            };
+            println!(
+                "{name:<28} {pts:>10} {:>12} {secs:>8.2}  {}",
+                f.micropolygons,
+                names.join(", ")
+            );
+        }
+    }
     let mut rows = Vec::new();
     for (name, file) in [("bunny", "bunny_lowres.obj"), ("teapot", "utah_teapot.obj")] {
         rows.push(scene(
@@ -55,7 +113,7 @@ pub fn run(args: &[String]) -> Result<()> {
     println!();
     println!(
         "{:<8} {:>9} {:>8} {:>9} {:>9} {:>12} {:>12} {:>8} {:>7}",
-        "scene", "points", "bake s", "octree s", "occ s", "occ rec/s", "rt256 rec/s", "speedup", "RMSE"
+        "mesh", "disks", "bake s", "octree s", "occ s", "occ rec/s", "rt256 rec/s", "speedup", "RMSE"
     );
     for r in &rows {
         println!(
@@ -73,6 +131,12 @@ pub fn run(args: &[String]) -> Result<()> {
     }
     println!("\nwrote {}/", out.display());
     Ok(())
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
 }
 
 fn scene(out: &Path, name: &str, file: &Path, points: usize) -> Result<Row> {
