@@ -271,6 +271,24 @@ mod tests {
     }
 
     #[test]
+    fn radiance_hdr_and_float_tiff_read_as_linear_floats() {
+        // Encoded with the `image` crate's own encoders, independent of `write_image`.
+        let d = tempfile::tempdir().unwrap();
+        let px: Vec<f32> = (0..4 * 2 * 3).map(|i| 0.25 + i as f32 * 0.5).collect();
+        let buf = image::Rgb32FImage::from_raw(4, 2, px.clone()).unwrap();
+        for name in ["a.hdr", "a.tif"] {
+            let p = d.path().join(name);
+            image::DynamicImage::ImageRgb32F(buf.clone()).save(&p).unwrap();
+            let im = read_image(&p).unwrap();
+            assert_eq!((im.width, im.height, im.channels), (4, 2, 3), "{name}");
+            for (a, b) in px.iter().zip(&im.data) {
+                // Radiance HDR keeps an 8-bit mantissa per channel (shared exponent): 1%.
+                assert!((a - b).abs() <= 0.01 * a, "{name}: {a} vs {b}");
+            }
+        }
+    }
+
+    #[test]
     fn bad_files_name_the_file() {
         let d = tempfile::tempdir().unwrap();
         let p = d.path().join("junk.exr");
