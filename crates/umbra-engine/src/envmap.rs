@@ -11,6 +11,7 @@
 use crate::types::EngineError;
 use glam::Vec3;
 use std::f32::consts::PI;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::OnceLock;
 
 use rayon::prelude::*;
@@ -32,14 +33,31 @@ impl Level {
     }
 
     /// Bilinear lookup at (u, v) in [0, 1]², texel centres at (i + 0.5)/w.
+    #[inline]
     fn bilinear(&self, u: f32, v: f32) -> Vec3 {
         let x = u * self.w as f32 - 0.5;
         let y = v * self.h as f32 - 0.5;
-        let (x0, y0) = (x.floor(), y.floor());
-        let (fx, fy) = (x - x0, y - y0);
-        let (x0, y0) = (x0 as isize, y0 as isize);
-        let top = self.texel(x0, y0).lerp(self.texel(x0 + 1, y0), fx);
-        let bottom = self.texel(x0, y0 + 1).lerp(self.texel(x0 + 1, y0 + 1), fx);
+        // u, v in [0, 1] (up to rounding): x0 in [−1, w], y0 in [−1, h]; wrap and clamp by
+        // comparison (no integer division).
+        let (x0f, y0f) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0f, y - y0f);
+        let (w, h) = (self.w as isize, self.h as isize);
+        let (x0, y0) = (x0f as isize, y0f as isize);
+        let wrap = |x: isize| -> usize {
+            if x < 0 {
+                (x + w).max(0) as usize
+            } else if x >= w {
+                (x - w).min(w - 1) as usize
+            } else {
+                x as usize
+            }
+        };
+        let (xa, xb) = (wrap(x0), wrap(x0 + 1));
+        let ra = y0.clamp(0, h - 1) as usize * self.w;
+        let rb = (y0 + 1).clamp(0, h - 1) as usize * self.w;
+        let t = &self.texels;
+        let top = t[ra + xa].lerp(t[ra + xb], fx);
+        let bottom = t[rb + xa].lerp(t[rb + xb], fx);
         top.lerp(bottom, fy)
     }
 
@@ -73,6 +91,55 @@ pub struct EnvironmentMap {
     /// [`IRRADIANCE_WIDTH`] × half that, computed on first use, with the two poles as extra
     /// first and last rows.
     irradiance: OnceLock<Level>,
+    /// Unique per constructed map (see [`EnvironmentMap::id`]).
+    id: u64,
+}
+
+/// A fresh map identifier.
+fn next_id() -> u64 {
+    static NEXT: AtomicU64 = AtomicU64::new(1);
+    NEXT.fetch_add(1, Ordering::Relaxed)
+}
+
+/// `atan2(y, x)` by a degree-11 odd minimax polynomial on `[0, 1]` (error about 1e-5 rad).
+#[inline]
+fn fast_atan2(y: f32, x: f32) -> f32 {
+    let (ax, ay) = (x.abs(), y.abs());
+    let (mx, mn) = (ax.max(ay), ax.min(ay));
+    if mx == 0.0 {
+        return y.atan2(x);
+    }
+    let z = mn / mx;
+    let z2 = z * z;
+    let mut r = z
+        * (0.999_977_26
+            + z2 * (-0.332_623_47
+                + z2 * (0.193_543_46 + z2 * (-0.116_432_87 + z2 * (0.052_653_32 - z2 * 0.011_721_2)))));
+    if ay > ax {
+        r = std::f32::consts::FRAC_PI_2 - r;
+    }
+    if x < 0.0 {
+        r = PI - r;
+    }
+    r.copysign(y)
+}
+
+/// `acos(x)` for `x` in [−1, 1] (Abramowitz & Stegun 4.4.46, error about 2e-8 rad plus f32
+/// rounding).
+#[inline]
+fn fast_acos(x: f32) -> f32 {
+    let a = x.abs();
+    let p = std::f32::consts::FRAC_PI_2
+        + a * (-0.214_598_8
+            + a * (0.088_978_99
+                + a * (-0.050_174_3
+                    + a * (0.030_891_88 + a * (-0.017_088_126 + a * (0.006_670_09 - a * 0.001_262_491))))));
+    let r = (1.0 - a).max(0.0).sqrt() * p;
+    if x < 0.0 {
+        PI - r
+    } else {
+        r
+    }
 }
 
 /// Width of the irradiance map (height: half); it is convolved from the first pyramid level at
@@ -102,6 +169,7 @@ impl EnvironmentMap {
         Ok(EnvironmentMap {
             levels,
             irradiance: OnceLock::new(),
+            id: next_id(),
         })
     }
 
@@ -114,6 +182,7 @@ impl EnvironmentMap {
                 texels: vec![c],
             }],
             irradiance: OnceLock::new(),
+            id: next_id(),
         }
     }
 
@@ -144,22 +213,53 @@ impl EnvironmentMap {
         self.levels[0].bilinear(u, v)
     }
 
+    /// [`EnvironmentMap::direction_to_uv`] with polynomial `atan2` and `acos` (errors below
+    /// 1e-5 rad, a small fraction of a texel: for texture lookups, not for geometry).
+    #[inline]
+    pub fn direction_to_uv_fast(d: Vec3) -> (f32, f32) {
+        let u = 0.5 + fast_atan2(d.x, -d.z) * (0.5 / PI);
+        let v = fast_acos(d.y.clamp(-1.0, 1.0)) * (1.0 / PI);
+        (u, v)
+    }
+
     /// Radiance towards `d` averaged over about `solid_angle` steradians around it.
     pub fn lookup(&self, d: Vec3, solid_angle: f32) -> Vec3 {
-        let (u, v) = Self::direction_to_uv(d);
+        self.lookup_level(Self::direction_to_uv(d), self.level(solid_angle))
+    }
+
+    /// The pyramid level (integer part and fraction) at which one texel (`π/h_l` radians tall)
+    /// spans a query of `solid_angle` steradians (angular extent `√Ω`).
+    #[inline]
+    pub(crate) fn level(&self, solid_angle: f32) -> (u32, f32) {
         let base = &self.levels[0];
-        // Level at which one texel (π/h_l radians tall) spans the query's angular extent.
         let extent = solid_angle.max(0.0).sqrt();
         let level = (extent / (PI / base.h as f32)).max(1.0).log2();
         let last = (self.levels.len() - 1) as f32;
         let level = level.min(last);
         let l0 = level.floor() as usize;
         let t = level - l0 as f32;
-        let a = self.levels[l0].bilinear(u, v);
         if t <= 0.0 || l0 + 1 >= self.levels.len() {
+            (l0 as u32, 0.0)
+        } else {
+            (l0 as u32, t)
+        }
+    }
+
+    /// The trilinear lookup at `(u, v)` between level `l.0` and the next, weight `l.1` on the
+    /// next (from [`EnvironmentMap::level`]).
+    #[inline]
+    pub(crate) fn lookup_level(&self, (u, v): (f32, f32), (l0, t): (u32, f32)) -> Vec3 {
+        let l0 = l0 as usize;
+        let a = self.levels[l0].bilinear(u, v);
+        if t <= 0.0 {
             return a;
         }
         a.lerp(self.levels[l0 + 1].bilinear(u, v), t)
+    }
+
+    /// An identifier of this map's contents (copied by `clone`), for caches of lookups.
+    pub(crate) fn id(&self) -> u64 {
+        self.id
     }
 
     /// The cosine-weighted irradiance `E_cos(n) = (1/π) ∫ E(ω) max(0, n·ω) dω` for the unit `n`
@@ -328,6 +428,26 @@ mod tests {
         assert!((h - 0.5).abs() < 0.1, "{h}");
         // The solid-angle-weighted mean of a half-white sphere is 1/2.
         assert!((m.mean_radiance().x - 0.5).abs() < 1e-3);
+    }
+
+    #[test]
+    fn fast_uv_matches_exact() {
+        let mut worst = (0f32, 0f32);
+        for i in 0..20000 {
+            let d = EnvironmentMap::uv_to_direction(
+                (i as f32 * 0.618_034).fract(),
+                (i as f32 * 0.414_213_5).fract(),
+            );
+            for d in [d, Vec3::X, -Vec3::X, Vec3::Z, -Vec3::Z, Vec3::Y, -Vec3::Y] {
+                let (a, b) = (
+                    EnvironmentMap::direction_to_uv(d),
+                    EnvironmentMap::direction_to_uv_fast(d),
+                );
+                let du = (a.0 - b.0).abs();
+                worst = (worst.0.max(du.min(1.0 - du)), worst.1.max((a.1 - b.1).abs()));
+            }
+        }
+        assert!(worst.0 < 3e-6 && worst.1 < 1e-6, "{worst:?}");
     }
 
     #[test]

@@ -284,6 +284,7 @@ pub struct Raster {
     /// Colour of each pixel (colour bleeding; cleared by [`Raster::clear_color`]).
     col: Vec<Vec3>,
     span: Vec<f32>,
+    env: EnvCache,
 }
 
 impl Raster {
@@ -297,6 +298,7 @@ impl Raster {
             cov: vec![0.0; n],
             col: vec![Vec3::ZERO; n],
             span,
+            env: EnvCache::default(),
         }
     }
 
@@ -392,6 +394,7 @@ impl Raster {
             cov,
             col,
             span,
+            ..
         } = self;
         let t = &**tables;
         let inv = 1.0 / m;
@@ -589,23 +592,57 @@ impl Raster {
     /// give the share of the light that is not occluded, the convolution the total: this is
     /// `Σ (1 − min(1, cov))·E·w` but exact with nothing occluded (432 point lookups of a map of
     /// small bright lights err by ±5 %) and 0 with everything occluded.
-    pub fn resolve_env(&self, t_axis: Vec3, b_axis: Vec3, n: Vec3, env: &EnvironmentMap) -> Vec3 {
+    pub fn resolve_env(&mut self, t_axis: Vec3, b_axis: Vec3, n: Vec3, env: &EnvironmentMap) -> Vec3 {
         let t = &*self.tables;
-        let [dx, dy, dz] = &t.dir;
-        let (mut free, mut total) = (Vec3::ZERO, Vec3::ZERO);
-        for i in 0..self.cov.len() {
-            let w = t.weight[i];
-            if w <= 0.0 {
-                continue;
+        let cache = &mut self.env;
+        if cache.map != env.id() {
+            // The pyramid level of each pixel depends on its solid angle only.
+            cache.map = env.id();
+            cache.frame = None;
+            cache.level.clear();
+            cache.level.extend(t.width.iter().map(|w| env.level(w * w)));
+            cache.e.resize(t.pixels(), Vec3::ZERO);
+        }
+        // Receivers of a flat surface share their frame, hence every pixel's lookup.
+        if cache.frame != Some([t_axis, b_axis, n]) {
+            let [dx, dy, dz] = &t.dir;
+            let mut total = Vec3::ZERO;
+            for i in 0..t.pixels() {
+                let w = t.weight[i];
+                if w <= 0.0 {
+                    continue;
+                }
+                let d = dx[i] * t_axis + dy[i] * b_axis + dz[i] * n;
+                let uv = EnvironmentMap::direction_to_uv_fast(d);
+                let e = w * env.lookup_level(uv, cache.level[i]);
+                cache.e[i] = e;
+                total += e;
             }
-            let d = dx[i] * t_axis + dy[i] * b_axis + dz[i] * n;
-            let e = w * env.lookup(d, t.width[i] * t.width[i]);
-            total += e;
-            free += (1.0 - self.cov[i].min(1.0)) * e;
+            cache.total = total;
+            cache.frame = Some([t_axis, b_axis, n]);
+        }
+        let total = cache.total;
+        let mut free = Vec3::ZERO;
+        for (c, e) in self.cov.iter().zip(&cache.e) {
+            free += (1.0 - c.min(1.0)) * *e;
         }
         let share = Vec3::select(total.cmpgt(Vec3::ZERO), free / total, Vec3::ZERO);
         env.irradiance(n) * share
     }
+}
+
+/// Per-raster cache of the environment lookups of [`Raster::resolve_env`].
+#[derive(Debug, Clone, Default)]
+struct EnvCache {
+    /// [`EnvironmentMap::id`] of the map of `level` (0: none).
+    map: u64,
+    /// The pyramid level of each pixel.
+    level: Vec<(u32, f32)>,
+    /// The receiver frame of `e` and `total`.
+    frame: Option<[Vec3; 3]>,
+    /// `w_i·E_i` per pixel (0 on the borders).
+    e: Vec<Vec3>,
+    total: Vec3,
 }
 
 #[cfg(test)]
