@@ -1,5 +1,5 @@
 //! Rendering a frame's image: the diced grids are projected and hidden ([`crate::hider`]),
-//! the grids that some sample sees are shaded once at their vertices ([`shade`]), each sample
+//! the grids that some sample sees are shaded once at the vertices that samples use ([`shade`]), each sample
 //! takes its value from the vertices of the triangle it hit (`ShadingInterpolation "smooth"`:
 //! barycentric, Gouraud; `"constant"`: the mean of the micropolygon's four vertices, flat), and
 //! the samples are filtered into pixels and written by the displays ([`crate::display`]).
@@ -203,15 +203,30 @@ pub fn render_image(
     rep.seconds[0] = t0.elapsed().as_secs_f64();
     // Shade the grids some sample sees.
     let t1 = std::time::Instant::now();
-    let mut visible = vec![false; grids.len()];
+    // Which vertices some sample needs: the four corners of every micropolygon hit (a superset
+    // of the triangle's three for smooth interpolation). Only those are shaded; the image is
+    // the same as shading the whole grid, as each vertex's shading depends only on itself.
+    let mut needed: Vec<Vec<bool>> = vec![Vec::new(); grids.len()];
     for h in hits.iter().filter(|h| h.is_hit()) {
-        if let Some(v) = visible.get_mut(h.grid as usize) {
-            *v = true;
+        let gi = h.grid as usize;
+        let (Some(m), Some(r)) = (needed.get_mut(gi), grids.get(gi)) else {
+            continue;
+        };
+        let (nu, nv) = (r.grid.nu, r.grid.nv);
+        if m.is_empty() {
+            *m = vec![false; (nu + 1) * (nv + 1)];
+        }
+        let mp = (h.tri / 2) as usize;
+        let (i, j, w) = (mp % nu.max(1), mp / nu.max(1), nu + 1);
+        for k in [j * w + i, j * w + i + 1, (j + 1) * w + i, (j + 1) * w + i + 1] {
+            if let Some(v) = m.get_mut(k) {
+                *v = true;
+            }
         }
     }
     let aovs = requested_aovs(scene, diag);
     let stride = shade::BASE + aovs.iter().map(|a| a.floats()).sum::<usize>();
-    let to_shade: Vec<usize> = (0..grids.len()).filter(|&i| visible[i]).collect();
+    let to_shade: Vec<usize> = (0..grids.len()).filter(|&i| !needed[i].is_empty()).collect();
     rep.grids_shaded = (to_shade.len(), grids.len());
     let done = std::sync::atomic::AtomicUsize::new(0);
     let shaded: Vec<(usize, Vec<f32>)> = to_shade
@@ -225,14 +240,22 @@ pub fn render_image(
                 attrs: &prim.attrs,
             };
             let verts = ctx.vertices(r.piece, r.grid);
-            let vals =
-                shade::shade_vertices(env, scene, r.prim, shaders[r.prim].as_deref(), &verts, &aovs, gi);
+            let vals = shade::shade_vertices(
+                env,
+                scene,
+                r.prim,
+                shaders[r.prim].as_deref(),
+                &verts,
+                &needed[gi],
+                &aovs,
+                gi,
+            );
             let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
             progress("shading", d, to_shade.len());
             (gi, vals)
         })
         .collect();
-    rep.vertices_shaded = shaded.iter().map(|(_, v)| v.len() / stride).sum();
+    rep.vertices_shaded = needed.iter().flatten().filter(|&&b| b).count();
     let mut values: Vec<Option<Vec<f32>>> = vec![None; grids.len()];
     for (gi, v) in shaded {
         values[gi] = Some(v);

@@ -9,6 +9,7 @@
 //! - [`shaders`]: the built-in bake shaders (`bake_areas`, `bake_radiosity`) and `bake3d`.
 //! - [`lights`]: the built-in lights and `ambient()` / `diffuse()`.
 //! - [`shadow`]: ray-traced shadows through a BVH of micropolygon triangles.
+//! - [`trace`], [`gather`]: reflection rays and the ray-traced `occlusion` / `indirectdiffuse`.
 //! - [`render`]: [`render_file`], running each frame.
 //!
 //! ```no_run
@@ -26,6 +27,7 @@ pub mod beauty;
 pub mod dice;
 pub mod display;
 pub mod error;
+pub mod gather;
 pub mod geometry;
 pub mod hider;
 pub mod lights;

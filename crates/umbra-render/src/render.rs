@@ -30,7 +30,7 @@ use crate::shade::{texture_lookup, Cloud, ShadeEnv};
 use crate::shaders::{self, bake::BakeSink, Diagnostics, SurfaceShader};
 use crate::shadow::ShadowBvh;
 use crate::state::SceneBuilder;
-use crate::trace::TraceBvh;
+use crate::trace::{TraceBvh, DIFFUSE, SPECULAR, TWO_SIDED};
 
 /// A progress callback: `(phase, done, total)`, called from any thread.
 pub type Progress = Arc<dyn Fn(&str, usize, usize) + Send + Sync>;
@@ -254,6 +254,11 @@ pub fn render_scene(
             .iter()
             .any(|&i| lights.get(i).and_then(|l| l.as_ref()).is_some_and(|l| l.shadows))
     });
+    // Indirect-diffuse rays light their hits directly, with shadows.
+    let needs_shadows = needs_shadows
+        || (shaders.iter().flatten().any(|s| {
+            matches!(s.as_ref(), SurfaceShader::RayTraced(r) if r.kind == shaders::RayTracedKind::IndirectDiffuse)
+        }) && lights.iter().flatten().any(|l| l.shadows));
     let bvh = if needs_shadows {
         let casters = scene
             .prims
@@ -407,22 +412,55 @@ fn image_pass(
     textures: &HashMap<String, Arc<Image>>,
     diag: &mut Diagnostics,
 ) -> Result<ImageReport, RenderError> {
-    let any_mirror = shaders
-        .iter()
-        .flatten()
-        .any(|s| matches!(s.as_ref(), SurfaceShader::Mirror(_)));
-    let trace = if any_mirror {
+    let rays = |s: &SurfaceShader| match s {
+        SurfaceShader::Mirror(_) => SPECULAR,
+        SurfaceShader::RayTraced(_) => DIFFUSE,
+        _ => 0,
+    };
+    let wanted = shaders.iter().flatten().fold(0u8, |m, s| m | rays(s));
+    let trace = if wanted != 0 {
         let tris = scene
             .prims
             .iter()
             .zip(grids)
             .enumerate()
-            .filter(|(_, (p, _))| p.attrs.visibility_trace)
-            .flat_map(|(i, (_, g))| g.iter().flat_map(move |g| g.triangles().map(move |t| (i, t))));
+            .zip(pieces)
+            .filter_map(|((i, (p, g)), pcs)| {
+                let a = &p.attrs;
+                let mut flags = 0u8;
+                if a.visibility_specular {
+                    flags |= SPECULAR;
+                }
+                if a.visibility_diffuse {
+                    flags |= DIFFUSE;
+                }
+                flags &= wanted;
+                if a.sides != 1 {
+                    flags |= TWO_SIDED;
+                }
+                let flip = (glam::Mat3::from_mat4(p.to_world).determinant() < 0.0) != a.inside_out;
+                (flags & (SPECULAR | DIFFUSE) != 0).then_some((i, flags, flip, p.to_world, pcs, g))
+            })
+            .flat_map(|(i, flags, flip, m, pcs, g)| {
+                pcs.iter().zip(g).flat_map(move |(pc, g)| {
+                    let tris: Box<dyn Iterator<Item = [Vec3; 3]>> = match flat_quad(pc, m) {
+                        Some(q) => Box::new(q.into_iter()),
+                        None => Box::new(g.triangles()),
+                    };
+                    tris.map(move |t| (i, flags, if flip { [t[0], t[2], t[1]] } else { t }))
+                })
+            });
         TraceBvh::build(tris)
     } else {
         None
     };
+    if wanted & DIFFUSE != 0 && trace.as_ref().is_none_or(|t| !t.has(DIFFUSE)) {
+        diag.once(
+            "no-diffuse-rays",
+            "warning: ray-traced occlusion/indirectdiffuse: no object is visible to diffuse rays \
+             (Attribute \"visibility\" \"trace\" 1 or \"diffuse\" 1); nothing is hit",
+        );
+    }
     // Point clouds and environment maps, each loaded once for the frame.
     let mut clouds: HashMap<String, Arc<Cloud>> = HashMap::new();
     let mut envmaps: HashMap<String, Arc<EnvironmentMap>> = HashMap::new();
@@ -460,7 +498,6 @@ fn image_pass(
         lights,
         shadows,
         trace: trace.as_ref(),
-        trace_bias: 1e-4,
         textures,
         clouds: &clouds,
         envmaps: &envmaps,
@@ -490,6 +527,26 @@ fn image_pass(
         progress,
         diag,
     )
+}
+
+/// The two triangles of a planar bilinear piece in world space (wound as the grid's), which
+/// ray tracing uses instead of its micropolygons; `None` for other pieces.
+fn flat_quad(piece: &Piece, to_world: glam::Mat4) -> Option<[[Vec3; 3]; 2]> {
+    let crate::geometry::Surface::Bilinear(c) = &piece.surf else {
+        return None;
+    };
+    let w = c.map(|p| to_world.transform_point3(p));
+    let n = (w[1] - w[0]).cross(w[3] - w[0]) + (w[3] - w[0]).cross(w[2] - w[0]);
+    let size = (w[3] - w[0]).length().max((w[2] - w[1]).length());
+    let nl = n.length();
+    if !(nl > 0.0 && size.is_finite()) {
+        return None;
+    }
+    let off = (w[0] - w[1])
+        .dot(n / nl)
+        .abs()
+        .max((w[0] - w[2]).dot(n / nl).abs());
+    (off <= 1e-6 * size).then_some([[w[0], w[1], w[3]], [w[0], w[3], w[2]]])
 }
 
 /// Reads the point cloud at `path` (named `name` in the shader) and builds its octree, and its

@@ -226,8 +226,15 @@ pub struct Attributes {
     pub raster_orient: bool,
     /// `Attribute "visibility" "transmission"` is `"opaque"` (or non-zero).
     pub transmission_opaque: bool,
-    /// `Attribute "visibility" "trace"`.
-    pub visibility_trace: bool,
+    /// `Attribute "visibility" "specular"` (or the older `"trace"`, which sets both): visible to
+    /// reflection rays (`mirror`).
+    pub visibility_specular: bool,
+    /// `Attribute "visibility" "diffuse"` (or `"trace"`): visible to the rays of the ray-traced
+    /// `occlusion` and `indirectdiffuse` shaders.
+    pub visibility_diffuse: bool,
+    /// `Attribute "trace" "bias"` (PRMan's default 0.01): rays leaving this surface ignore hits
+    /// closer than this (world-space distance along the ray).
+    pub trace_bias: f32,
     /// `ShadingRate`.
     pub shading_rate: f32,
     /// `ShadingInterpolation "smooth"`.
@@ -249,7 +256,9 @@ impl Default for Attributes {
             cull_backfacing: true,
             raster_orient: true,
             transmission_opaque: false,
-            visibility_trace: false,
+            visibility_specular: false,
+            visibility_diffuse: false,
+            trace_bias: 0.01,
             shading_rate: 1.0,
             smooth: false,
             basis: (Basis::bezier(), Basis::bezier()),

@@ -1,7 +1,8 @@
 //! Shading at grid vertices for images: each vertex of a visible grid gets `Ci`, `Oi` and the
 //! AOVs the displays ask for, from the primitive's built-in surface shader
 //! ([`crate::shaders::surface`]), its lights ([`crate::lights`]), ray-traced shadows and
-//! reflections, and the engine's point-based occlusion.
+//! reflections, the engine's point-based occlusion and colour bleeding, and the ray-traced
+//! occlusion and indirect diffuse of [`crate::gather`].
 
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -13,13 +14,14 @@ use umbra_image::Image;
 use umbra_rib::{Declaration, ParamType};
 
 use crate::dice::Vertex;
+use crate::gather::gather;
 use crate::hider::hash;
 use crate::lights::{ambient_diffuse, LightInst};
 use crate::scene::{Projection, Scene};
 use crate::shaders::surface::{defaultsurface, faceforward, reflect};
-use crate::shaders::{BleedingKind, SurfaceShader};
+use crate::shaders::{BleedingKind, RayTracedKind, SurfaceShader};
 use crate::shadow::ShadowBvh;
-use crate::trace::TraceBvh;
+use crate::trace::{TraceBvh, TraceHit};
 
 /// Floats per vertex before the AOVs: `Ci` and `Oi`.
 pub const BASE: usize = 6;
@@ -114,8 +116,6 @@ pub struct ShadeEnv<'a> {
     pub shadows: Option<&'a ShadowBvh>,
     /// Reflection-ray targets.
     pub trace: Option<&'a TraceBvh>,
-    /// `Attribute "trace" "bias"` is not kept per primitive; reflection rays start this far out.
-    pub trace_bias: f32,
     /// Textures by file name.
     pub textures: &'a HashMap<String, Arc<Image>>,
     /// Point clouds by shader file name.
@@ -255,7 +255,7 @@ fn shade_point(
                 Vec3::ZERO
             } else {
                 let r = reflect(i.normalize_or_zero(), nf).normalize_or_zero();
-                os * *kr * trace_colour(env, scene, v.p, r)
+                os * *kr * trace_colour(env, scene, v.p, r, attrs.trace_bias)
             }
         }
         Some(SurfaceShader::PointBasedOcclusion(pb)) => {
@@ -276,6 +276,15 @@ fn shade_point(
             };
             out.occ = occ;
             (1.0 - occ) * os
+        }
+        Some(SurfaceShader::RayTraced(rt)) => {
+            let ns = if attrs.sides == 2 || depth > 0 { nf } else { nn };
+            let g = gather(env, scene, prim, rt, v.p, ns, v.radius, seed);
+            out.occ = g.occlusion;
+            match rt.kind {
+                RayTracedKind::Occlusion => (1.0 - g.occlusion) * os,
+                RayTracedKind::IndirectDiffuse => os * cs * g.irradiance,
+            }
         }
         Some(SurfaceShader::PointBasedBleeding(pb)) => {
             let cloud = env.clouds.get(&pb.filename);
@@ -305,18 +314,22 @@ fn shade_point(
     out
 }
 
-/// The colour seen along a reflection ray from `p` in direction `r` (black when nothing is hit).
-fn trace_colour(env: &ShadeEnv, scene: &Scene, p: Vec3, r: Vec3) -> Vec3 {
+/// The colour seen along a reflection ray from `p` in direction `r` (black when nothing is hit),
+/// leaving from a surface with trace bias `bias`.
+fn trace_colour(env: &ShadeEnv, scene: &Scene, p: Vec3, r: Vec3, bias: f32) -> Vec3 {
     let Some(bvh) = env.trace else { return Vec3::ZERO };
-    let Some(h) = bvh.closest(p, r, env.trace_bias) else {
-        return Vec3::ZERO;
-    };
-    let Some(prim) = scene.prims.get(h.prim) else {
-        return Vec3::ZERO;
-    };
-    let a = &prim.attrs;
+    match bvh.closest(p, r, bias) {
+        Some(h) => shade_hit(env, scene, &h, r),
+        None => Vec3::ZERO,
+    }
+}
+
+/// The shading vertex of a ray hit: the primitive's colour and opacity, the geometric normal
+/// turned against the ray.
+fn hit_vertex(scene: &Scene, h: &TraceHit, r: Vec3) -> Option<Vertex> {
+    let a = &scene.prims.get(h.prim)?.attrs;
     let ng = faceforward(h.ng, r);
-    let v = Vertex {
+    Some(Vertex {
         p: h.p,
         n: ng,
         ng,
@@ -324,6 +337,13 @@ fn trace_colour(env: &ShadeEnv, scene: &Scene, p: Vec3, r: Vec3) -> Vec3 {
         os: a.opacity,
         st: Vec2::ZERO,
         radius: 0.0,
+    })
+}
+
+/// The colour of hit `h` seen along `r`, from its own shader at ray depth 1.
+pub(crate) fn shade_hit(env: &ShadeEnv, scene: &Scene, h: &TraceHit, r: Vec3) -> Vec3 {
+    let Some(v) = hit_vertex(scene, h, r) else {
+        return Vec3::ZERO;
     };
     let s = env.shaders.get(h.prim).cloned().flatten();
     let mut scratch = scratch_for(s.as_deref());
@@ -341,6 +361,16 @@ fn trace_colour(env: &ShadeEnv, scene: &Scene, p: Vec3, r: Vec3) -> Vec3 {
     .ci
 }
 
+/// `Os·Cs·(ambient() + diffuse(Nf))` at hit `h` from its primitive's lights (with shadows).
+pub(crate) fn direct_matte(env: &ShadeEnv, scene: &Scene, h: &TraceHit, r: Vec3) -> Vec3 {
+    let Some(v) = hit_vertex(scene, h, r) else {
+        return Vec3::ZERO;
+    };
+    let occluded = |p: Vec3, lp: Vec3| env.shadows.is_some_and(|b| b.occluded(p, lp));
+    let (amb, diff) = ambient_diffuse(&lights_of(env, scene, h.prim), v.p, v.n, &occluded);
+    v.os * v.cs * (amb + diff)
+}
+
 fn scratch_for(shader: Option<&SurfaceShader>) -> Option<Scratch> {
     match shader {
         Some(SurfaceShader::PointBasedOcclusion(p)) => Some(Scratch::new(&p.settings)),
@@ -349,13 +379,16 @@ fn scratch_for(shader: Option<&SurfaceShader>) -> Option<Scratch> {
     }
 }
 
-/// Shades the vertices of one grid of primitive `prim`: `BASE + Σ aov floats` per vertex.
+/// Shades the vertices of one grid of primitive `prim` that `needed` marks (all when it is
+/// shorter): `BASE + Σ aov floats` per vertex, zeros for the others.
+#[allow(clippy::too_many_arguments)]
 pub fn shade_vertices(
     env: &ShadeEnv,
     scene: &Scene,
     prim: usize,
     shader: Option<&SurfaceShader>,
     verts: &[Vertex],
+    needed: &[bool],
     aovs: &[Aov],
     grid_seed: usize,
 ) -> Vec<f32> {
@@ -364,7 +397,23 @@ pub fn shade_vertices(
     let chunks: Vec<Vec<f32>> = verts
         .par_chunks(256)
         .enumerate()
-        .map(|(c, vs)| shade_chunk(env, scene, prim, shader, vs, c * 256, aovs, grid_seed, stride))
+        .map(|(c, vs)| {
+            let need = needed
+                .get(c * 256..(c * 256 + vs.len()).min(needed.len()))
+                .unwrap_or(&[]);
+            shade_chunk(
+                env,
+                scene,
+                prim,
+                shader,
+                vs,
+                need,
+                c * 256,
+                aovs,
+                grid_seed,
+                stride,
+            )
+        })
         .collect();
     chunks.concat()
 }
@@ -377,6 +426,7 @@ fn shade_chunk(
     prim: usize,
     shader: Option<&SurfaceShader>,
     verts: &[Vertex],
+    needed: &[bool],
     first: usize,
     aovs: &[Aov],
     grid_seed: usize,
@@ -388,6 +438,10 @@ fn shade_chunk(
     let forward = cam.camera_to_world.transform_vector3(Vec3::Z);
     let mut scratch = scratch_for(shader);
     for (k, v) in verts.iter().enumerate() {
+        if needed.len() == verts.len() && !needed[k] {
+            out.extend(std::iter::repeat_n(0.0, stride));
+            continue;
+        }
         let k = k + first;
         let i = match cam.projection {
             Projection::Perspective { .. } => v.p - eye,

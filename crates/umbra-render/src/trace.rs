@@ -1,6 +1,10 @@
-//! Ray tracing for reflections (`mirror`): a compressed-wide BVH (obvhs) over the micropolygon
-//! triangles of the objects with `Attribute "visibility" "trace" 1`, built once per frame;
-//! rays find the closest hit and the primitive it belongs to.
+//! Ray tracing for reflections (`mirror`) and the ray-traced `occlusion` / `indirectdiffuse`
+//! shaders: a compressed-wide BVH (obvhs) over the micropolygon triangles of the objects visible
+//! to some ray type (`Attribute "visibility"`: `"specular"` for reflection rays, `"diffuse"` for
+//! occlusion and indirect-diffuse rays, `"trace"` for both), built once per frame. Each triangle
+//! keeps its primitive, the ray types that see it and whether it is two-sided; triangles are
+//! wound so that their normal is the oriented (`Orientation`, handedness) surface normal, so
+//! `hitsides` can tell the front of a one-sided surface from its back.
 
 use std::time::Duration;
 
@@ -20,10 +24,41 @@ pub struct TraceHit {
     pub t: f32,
     /// Hit position.
     pub p: Vec3,
-    /// Unit geometric normal of the triangle (as wound, not oriented).
+    /// Unit geometric normal of the triangle (oriented: the surface's front side).
     pub ng: Vec3,
     /// Primitive index.
     pub prim: usize,
+}
+
+/// Triangle flag: visible to reflection rays.
+pub const SPECULAR: u8 = 1;
+/// Triangle flag: visible to occlusion and indirect-diffuse rays.
+pub const DIFFUSE: u8 = 2;
+/// Triangle flag: two-sided (`Sides 2`): `hitsides` does not apply.
+pub const TWO_SIDED: u8 = 4;
+
+/// Which sides of one-sided surfaces a ray may hit (PRMan's `"hitsides"`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RaySides {
+    /// The front (the ray arrives against the oriented normal).
+    Front,
+    /// The back.
+    Back,
+    /// Either.
+    Both,
+}
+
+/// One ray query: which triangles count and where the ray may hit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RayQuery {
+    /// Flags a triangle must have one of ([`SPECULAR`], [`DIFFUSE`]).
+    pub mask: u8,
+    /// Sides of one-sided triangles that count.
+    pub sides: RaySides,
+    /// Hits closer than this are ignored (the trace bias).
+    pub tmin: f32,
+    /// Hits beyond this are ignored (`maxdist`).
+    pub tmax: f32,
 }
 
 /// The ray-traceable triangles of a frame.
@@ -31,6 +66,7 @@ pub struct TraceBvh {
     bvh: CwBvh,
     tris: Vec<Triangle>,
     prims: Vec<u32>,
+    flags: Vec<u8>,
     magnitude: f32,
 }
 
@@ -43,18 +79,20 @@ impl std::fmt::Debug for TraceBvh {
 }
 
 impl TraceBvh {
-    /// Builds the BVH over `(primitive, triangle)` pairs (degenerate ones dropped); `None` when
-    /// there are none.
-    pub fn build(tris: impl Iterator<Item = (usize, [Vec3; 3])>) -> Option<TraceBvh> {
+    /// Builds the BVH over `(primitive, flags, triangle)` triples (degenerate ones dropped,
+    /// triangles wound with the oriented normal); `None` when there are none.
+    pub fn build(tris: impl Iterator<Item = (usize, u8, [Vec3; 3])>) -> Option<TraceBvh> {
         let mut magnitude = 0.0f32;
         let mut prims = Vec::new();
+        let mut flags = Vec::new();
         let mut out = Vec::new();
-        for (prim, t) in tris {
+        for (prim, f, t) in tris {
             if (t[1] - t[0]).cross(t[2] - t[0]).length_squared() > 0.0 && t.iter().all(|v| v.is_finite()) {
                 for v in &t {
                     magnitude = magnitude.max(v.abs().max_element());
                 }
                 prims.push(prim as u32);
+                flags.push(f);
                 out.push(Triangle {
                     v0: t[0].into(),
                     v1: t[1].into(),
@@ -71,6 +109,7 @@ impl TraceBvh {
             bvh,
             tris: out,
             prims,
+            flags,
             magnitude,
         })
     }
@@ -80,38 +119,74 @@ impl TraceBvh {
         self.tris.len()
     }
 
+    /// Whether some triangle has one of `flags`.
+    pub fn has(&self, flags: u8) -> bool {
+        self.flags.iter().any(|f| f & flags != 0)
+    }
+
     /// Whether there are none.
     pub fn is_empty(&self) -> bool {
         self.tris.is_empty()
     }
 
-    /// The closest hit along the unit direction `dir` from `origin`, beyond `bias` (and a small
-    /// epsilon relative to the scene's size).
+    /// The closest hit of a reflection ray along the unit direction `dir` from `origin`, beyond
+    /// `bias` (and a small epsilon relative to the scene's size), on any side.
     pub fn closest(&self, origin: Vec3, dir: Vec3, bias: f32) -> Option<TraceHit> {
-        if !(origin.is_finite() && dir.is_finite()) || dir == Vec3::ZERO {
+        let q = RayQuery {
+            mask: SPECULAR,
+            sides: RaySides::Both,
+            tmin: bias,
+            tmax: f32::INFINITY,
+        };
+        self.closest_with(origin, dir, &q)
+    }
+
+    /// The ray of a query, or `None` when it cannot hit anything.
+    fn ray(&self, origin: Vec3, dir: Vec3, q: &RayQuery) -> Option<Ray> {
+        if !(origin.is_finite() && dir.is_finite()) || dir == Vec3::ZERO || q.tmax.is_nan() {
             return None;
         }
-        let eps = (1e-5 * self.magnitude.max(origin.abs().max_element()).max(1e-3)).max(bias);
-        let ray = Ray::new(Vec3A::from(origin), Vec3A::from(dir), eps, f32::INFINITY);
+        let eps = (1e-5 * self.magnitude.max(origin.abs().max_element()).max(1e-3)).max(q.tmin);
+        (eps < q.tmax).then(|| Ray::new(Vec3A::from(origin), Vec3A::from(dir), eps, q.tmax))
+    }
+
+    /// The hit distance of ray `r` on BVH primitive `id` when the query accepts it, else ∞.
+    #[inline]
+    fn intersect(&self, r: &Ray, id: usize, q: &RayQuery) -> f32 {
+        let Some(i) = self.bvh.primitive_indices.get(id).map(|&i| i as usize) else {
+            return f32::INFINITY;
+        };
+        let (Some(tri), Some(&f)) = (self.tris.get(i), self.flags.get(i)) else {
+            return f32::INFINITY;
+        };
+        if f & q.mask == 0 {
+            return f32::INFINITY;
+        }
+        let t = tri.intersect(r);
+        if !(t > r.tmin && t < r.tmax) {
+            return f32::INFINITY;
+        }
+        if f & TWO_SIDED == 0 && q.sides != RaySides::Both {
+            let facing = (tri.v1 - tri.v0).cross(tri.v2 - tri.v0).dot(r.direction);
+            let front = facing < 0.0;
+            if front != (q.sides == RaySides::Front) {
+                return f32::INFINITY;
+            }
+        }
+        t
+    }
+
+    /// The closest hit along the unit direction `dir` from `origin` that query `q` accepts.
+    pub fn closest_with(&self, origin: Vec3, dir: Vec3, q: &RayQuery) -> Option<TraceHit> {
+        let ray = self.ray(origin, dir, q)?;
         let mut hit = RayHit::none();
-        let tris = &self.tris;
-        let ids = &self.bvh.primitive_indices;
-        let found = self.bvh.ray_traverse(ray, &mut hit, |r, id| {
-            ids.get(id)
-                .and_then(|&i| tris.get(i as usize))
-                .map_or(f32::INFINITY, |t| {
-                    let t = t.intersect(r);
-                    if t > r.tmin && t < r.tmax {
-                        t
-                    } else {
-                        f32::INFINITY
-                    }
-                })
-        });
+        let found = self
+            .bvh
+            .ray_traverse(ray, &mut hit, |r, id| self.intersect(r, id, q));
         if !found {
             return None;
         }
-        let i = *ids.get(hit.primitive_id as usize)? as usize;
+        let i = *self.bvh.primitive_indices.get(hit.primitive_id as usize)? as usize;
         let tri = self.tris.get(i)?;
         let ng = Vec3::from(tri.compute_normal()).normalize_or_zero();
         Some(TraceHit {
@@ -120,5 +195,13 @@ impl TraceBvh {
             ng,
             prim: *self.prims.get(i)? as usize,
         })
+    }
+
+    /// Whether the ray along the unit direction `dir` from `origin` hits anything `q` accepts.
+    pub fn any_hit(&self, origin: Vec3, dir: Vec3, q: &RayQuery) -> bool {
+        match self.ray(origin, dir, q) {
+            Some(ray) => !self.bvh.ray_traverse_miss(ray, |r, id| self.intersect(r, id, q)),
+            None => false,
+        }
     }
 }

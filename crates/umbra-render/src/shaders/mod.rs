@@ -3,6 +3,7 @@
 //! parameters are reported once per shader and name.
 
 pub mod bake;
+pub mod raytraced;
 pub mod surface;
 
 use std::collections::HashSet;
@@ -11,6 +12,7 @@ use umbra_rib::ParamList;
 
 use crate::scene::ShaderRef;
 pub use bake::{BakeAreas, BakeRadiosity};
+pub use raytraced::{RayTraced, RayTracedKind};
 pub use surface::{BleedingKind, Plastic, PointBasedBleeding, PointBasedOcclusion};
 
 /// Warnings reported once each.
@@ -51,6 +53,8 @@ pub enum SurfaceShader {
     PointBasedOcclusion(PointBasedOcclusion),
     /// `pointbasedcolorbleeding` and `pointbasedenvcolor`.
     PointBasedBleeding(PointBasedBleeding),
+    /// The ray-traced `occlusion` and `indirectdiffuse`.
+    RayTraced(RayTraced),
     /// A shader that cannot run: the message says why (a render using it fails with it).
     Unavailable(String),
     /// Any other shader name: not built in, rendered as `defaultsurface` (reported once).
@@ -149,10 +153,18 @@ pub fn resolve(s: &ShaderRef, diag: &mut Diagnostics) -> SurfaceShader {
                 Err(e) => SurfaceShader::Unavailable(format!("{}: shader \"{}\": {e}", s.loc, s.name)),
             }
         }
-        "occlusion" | "indirectdiffuse" => SurfaceShader::Unavailable(format!(
-            "{}: shader \"{}\": the ray-traced occlusion()/indirectdiffuse() shaders are not yet available",
-            s.loc, s.name
-        )),
+        "occlusion" | "indirectdiffuse" => {
+            check_params(s, RayTraced::PARAMS, diag);
+            let kind = if s.name == "occlusion" {
+                RayTracedKind::Occlusion
+            } else {
+                RayTracedKind::IndirectDiffuse
+            };
+            match RayTraced::from_params(kind, &s.params) {
+                Ok(r) => SurfaceShader::RayTraced(r),
+                Err(e) => SurfaceShader::Unavailable(format!("{}: shader \"{}\": {e}", s.loc, s.name)),
+            }
+        }
         other => {
             diag.once(
                 format!("unknown-shader:{other}"),

@@ -207,7 +207,19 @@ impl RibTarget for SceneBuilder {
                         None => num.unwrap_or(false),
                     }
                 }
-                ("visibility", "trace") => a.visibility_trace = num.unwrap_or(false),
+                ("visibility", "trace") => {
+                    a.visibility_specular = num.unwrap_or(false);
+                    a.visibility_diffuse = a.visibility_specular;
+                }
+                ("visibility", "specular") => a.visibility_specular = num.unwrap_or(false),
+                ("visibility", "diffuse") => a.visibility_diffuse = num.unwrap_or(false),
+                ("trace", "bias") => {
+                    if let ParamValue::Floats(v) = &p.values {
+                        if let Some(&b) = v.first().filter(|b| b.is_finite() && **b >= 0.0) {
+                            a.trace_bias = b;
+                        }
+                    }
+                }
                 _ => {}
             }
         }
