@@ -175,4 +175,39 @@ fn cornell_colour_bleeding_image() {
     eprintln!("floor by the red wall {left}, by the blue wall {right}");
     assert!(left.x > 1.5 * left.z && left.x > 0.01, "{left}");
     assert!(right.z > 1.5 * right.x && right.z > 0.01, "{right}");
+
+    // Under the spheres it is darker with sortbleeding 1 (contributions occlude each other)
+    // than with 0 (summed: the bright box behind a sphere leaks through it).
+    let text = std::fs::read_to_string(seed("cornell_colorbleeding.rib")).unwrap();
+    assert!(text.contains("\"sortbleeding\" 1"));
+    let unsorted = dir.path().join("unsorted.rib");
+    std::fs::write(&unsorted, text.replace("\"sortbleeding\" 1", "\"sortbleeding\" 0")).unwrap();
+    let t = std::time::Instant::now();
+    let rep = render_file(&unsorted, &s).unwrap();
+    assert!(rep.parse.errors.is_empty(), "{}", rep.parse);
+    eprintln!("cornell sortbleeding 0, 100×100: {:.2} s", t.elapsed().as_secs_f64());
+    let im0 = read_image(dir.path().join("cornell_b.tif")).unwrap();
+    let lum = |im: &Image, p: Vec3| {
+        let r = cam.camera_to_raster(cam.to_camera(p)).unwrap();
+        let (cx, cy) = (r.0 as usize, r.1 as usize);
+        let mut s = 0.0;
+        for y in cy - 1..=cy + 1 {
+            for x in cx - 1..=cx + 1 {
+                let px = im.pixel(x, y);
+                s += px[0] + px[1] + px[2];
+            }
+        }
+        s / 27.0
+    };
+    // On the floor just in front of each sphere's contact point (the sphere hides the point
+    // itself from the camera): the matte sphere at (0.3, −0.69, −0.3), the mirror one at
+    // (−0.3, −0.69, 0.3).
+    for (name, p) in [
+        ("matte sphere", Vec3::new(0.3, -1.0, -0.45)),
+        ("mirror sphere", Vec3::new(-0.3, -1.0, 0.15)),
+    ] {
+        let (sorted, summed) = (lum(&im, p), lum(&im0, p));
+        eprintln!("under the {name}: {sorted} with sortbleeding 1, {summed} with 0");
+        assert!(sorted < 0.9 * summed, "under the {name}: {sorted} (sorted) vs {summed}");
+    }
 }
