@@ -1,6 +1,8 @@
-//! `umbra render`: the seed's simple bake and occlusion passes write the images they name, a
-//! malformed RIB is reported as `file:line:col: message` with exit status 1, and frame times
-//! are printed.
+//! `umbra render`, run from a temporary directory: every seed RIB runs (the simple bake, then
+//! occlusion and environment colour, the environment map pointed at an EXR; the Cornell
+//! radiosity bake, then colour bleeding) and writes the images it names, relative file names
+//! are read from the current directory, a malformed RIB is reported as `file:line:col:
+//! message` with exit status 1, and frame times are printed.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -136,4 +138,66 @@ fn tex_environment_maps_are_named_in_the_error() {
         "{}",
         text(&o)
     );
+}
+
+/// Runs `umbra render -progress 0 -res w h rib` in `dir` and asserts success.
+fn render_ok(dir: &Path, rib: &str, res: (u32, u32)) -> String {
+    let (w, h) = (res.0.to_string(), res.1.to_string());
+    let o = umbra(&["render", "-progress", "0", "-res", &w, &h, rib], dir);
+    assert!(o.status.success(), "{}", text(&o));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Mean and standard deviation of the RGB values of the covered pixels.
+fn stats(im: &umbra_image::Image) -> (f64, f64) {
+    let mut v = Vec::new();
+    for px in im.data.chunks_exact(im.channels) {
+        if px[3] > 0.5 {
+            v.push((px[0] + px[1] + px[2]) as f64 / 3.0);
+        }
+    }
+    let n = v.len().max(1) as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
+    (mean, var.sqrt())
+}
+
+#[test]
+fn simple_envcolor_with_an_exr_environment_map() {
+    let dir = tempfile::tempdir().unwrap();
+    render_ok(dir.path(), &seed("simple_bake_areas.rib"), (80, 60));
+    // The seed names PRMan's rosette_hdr.tex; point it at a lat-long EXR, by a name relative to
+    // the current directory (where the cloud is read from too).
+    let text = std::fs::read_to_string(seed("simple_envcolor.rib")).unwrap();
+    assert!(text.contains("\"rosette_hdr.tex\""));
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/envmaps/studio.exr"),
+        dir.path().join("studio.exr"),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.path().join("env.rib"),
+        text.replace("\"rosette_hdr.tex\"", "\"studio.exr\""),
+    )
+    .unwrap();
+    let out = render_ok(dir.path(), "env.rib", (80, 60));
+    assert!(out.contains("wrote simple_c.tif (80×60, 4 channels)"), "{out}");
+    let im = umbra_image::read_image(dir.path().join("simple_c.tif")).unwrap();
+    let (mean, sd) = stats(&im);
+    eprintln!("simple envcolor: mean {mean:.3}, standard deviation {sd:.3}");
+    assert!(mean > 0.05, "black image: mean {mean}");
+    assert!(sd > 0.02, "flat image: standard deviation {sd}");
+}
+
+#[test]
+fn cornell_bake_then_colour_bleeding() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = render_ok(dir.path(), &seed("cornell_bake_radiosity.rib"), (100, 100));
+    assert!(out.contains("wrote cornell_radio.ptc"), "{out}");
+    let out = render_ok(dir.path(), &seed("cornell_colorbleeding.rib"), (100, 100));
+    assert!(out.contains("wrote cornell_b.tif (100×100, 4 channels)"), "{out}");
+    let im = umbra_image::read_image(dir.path().join("cornell_b.tif")).unwrap();
+    let (mean, sd) = stats(&im);
+    eprintln!("cornell colour bleeding: mean {mean:.3}, standard deviation {sd:.3}");
+    assert!(mean > 0.02 && sd > 0.01, "mean {mean}, standard deviation {sd}");
 }

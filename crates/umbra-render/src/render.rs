@@ -38,8 +38,10 @@ pub type Progress = Arc<dyn Fn(&str, usize, usize) + Send + Sync>;
 /// How to render.
 #[derive(Clone)]
 pub struct RenderSettings {
-    /// Directory that relative output names are resolved against, and relative point-cloud
-    /// names read from (`None`: the current one).
+    /// Directory that relative file names are resolved against (`None`: the current one, as
+    /// PRMan does): outputs (`Display` images, `bake3d` point clouds) are written there and
+    /// inputs (point clouds, environment maps, textures) read from there, so that a bake pass
+    /// and the beauty pass that reads its cloud agree ([`input_path`]).
     pub output_dir: Option<PathBuf>,
     /// Most micropolygons in one frame (a clear error beyond).
     pub max_micropolygons: usize,
@@ -274,7 +276,7 @@ pub fn render_scene(
     for s in shaders.iter().flatten().filter(|_| any_bake || any_image) {
         if let SurfaceShader::BakeRadiosity(b) = s.as_ref() {
             if !b.texfile.is_empty() && !textures.contains_key(&b.texfile) {
-                let im = umbra_image::read_image(&b.texfile)
+                let im = umbra_image::read_image(input_path(settings, &b.texfile))
                     .map_err(|e| RenderError::Texture(format!("texture \"{}\": {e}", b.texfile)))?;
                 textures.insert(b.texfile.clone(), Arc::new(im));
             }
@@ -464,10 +466,7 @@ fn image_pass(
     // Point clouds and environment maps, each loaded once for the frame.
     let mut clouds: HashMap<String, Arc<Cloud>> = HashMap::new();
     let mut envmaps: HashMap<String, Arc<EnvironmentMap>> = HashMap::new();
-    let resolve = |name: &str| match &settings.output_dir {
-        Some(d) if Path::new(name).is_relative() => d.join(name),
-        _ => PathBuf::from(name),
-    };
+    let resolve = |name: &str| input_path(settings, name);
     for s in shaders.iter().flatten() {
         let (file, need_rad, envmap) = match s.as_ref() {
             SurfaceShader::PointBasedOcclusion(pb) => (&pb.filename, None, ""),
@@ -527,6 +526,16 @@ fn image_pass(
         progress,
         diag,
     )
+}
+
+/// Where an input file named `name` in the RIB (a point cloud, an environment map, a texture)
+/// is read from: relative names relative to [`RenderSettings::output_dir`] when it is set, else
+/// (as PRMan does with its default search path ".") relative to the current directory.
+pub fn input_path(settings: &RenderSettings, name: &str) -> PathBuf {
+    match &settings.output_dir {
+        Some(d) if Path::new(name).is_relative() => d.join(name),
+        _ => PathBuf::from(name),
+    }
 }
 
 /// The two triangles of a planar bilinear piece in world space (wound as the grid's), which

@@ -181,11 +181,18 @@ fn cornell_colour_bleeding_image() {
     let text = std::fs::read_to_string(seed("cornell_colorbleeding.rib")).unwrap();
     assert!(text.contains("\"sortbleeding\" 1"));
     let unsorted = dir.path().join("unsorted.rib");
-    std::fs::write(&unsorted, text.replace("\"sortbleeding\" 1", "\"sortbleeding\" 0")).unwrap();
+    std::fs::write(
+        &unsorted,
+        text.replace("\"sortbleeding\" 1", "\"sortbleeding\" 0"),
+    )
+    .unwrap();
     let t = std::time::Instant::now();
     let rep = render_file(&unsorted, &s).unwrap();
     assert!(rep.parse.errors.is_empty(), "{}", rep.parse);
-    eprintln!("cornell sortbleeding 0, 100×100: {:.2} s", t.elapsed().as_secs_f64());
+    eprintln!(
+        "cornell sortbleeding 0, 100×100: {:.2} s",
+        t.elapsed().as_secs_f64()
+    );
     let im0 = read_image(dir.path().join("cornell_b.tif")).unwrap();
     let lum = |im: &Image, p: Vec3| {
         let r = cam.camera_to_raster(cam.to_camera(p)).unwrap();
@@ -208,6 +215,9 @@ fn cornell_colour_bleeding_image() {
     ] {
         let (sorted, summed) = (lum(&im, p), lum(&im0, p));
         eprintln!("under the {name}: {sorted} with sortbleeding 1, {summed} with 0");
-        assert!(sorted < 0.9 * summed, "under the {name}: {sorted} (sorted) vs {summed}");
+        assert!(
+            sorted < 0.9 * summed,
+            "under the {name}: {sorted} (sorted) vs {summed}"
+        );
     }
 }

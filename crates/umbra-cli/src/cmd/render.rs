@@ -1,9 +1,10 @@
 //! `umbra render [-progress 0|1] [-res W H] FILE.rib...`: runs the frames of each RIB file. Bake
 //! passes write the point clouds their shaders name and every frame writes the images its
-//! `Display` requests name (relative to the current directory). Parser diagnostics are printed
-//! as `file:line:col: error|warning: message`; any parse error makes the exit status 1 (after
-//! the frames have run, as RenderMan carries on past a bad request). Each frame's time is
-//! printed. A progress bar shows on a terminal unless `-progress 0`.
+//! `Display` requests name, relative to the current directory, which is also where relative
+//! input names (point clouds, environment maps, textures) are read from, as in PRMan. Parser
+//! diagnostics are printed as `file:line:col: error|warning: message`; any parse error makes
+//! the exit status 1 (after the frames have run, as RenderMan carries on past a bad request).
+//! Each frame's time is printed. A progress bar shows on a terminal unless `-progress 0`.
 
 use std::sync::{Arc, Mutex};
 
@@ -102,10 +103,11 @@ pub fn run(args: &[String]) -> Result<()> {
             }
             let detail = f.image.as_ref().map_or(String::new(), |im| {
                 format!(
-                    " (dice {:.2} s, hide {:.2} s, shade {:.2} s for {} of {} grids, filter {:.2} s, write {:.2} s)",
+                    " (dice {:.2} s, hide {:.2} s, shade {:.2} s for {} vertices of {} of {} grids, filter {:.2} s, write {:.2} s)",
                     f.dice_seconds,
                     im.seconds[0],
                     im.seconds[1],
+                    im.vertices_shaded,
                     im.grids_shaded.0,
                     im.grids_shaded.1,
                     im.seconds[2],
