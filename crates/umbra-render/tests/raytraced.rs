@@ -152,20 +152,22 @@ fn bunny_point_based_occlusion_matches_ray_traced() {
     assert!(dark > 50, "{dark} dark pixels");
 }
 
-/// A white floor next to a huge emissive red wall: `indirectdiffuse` is `Cs·L·F` with the view
-/// factor F = ½ of an infinite perpendicular wall, and `occlusion` is ½.
+/// A white floor next to a huge emissive orange wall that faces it: `indirectdiffuse` is
+/// `Cs·L·F` with the view factor F = ½ of an infinite perpendicular wall, `occlusion` is ½;
+/// with the wall one-sided, `hitsides "back"` lets the rays through; the image is the same for
+/// one and two threads.
 #[test]
-fn indirect_diffuse_from_an_emissive_wall() {
+fn indirect_diffuse_and_occlusion_from_a_wall() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let text = |surface: &str, out: &str| {
+    let text = |surface: &str, sides: i32| {
         format!(
-            "FrameBegin 1\n Format 32 32 1\n PixelSamples 1 1\n ShadingRate 4\n Display \"{out}\" \"file\" \"rgba\"\n \
+            "FrameBegin 1\n Format 32 32 1\n PixelSamples 1 1\n ShadingRate 4\n Display \"w.tif\" \"file\" \"rgba\"\n \
              Projection \"orthographic\"\n ScreenWindow -0.1 0.1 -0.1 0.1\n Translate 0 0 5\n Rotate -90 1 0 0\n \
              WorldBegin\n Attribute \"visibility\" \"trace\" 1\n \
-             AttributeBegin\n Color [0.8 0.8 0.8]\n Surface \"{surface}\" \"samples\" 1024\n \
+             AttributeBegin\n Color [0.8 0.8 0.8]\n Surface {surface}\n \
              Polygon \"P\" [ -1 0 1  1 0 1  1 0 -1  -1 0 -1 ]\n AttributeEnd\n \
-             AttributeBegin\n Surface \"constant\"\n Color [1 0.5 0]\n \
+             AttributeBegin\n Sides {sides}\n Surface \"constant\"\n Color [1 0.5 0]\n \
              Polygon \"P\" [ 0.5 -1000 -1000  0.5 -1000 1000  0.5 1000 1000  0.5 1000 -1000 ]\n AttributeEnd\n \
              WorldEnd\nFrameEnd\n"
         )
@@ -174,22 +176,55 @@ fn indirect_diffuse_from_an_emissive_wall() {
         output_dir: Some(d.to_path_buf()),
         ..Default::default()
     };
-    for (shader, expect) in [
-        ("indirectdiffuse", [0.4, 0.2, 0.0]),
-        ("occlusion", [0.5, 0.5, 0.5]),
-    ] {
-        std::fs::write(d.join("w.rib"), text(shader, "w.tif")).unwrap();
+    let render = |rib: String| {
+        std::fs::write(d.join("w.rib"), rib).unwrap();
         let rep = render_file(d.join("w.rib"), &s).unwrap();
         assert!(rep.parse.errors.is_empty(), "{}", rep.parse);
         assert!(rep.warnings.is_empty(), "{:?}", rep.warnings);
-        let im = read_image(d.join("w.tif")).unwrap();
+        read_image(d.join("w.tif")).unwrap()
+    };
+    for (surface, sides, expect) in [
+        ("\"indirectdiffuse\" \"samples\" 1024", 2, [0.4, 0.2, 0.0]),
+        ("\"occlusion\" \"samples\" 1024", 2, [0.5, 0.5, 0.5]),
+        (
+            "\"occlusion\" \"samples\" 256 \"hitsides\" \"front\"",
+            1,
+            [0.5, 0.5, 0.5],
+        ),
+        (
+            "\"occlusion\" \"samples\" 256 \"hitsides\" \"back\"",
+            1,
+            [1.0, 1.0, 1.0],
+        ),
+        (
+            "\"occlusion\" \"samples\" 256 \"hitsides\" \"back\"",
+            2,
+            [0.5, 0.5, 0.5],
+        ),
+        (
+            "\"occlusion\" \"samples\" 256 \"maxdist\" 0.4",
+            2,
+            [1.0, 1.0, 1.0],
+        ),
+    ] {
+        let im = render(text(surface, sides));
         let px = im.pixel(16, 16);
-        eprintln!("{shader}: {px:?}");
+        eprintln!("{surface}, Sides {sides}: {px:?}");
         for c in 0..3 {
             assert!(
                 (px[c] - expect[c]).abs() < 0.02,
-                "{shader}: {px:?}, expected {expect:?}"
+                "{surface}: {px:?}, expected {expect:?}"
             );
         }
     }
+    let mut out = Vec::new();
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| render(text("\"occlusion\" \"samples\" 16", 2)));
+        out.push(std::fs::read(d.join("w.tif")).unwrap());
+    }
+    assert!(out[0] == out[1], "the 1- and 2-thread images differ");
 }
