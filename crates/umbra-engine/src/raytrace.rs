@@ -70,6 +70,11 @@ const EPS_REL: f32 = 1e-6;
 const COPLANAR_RADIUS_FRACTION: f32 = 1e-2;
 /// `|n_disk · n_receiver|` at or above this counts as parallel (2.6°).
 const COPLANAR_COS: f32 = 0.999;
+/// Normals within about 37° of each other count as one smooth surface for the neighbour rule:
+/// a disk seen from behind, overlapping the receiver's disk, whose plane passes behind the
+/// receiver by no more than its tilt explains, is the surface curving away (its covering radius
+/// lets it reach over the tangent plane on a convex surface), not an occluder.
+pub(crate) const NEIGHBOUR_COS: f32 = 0.8;
 /// Salt of the per-receiver ray pattern (kept apart from the `samplebase` jitter's).
 const RAY_STREAM: u32 = 0x0ccf_0001;
 
@@ -121,6 +126,10 @@ struct Query {
     /// Disks parallel to `n` whose plane is within this of `o` are ignored (0: no such test).
     plane_eps: f32,
     n: Vec3,
+    /// The receiver's radius for a surface query (0: none): a disk seen from behind whose normal
+    /// is within [`NEIGHBOUR_COS`] of `n` and that overlaps the receiver's disk is a neighbour on
+    /// the receiver's own surface curving away, not an occluder.
+    near: f32,
 }
 
 impl Query {
@@ -145,6 +154,20 @@ impl Query {
         let den = p.normal.dot(self.d);
         if !self.sides.accepts(den) {
             return f32::INFINITY;
+        }
+        if den > 0.0 && self.near > 0.0 {
+            let c = p.normal.dot(self.n);
+            if c > NEIGHBOUR_COS {
+                let v = p.center - self.o;
+                let d2 = v.length_squared();
+                let lim = self.near + p.r2.sqrt();
+                // Curving away: the origin is behind the disk's plane by no more than the tilt
+                // explains (`d·sin θ`), so a parallel sheet above is still an occluder.
+                let behind = v.dot(p.normal);
+                if d2 < lim * lim && behind <= d2.sqrt() * (1.0 - c * c).max(0.0).sqrt() + self.plane_eps {
+                    return f32::INFINITY;
+                }
+            }
         }
         let num = (p.center - self.o).dot(p.normal);
         let t = num / den;
@@ -271,6 +294,7 @@ impl DiskBvh {
             eps_t: self.rounding_eps(origin),
             plane_eps: 0.0,
             n: Vec3::ZERO,
+            near: 0.0,
         }
     }
 
@@ -294,6 +318,7 @@ impl DiskBvh {
             eps_t: eps,
             plane_eps: eps + COPLANAR_RADIUS_FRACTION * radius.max(0.0),
             n: normal,
+            near: radius.max(0.0),
         }
     }
 

@@ -288,6 +288,16 @@ impl Octree {
                     continue;
                 }
                 let d2 = v.length_squared();
+                // A neighbour on the receiver's own surface curving away, seen from behind: not
+                // an occluder (as in the ray-traced reference).
+                let lim = dk.radius + q.radius;
+                if nd > 0.0
+                    && nn > crate::raytrace::NEIGHBOUR_COS
+                    && d2 < lim * lim
+                    && nd <= d2.sqrt() * (1.0 - nn * nn).max(0.0).sqrt() + q.plane_eps
+                {
+                    continue;
+                }
                 let d = d2.sqrt();
                 if q.limited && d - dk.radius > s.maxdist {
                     continue;
