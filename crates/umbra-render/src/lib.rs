@@ -6,7 +6,7 @@
 //! - [`scene`]: options, camera, attributes, lights and primitives of a frame.
 //! - [`geometry`]: the primitives of SPEC §4 reduced to parametric pieces.
 //! - [`dice`]: pieces diced into micropolygon grids by `ShadingRate`.
-//! - [`shaders`]: the built-in bake shaders (`bake_areas`, `bake_radiosity`) and `bake3d`.
+//! - [`shaders`]: the built-in shaders (bake, beauty, point-based and ray-traced) and `bake3d`.
 //! - [`lights`]: the built-in lights and `ambient()` / `diffuse()`.
 //! - [`shadow`]: ray-traced shadows through a BVH of micropolygon triangles.
 //! - [`trace`], [`gather`]: reflection rays and the ray-traced `occlusion` / `indirectdiffuse`.

@@ -1,5 +1,5 @@
 //! The geometric primitives of SPEC §4 (RI spec 3.2 chapter 5) as plain data ([`Shape`]),
-//! and their reduction to [`Piece`]s — parametric surfaces over [0,1]² with their primitive
+//! and their reduction to [`Piece`]s — parametric surfaces over \[0,1\]² with their primitive
 //! variables — for dicing:
 //!
 //! - quadrics ([`quadric`]): one piece each;

@@ -1,5 +1,5 @@
 //! Pieces: what every primitive is reduced to before dicing. A [`Piece`] is a parametric
-//! surface over (u, v) ∈ [0,1]² — a quadric (RI spec 3.2 §5.4), a bilinear quad or a bicubic
+//! surface over (u, v) ∈ \[0,1\]² — a quadric (RI spec 3.2 §5.4), a bilinear quad or a bicubic
 //! patch with its basis matrices (§5.2) — with its primitive variables as interpolants
 //! ([`Interp`]: constant, bilinear over the four corners as `varying` is, or bicubic through
 //! the basis as `vertex` is on a bicubic patch; §5.1).

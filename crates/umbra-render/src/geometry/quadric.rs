@@ -1,5 +1,5 @@
 //! The quadrics of RI spec 3.2 §5.4 with partial sweeps, parameterised as in RIB-NOTES §4:
-//! θ = u·θmax (degrees, from +x toward +y), v ∈ [0,1]; `zmin + v(zmax−zmin)` for the cylinder
+//! θ = u·θmax (degrees, from +x toward +y), v ∈ \[0,1\]; `zmin + v(zmax−zmin)` for the cylinder
 //! and paraboloid (aqsis's reading of the spec's misprint). Normals follow `dP/du × dP/dv`,
 //! which points away from the z axis for the standard ranges; a negative θmax turns the
 //! quadric inside out.

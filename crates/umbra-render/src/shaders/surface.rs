@@ -11,6 +11,7 @@
 //! - `bake_areas`: `Ci = Cs·Os`; `bake_radiosity`: `Ci = (Ka·ambient() + Kd·diffuse(Nn))·Cs·tex·Os`.
 //! - `pointbasedocclusion` (`pointbasedocclusion.sl`): `occ = occlusion(P, Ns, ...)` from the
 //!   point cloud `filename`, `Ci = (1 − occ)·Os` (the shader does not multiply by `Cs`).
+//! - The ray-traced `occlusion` / `indirectdiffuse`: [`super::raytraced`].
 
 use glam::Vec3;
 use umbra_engine::{FalloffMode, HitSides, OcclusionSettings};
