@@ -5,7 +5,7 @@
 //! the positions' points with `_indirectdiffuse`, `_occlusion`, and with `-envdirs 1`
 //! `_environmentdir`, with an environment map `_environmentcolor`.
 
-use super::ptfilter::{receivers, SourceDisks};
+use super::ptfilter::{receivers, report, set_vec3, SourceDisks};
 use super::ptfilter_args::PtfilterArgs;
 use crate::progress;
 use anyhow::{anyhow, bail, Context, Result};
@@ -128,27 +128,38 @@ pub fn run(a: &PtfilterArgs) -> Result<()> {
     pb.finish_and_clear();
     let secs = t1.elapsed().as_secs_f64();
 
-    let irr: Vec<f32> = res.iter().flat_map(|r| r.irradiance.to_array()).collect();
-    positions.set_channel("_indirectdiffuse", ChannelType::Color, &irr);
+    set_vec3(
+        &mut positions,
+        "_indirectdiffuse",
+        ChannelType::Color,
+        res.iter().map(|r| r.irradiance),
+    );
     let occ: Vec<f32> = res.iter().map(|r| r.occlusion).collect();
     positions.set_channel("_occlusion", ChannelType::Float, &occ);
     if s.envdirs {
-        let d: Vec<f32> = res.iter().flat_map(|r| r.envdir.to_array()).collect();
-        positions.set_channel("_environmentdir", ChannelType::Vector, &d);
+        set_vec3(
+            &mut positions,
+            "_environmentdir",
+            ChannelType::Vector,
+            res.iter().map(|r| r.envdir),
+        );
     }
     if env.is_some() {
-        let e: Vec<f32> = res.iter().flat_map(|r| r.envcolor.to_array()).collect();
-        positions.set_channel("_environmentcolor", ChannelType::Color, &e);
+        set_vec3(
+            &mut positions,
+            "_environmentcolor",
+            ChannelType::Color,
+            res.iter().map(|r| r.envcolor),
+        );
     }
     umbra_pointcloud::write_cloud(&a.output, &positions)?;
-    eprintln!(
-        "ptfilter: colour bleeding at {} receivers from {} disks in {:.2} s ({:.0} receivers/s; total {:.2} s) -> {}",
+    report(
+        "colour bleeding",
         recv.len(),
         disks.positions.len(),
         secs,
-        recv.len() as f64 / secs.max(1e-9),
-        t0.elapsed().as_secs_f64(),
-        a.output
+        t0.elapsed().as_secs_f64() - secs,
+        &a.output,
     );
     Ok(())
 }

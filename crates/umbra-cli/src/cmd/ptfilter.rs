@@ -154,18 +154,36 @@ fn filter(a: &PtfilterArgs) -> Result<()> {
     let occ: Vec<f32> = results.iter().map(|r| r.occlusion).collect();
     positions.set_channel("_occlusion", ChannelType::Float, &occ);
     if a.settings.envdirs {
-        let dirs: Vec<f32> = results.iter().flat_map(|r| r.envdir.to_array()).collect();
-        positions.set_channel("_environmentdir", ChannelType::Vector, &dirs);
+        set_vec3(
+            &mut positions,
+            "_environmentdir",
+            ChannelType::Vector,
+            results.iter().map(|r| r.envdir),
+        );
     }
     umbra_pointcloud::write_cloud(&a.output, &positions)?;
-    eprintln!(
-        "ptfilter: {} receivers from {} disks in {:.2} s ({:.0} receivers/s; reading {:.2} s) -> {}",
+    report(
+        "occlusion",
         recv.len(),
         disks.positions.len(),
         t_compute.as_secs_f64(),
-        recv.len() as f64 / t_compute.as_secs_f64().max(1e-9),
         t_read.as_secs_f64(),
-        a.output
+        &a.output,
     );
     Ok(())
+}
+
+/// Adds (or replaces) a three-float channel from one value per point.
+pub fn set_vec3(cloud: &mut PointCloud, name: &str, ty: ChannelType, values: impl Iterator<Item = Vec3>) {
+    let v: Vec<f32> = values.flat_map(|v| v.to_array()).collect();
+    cloud.set_channel(name, ty, &v);
+}
+
+/// The one line a filter prints when it is done.
+pub fn report(what: &str, receivers: usize, disks: usize, secs: f64, other_secs: f64, output: &str) {
+    eprintln!(
+        "ptfilter: {what} at {receivers} receivers from {disks} disks in {secs:.2} s ({:.0} receivers/s; \
+         reading and setup {other_secs:.2} s) -> {output}",
+        receivers as f64 / secs.max(1e-9),
+    );
 }
