@@ -215,6 +215,24 @@ fn tent_cdf(u: f32) -> f32 {
     0.5 + (0.5 - 0.5 * a * a).copysign(v)
 }
 
+/// `[T(p + ½), T(p − ½), T(p − 3⁄2)]` with `T` = [`tent_cdf`], for `p ∈ (−½, 3⁄2)`: the tent's
+/// integral up to an endpoint at `p` (relative to a pixel's left edge) for that pixel and its two
+/// neighbours. Only two of the three are fractional, both quadratics of `frac(p + ½)`.
+#[inline(always)]
+fn tent_cdf3(p: f32) -> [f32; 3] {
+    let t = p + 0.5;
+    let hi = t >= 1.0;
+    let f = if hi { t - 1.0 } else { t };
+    let g = 1.0 - f;
+    let a = 1.0 - 0.5 * g * g;
+    let b = 0.5 * f * f;
+    if hi {
+        [1.0, a, b]
+    } else {
+        [a, b, 0.0]
+    }
+}
+
 /// How a contribution's coverage `a` of a pixel is written (monomorphised into the splats).
 pub(crate) trait PixelOp: Copy {
     /// Pixel `i` gets coverage `a`.
@@ -397,7 +415,9 @@ impl Raster {
             ..
         } = self;
         let t = &**tables;
+        // 1/m and √(Ω·m) are independent (√(Ω/m³) = √(Ω·m)/m²), so they overlap.
         let inv = 1.0 / m;
+        let root = (omega * m).sqrt();
         let (a, b) = match face {
             0 => (d.x, d.y),
             1 | 2 => (d.y, d.z),
@@ -407,7 +427,7 @@ impl Raster {
         let x = (a * inv + 1.0) * half_res;
         let y = (b * inv + 1.0) * half_res;
         // Side s = √(Ω/m³) in face units; half of it in pixels.
-        let h = 0.5 * (omega * inv * inv * inv).sqrt() * half_res;
+        let h = 0.5 * root * (inv * inv) * half_res;
         let res = t.res as f32;
         let row0 = if face == 0 { 0 } else { t.side_row0 };
         let r = h + 1.0;
@@ -418,13 +438,15 @@ impl Raster {
         let (ic, jc) = (floor(x), floor(y));
         if h < 0.5 && ic >= 0 && ic < n && jc >= row0 as i32 && jc < n {
             // The common case: a 3×3 block around the centre pixel, borders absorbing overflow.
+            // Separable weights from the closed-form tent integral at the two ends of each axis.
+            let (fx, fy) = (x - ic as f32, y - jc as f32);
+            let (xh, xl) = (tent_cdf3(fx + h), tent_cdf3(fx - h));
+            let (yh, yl) = (tent_cdf3(fy + h), tent_cdf3(fy - h));
             let mut wx = [0.0f32; 3];
             let mut wy = [0.0f32; 3];
             for k in 0..3 {
-                let cx = ic as f32 - 0.5 + k as f32;
-                wx[k] = weight * (tent_cdf(x + h - cx) - tent_cdf(x - h - cx));
-                let cy = jc as f32 - 0.5 + k as f32;
-                wy[k] = tent_cdf(y + h - cy) - tent_cdf(y - h - cy);
+                wx[k] = weight * (xh[k] - xl[k]);
+                wy[k] = yh[k] - yl[k];
             }
             let base = off + (jc as usize - row0) * stride + ic as usize;
             for (ky, wy) in wy.iter().enumerate() {
