@@ -5,7 +5,7 @@
 //! the positions' points with `_indirectdiffuse`, `_occlusion`, and with `-envdirs 1`
 //! `_environmentdir`, with an environment map `_environmentcolor`.
 
-use super::ptfilter::{receivers, report, set_vec3, SourceDisks};
+use super::ptfilter::{positions, receivers, report, set_occlusion, set_vec3, SourceDisks};
 use super::ptfilter_args::PtfilterArgs;
 use crate::progress;
 use anyhow::{anyhow, bail, Context, Result};
@@ -80,15 +80,11 @@ pub fn run(a: &PtfilterArgs) -> Result<()> {
     } else {
         Vec::new()
     };
-    let same = a.positions.is_empty() || a.positions == a.sources;
     let method = match a.raytrace {
         Some(rays) => Method::Rays(disks.bvh()?, rays),
         None => Method::Points(Octree::build(&disks.disks(), &Default::default())?),
     };
-    let s = &umbra_engine::OcclusionSettings {
-        sortbleeding: a.sortbleeding,
-        ..a.settings.clone()
-    };
+    let s = &a.settings;
 
     let radiosity = if a.bounces > 1 {
         let src_recv: Vec<Receiver> = receivers(&sources, &src_name, true)?;
@@ -109,13 +105,7 @@ pub fn run(a: &PtfilterArgs) -> Result<()> {
     } else {
         b0
     };
-    let mut positions = if same {
-        sources
-    } else {
-        umbra_pointcloud::read_clouds(&a.positions)?
-    };
-    let pos_name = if same { src_name } else { a.positions.join(", ") };
-    let recv = receivers(&positions, &pos_name, same)?;
+    let (mut positions, recv) = positions(a, sources, src_name)?;
 
     let label = match method {
         Method::Rays(..) => "ray tracing",
@@ -134,16 +124,11 @@ pub fn run(a: &PtfilterArgs) -> Result<()> {
         ChannelType::Color,
         res.iter().map(|r| r.irradiance),
     );
-    let occ: Vec<f32> = res.iter().map(|r| r.occlusion).collect();
-    positions.set_channel("_occlusion", ChannelType::Float, &occ);
-    if s.envdirs {
-        set_vec3(
-            &mut positions,
-            "_environmentdir",
-            ChannelType::Vector,
-            res.iter().map(|r| r.envdir),
-        );
-    }
+    set_occlusion(
+        &mut positions,
+        s.envdirs,
+        res.iter().map(|r| (r.occlusion, r.envdir)),
+    );
     if env.is_some() {
         set_vec3(
             &mut positions,

@@ -116,14 +116,7 @@ fn filter(a: &PtfilterArgs) -> Result<()> {
     let sources = umbra_pointcloud::read_clouds(&a.sources)?;
     let src_name = a.sources.join(", ");
     let disks = SourceDisks::from_cloud(&sources, &src_name)?;
-    let same = a.positions.is_empty() || a.positions == a.sources;
-    let mut positions = if same {
-        sources
-    } else {
-        umbra_pointcloud::read_clouds(&a.positions)?
-    };
-    let pos_name = if same { src_name } else { a.positions.join(", ") };
-    let recv = receivers(&positions, &pos_name, same)?;
+    let (mut positions, recv) = positions(a, sources, src_name)?;
     let t_read = t0.elapsed();
 
     let pb = progress::bar(
@@ -151,16 +144,11 @@ fn filter(a: &PtfilterArgs) -> Result<()> {
     pb.finish_and_clear();
     let t_compute = t1.elapsed();
 
-    let occ: Vec<f32> = results.iter().map(|r| r.occlusion).collect();
-    positions.set_channel("_occlusion", ChannelType::Float, &occ);
-    if a.settings.envdirs {
-        set_vec3(
-            &mut positions,
-            "_environmentdir",
-            ChannelType::Vector,
-            results.iter().map(|r| r.envdir),
-        );
-    }
+    set_occlusion(
+        &mut positions,
+        a.settings.envdirs,
+        results.iter().map(|r| (r.occlusion, r.envdir)),
+    );
     umbra_pointcloud::write_cloud(&a.output, &positions)?;
     report(
         "occlusion",
@@ -171,6 +159,36 @@ fn filter(a: &PtfilterArgs) -> Result<()> {
         &a.output,
     );
     Ok(())
+}
+
+/// The receivers' cloud and its receivers: the `-positions` files, or the sources themselves
+/// (each receiver then skipping its own disk).
+pub fn positions(
+    a: &PtfilterArgs,
+    sources: PointCloud,
+    src_name: String,
+) -> Result<(PointCloud, Vec<Receiver>)> {
+    let same = a.positions.is_empty() || a.positions == a.sources;
+    let (cloud, name) = if same {
+        (sources, src_name)
+    } else {
+        (
+            umbra_pointcloud::read_clouds(&a.positions)?,
+            a.positions.join(", "),
+        )
+    };
+    let recv = receivers(&cloud, &name, same)?;
+    Ok((cloud, recv))
+}
+
+/// Adds `_occlusion`, and with `envdirs` `_environmentdir`, from one (occlusion, direction) per
+/// point.
+pub fn set_occlusion(cloud: &mut PointCloud, envdirs: bool, values: impl Iterator<Item = (f32, Vec3)>) {
+    let (occ, dirs): (Vec<f32>, Vec<Vec3>) = values.unzip();
+    cloud.set_channel("_occlusion", ChannelType::Float, &occ);
+    if envdirs {
+        set_vec3(cloud, "_environmentdir", ChannelType::Vector, dirs.into_iter());
+    }
 }
 
 /// Adds (or replaces) a three-float channel from one value per point.

@@ -23,8 +23,8 @@ pub struct PtfilterArgs {
     /// Receivers; empty means the sources themselves.
     pub positions: Vec<String>,
     pub output: String,
+    /// The engine's settings, `sortbleeding` included.
     pub settings: OcclusionSettings,
-    pub sortbleeding: bool,
     pub bounces: u32,
     pub environmentmap: Option<String>,
     /// Worker threads; 0 means all cores.
@@ -97,7 +97,6 @@ pub fn parse(args: &[String]) -> Result<Option<PtfilterArgs>> {
         positions: vec![],
         output: String::new(),
         settings: OcclusionSettings::default(),
-        sortbleeding: false,
         bounces: 1,
         environmentmap: None,
         threads: 0,
@@ -154,7 +153,7 @@ pub fn parse(args: &[String]) -> Result<Option<PtfilterArgs>> {
                 }
                 settings.rasterresolution = r;
             }
-            "-sortbleeding" => out.sortbleeding = flag(args, &mut i, a)?,
+            "-sortbleeding" => settings.sortbleeding = flag(args, &mut i, a)?,
             "-envdirs" => settings.envdirs = flag(args, &mut i, a)?,
             "-bounces" => {
                 out.bounces = number(args, &mut i, a)?;
