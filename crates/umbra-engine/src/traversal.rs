@@ -45,6 +45,15 @@ const COPLANAR_COS: f32 = 0.999;
 /// square at its centroid.
 pub const CLUSTER_EXTENT: f32 = 2.0;
 
+/// A cluster used whole is rasterised over at least `CLUSTER_FOOTPRINT · R²/d²` sr (its
+/// apparent extent, `R` the radius of its bounding sphere) at the density that keeps its mass
+/// `Ω`: a square of solid angle `Ω` at the centroid is more compact than the cluster, so the
+/// squares of neighbouring clusters of a surface leave gaps and overlap, and the clamp turns the
+/// overlaps into lost occlusion (at maxsolidangle 0.1 on the bundled bunny on a plane the bias
+/// fell from −0.012 to −0.005 and the RMSE from 0.024 to 0.018 against 4096 rays). Sums
+/// (`clamp 0`) see only the product of solid angle and weight, which is unchanged.
+pub const CLUSTER_FOOTPRINT: f32 = 1.0;
+
 /// Receivers per parallel work item in the batch queries.
 const CHUNK: usize = 256;
 
@@ -252,7 +261,10 @@ impl Octree {
                 if omega < q.maxsa && node.radius2 < q.max_size * d2 && !straddles {
                     if omega > 0.0 {
                         counters[1] += 1;
-                        sink.add(q, Src::Node(i, a), w, d, omega, s.falloff_weight(d));
+                        // Spread over the cluster's apparent extent at the same mass.
+                        let foot = (CLUSTER_FOOTPRINT * node.radius2 / d2).max(omega);
+                        let weight = s.falloff_weight(d) * (omega / foot);
+                        sink.add(q, Src::Node(i, a), w, d, foot, weight);
                     }
                     continue;
                 }
