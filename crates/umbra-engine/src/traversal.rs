@@ -248,21 +248,25 @@ impl Octree {
             if q.limited && gap.max(Vec3::ZERO).length_squared() > q.maxdist2 {
                 continue;
             }
-            if gap.max_element() > 0.0 {
-                let v = node.centroid - q.p;
-                let d2 = v.length_squared();
+            let v = node.centroid - q.p;
+            let d2 = v.length_squared();
+            // The cheap tests first: outside the box, compact enough, not straddling maxdist.
+            if gap.max_element() > 0.0
+                && node.radius2 < q.max_size * d2
+                && !(q.limited && (rel.abs() + node.half).length_squared() > q.maxdist2)
+            {
                 let d = d2.sqrt();
-                let w = v / d;
+                let inv = 1.0 / d;
+                let w = v * inv;
                 let (e, o) = node.lobe.residual.even_odd(w);
                 let mw = node.lobe.vec_area.dot(w);
                 let a = q.even * e + q.odd * o + q.lobe_pos * mw.max(0.0) + q.lobe_neg * (-mw).max(0.0);
-                let omega = a.max(0.0) / d2;
-                let straddles = q.limited && (rel.abs() + node.half).length_squared() > q.maxdist2;
-                if omega < q.maxsa && node.radius2 < q.max_size * d2 && !straddles {
+                let omega = a.max(0.0) * (inv * inv);
+                if omega < q.maxsa {
                     if omega > 0.0 {
                         counters[1] += 1;
                         // Spread over the cluster's apparent extent at the same mass.
-                        let foot = (CLUSTER_FOOTPRINT * node.radius2 / d2).max(omega);
+                        let foot = (CLUSTER_FOOTPRINT * node.radius2 * (inv * inv)).max(omega);
                         let weight = s.falloff_weight(d) * (omega / foot);
                         sink.add(q, Src::Node(i, a), w, d, foot, weight);
                     }
