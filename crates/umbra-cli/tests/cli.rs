@@ -268,3 +268,32 @@ fn ptfilter_same_result_for_any_thread_count() {
     assert_eq!(read("o1.ptc"), read("o3.ptc"));
     assert_eq!(read("r1.ptc"), read("r2.ptc"));
 }
+
+/// `umbra bench report`: a bad option, value or scene is one line and exit status 1 before
+/// anything is measured; so is a required dragon that is not installed.
+#[test]
+fn bench_report_bad_options() {
+    let d = tempfile::tempdir().unwrap();
+    let dir = d.path();
+    let report = |extra: &[&str]| {
+        let mut a = vec!["bench", "report", "-tiny"];
+        a.extend_from_slice(extra);
+        umbra(&a, dir)
+    };
+    fails_with(
+        &report(&["-points", "many"]),
+        "-points: `many` is not a valid number",
+    );
+    fails_with(&report(&["-receivers"]), "-receivers needs a value");
+    fails_with(&report(&["-rays", "64"]), "at least two ray counts");
+    fails_with(&report(&["-maxsolidangles", "0.1,x"]), "`x`");
+    fails_with(&report(&["-maxsolidangles", "0"]), "each > 0");
+    fails_with(&report(&["kitchen"]), "unknown argument `kitchen`");
+    fails_with(&report(&["-noview", "-samples", "4"]), "-noview");
+    fails_with(
+        &report(&["-dragon", "-dragonfile", "missing.ply.gz"]),
+        "run `scripts/fetch-dragon.sh`",
+    );
+    fails_with(&umbra(&["bench", "nothing"], dir), "usage: umbra bench report");
+    assert!(!dir.join("report").exists(), "nothing measured, nothing written");
+}

@@ -1,101 +1,259 @@
-//! `umbra bench colorbleeding` (at the end of this file): point-based colour bleeding on the
-//! seed's baked Cornell box against occlusion and the ray tracer.
+//! `umbra bench`: argument parsing for the measurements of `umbra-bench`, and the bake timing.
 //!
-//! `umbra bench occlusion`: point-based occlusion against the ray-traced reference on
-//! mesh-on-plane clouds (the bundled bunny and teapot), as issue "occlusion engine" asks:
-//!
-//! - octree build time and points/s;
-//! - point-based receivers/s for clamp 0 and 1 at maxsolidangle 0.01, 0.03 and 0.1, each with
-//!   its RMSE against a converged ray-traced reference;
-//! - ray-traced receivers/s at 64, 256 and 1024 stratified cosine-weighted rays, with RMSE;
-//! - the speed ratio point-based / ray-traced at equal RMSE (log-log interpolation of the
-//!   ray-traced curve), and peak memory per point.
-//!
-//! The reference is the ray tracer at `-reference` rays (default 4096) with a different seed
-//! offset from the measured ray-traced runs, so that their errors are independent.
-//! Everything is deterministic. Run with `cargo run --release -- bench occlusion`.
+//! - `umbra bench report`: the accuracy and speed report (`report/index.html`, `report.md`);
+//!   see `umbra_bench::run`.
+//! - `umbra bench occlusion`: point-based occlusion against the ray tracer on the bundled meshes
+//!   on a ground plane, printed as the report's tables.
+//! - `umbra bench colorbleeding`: the same for colour bleeding on the seed's Cornell bake.
+//! - `umbra bench bake`: the bake pass end to end, points/s.
 
-use super::ptfilter::{receivers, SourceDisks};
 use anyhow::{anyhow, bail, Result};
+use std::path::PathBuf;
 use std::time::Instant;
-use umbra_engine::{OcclusionSettings, Receiver};
-use umbra_pointcloud::mesh;
+use umbra_bench::disks::{receivers, subsample, SourceDisks};
+use umbra_bench::doc::Doc;
+use umbra_bench::sweep::{self, Sweep};
+use umbra_bench::{scenes, ReportOptions, SceneName};
 
-struct Opts {
-    points: usize,
-    receivers: usize,
-    reference: u32,
-    scenes: Vec<String>,
+const USAGE: &str = "usage: umbra bench report [options] | umbra bench occlusion [bunny] [teapot] [-points n] \
+                     [-receivers n] [-reference rays] | umbra bench colorbleeding [-receivers n] [-reference rays] \
+                     | umbra bench bake [FILE.rib] [-runs n]";
+
+const REPORT_USAGE: &str = "usage: umbra bench report [bunny] [teapot] [dragon] [cornell] [view] [-output dir] [-points n] \
+                            [-receivers n] [-reference rays] [-rays n,n,...] [-maxsolidangles m,m,...] [-dragon] \
+                            [-dragonfile FILE] [-res W H] [-samples n] [-noview] [-tiny]";
+
+pub fn run(args: &[String]) -> Result<()> {
+    match args.first().map(|s| s.as_str()) {
+        Some("report") => report(&args[1..]),
+        Some("occlusion") => occlusion(&args[1..]),
+        Some("bake") => bake(&args[1..]),
+        Some("colorbleeding") => colorbleeding(&args[1..]),
+        _ => bail!("{USAGE}"),
+    }
 }
 
-fn parse(args: &[String]) -> Result<Opts> {
-    let mut o = Opts {
-        points: 500_000,
-        receivers: 100_000,
-        reference: 4096,
-        scenes: vec![],
+/// The arguments, one at a time, with typed values.
+struct Args<'a> {
+    args: &'a [String],
+    i: usize,
+}
+
+impl<'a> Args<'a> {
+    fn new(args: &'a [String]) -> Self {
+        Args { args, i: 0 }
+    }
+
+    fn next(&mut self) -> Option<&'a str> {
+        let a = self.args.get(self.i)?;
+        self.i += 1;
+        Some(a)
+    }
+
+    fn value(&mut self, opt: &str) -> Result<&'a str> {
+        self.next().ok_or_else(|| anyhow!("{opt} needs a value"))
+    }
+
+    fn number<T: std::str::FromStr>(&mut self, opt: &str) -> Result<T> {
+        let v = self.value(opt)?;
+        v.parse()
+            .map_err(|_| anyhow!("{opt}: `{v}` is not a valid number"))
+    }
+
+    fn list<T: std::str::FromStr>(&mut self, opt: &str) -> Result<Vec<T>> {
+        let v = self.value(opt)?;
+        v.split(',')
+            .map(|x| {
+                x.trim()
+                    .parse()
+                    .map_err(|_| anyhow!("{opt}: `{x}` in `{v}` is not a valid number"))
+            })
+            .collect()
+    }
+}
+
+/// A command line as a shell would read it back.
+fn quoted_command_line() -> String {
+    std::env::args()
+        .map(|a| {
+            let plain = !a.is_empty()
+                && a.chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "-_./=,:+@%".contains(c));
+            if plain {
+                a
+            } else {
+                format!("'{}'", a.replace('\'', "'\\''"))
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// Parses `umbra bench report`'s arguments (`-tiny` first, wherever it stands, so that the
+/// other options change its sizes).
+pub fn parse_report(args: &[String]) -> Result<ReportOptions> {
+    let mut o = if args.iter().any(|a| a == "-tiny") {
+        ReportOptions::tiny()
+    } else {
+        ReportOptions::default()
     };
-    let mut i = 0;
-    while i < args.len() {
-        let a = args[i].as_str();
-        let mut val = || -> Result<usize> {
-            i += 1;
-            let v = args.get(i).ok_or_else(|| anyhow!("{a} needs a value"))?;
-            v.parse().map_err(|_| anyhow!("{a}: `{v}` is not a whole number"))
-        };
-        match a {
-            "-points" => o.points = val()?,
-            "-receivers" => o.receivers = val()?,
-            "-reference" => o.reference = val()? as u32,
-            "bunny" | "teapot" => o.scenes.push(a.to_string()),
+    let (mut scenes, mut view, mut named) = (Vec::new(), false, false);
+    let mut a = Args::new(args);
+    while let Some(arg) = a.next() {
+        match arg {
+            "-tiny" => {}
+            "-output" => o.output = PathBuf::from(a.value(arg)?),
+            "-points" => o.points = a.number(arg)?,
+            "-receivers" => o.receivers = a.number(arg)?,
+            "-reference" => o.reference = a.number(arg)?,
+            "-rays" => o.rays = a.list(arg)?,
+            "-maxsolidangles" => o.maxsolidangles = a.list(arg)?,
+            "-dragon" => o.require_dragon = true,
+            "-dragonfile" => o.dragon_file = PathBuf::from(a.value(arg)?),
+            "-noview" => o.view = None,
+            "-res" | "-samples" => {
+                let v = o
+                    .view
+                    .as_mut()
+                    .ok_or_else(|| anyhow!("{arg} sets the rendered view, which -noview leaves out"))?;
+                if arg == "-res" {
+                    v.width = a.number(arg)?;
+                    v.height = a.number(arg)?;
+                } else {
+                    v.samples = a.number(arg)?;
+                }
+            }
+            "view" => (view, named) = (true, true),
+            s => match SceneName::parse(s) {
+                Some(n) => {
+                    scenes.push(n);
+                    named = true;
+                }
+                None => bail!("unknown argument `{s}` ({REPORT_USAGE})"),
+            },
+        }
+    }
+    if o.require_dragon && !scenes.is_empty() && !scenes.contains(&SceneName::Dragon) {
+        scenes.push(SceneName::Dragon);
+    }
+    if named {
+        // Named scenes: those only, and the view only when named too.
+        scenes.sort();
+        scenes.dedup();
+        o.scenes = scenes;
+        if !view {
+            o.view = None;
+        }
+    }
+    o.command_line = quoted_command_line();
+    umbra_bench::run::check(&o)?;
+    Ok(o)
+}
+
+/// `umbra bench report`: measures and writes the report, printing each step on stderr.
+fn report(args: &[String]) -> Result<()> {
+    let o = parse_report(args)?;
+    let t = Instant::now();
+    let log = |s: &str| eprintln!("[{:6.1} s] {s}", t.elapsed().as_secs_f64());
+    let files = umbra_bench::run_report(&o, &log)?;
+    println!(
+        "wrote {} and {} in {:.0} s",
+        files.html.display(),
+        files.markdown.display(),
+        t.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// `umbra bench occlusion [bunny] [teapot] [-points n] [-receivers n] [-reference rays]`.
+fn occlusion(args: &[String]) -> Result<()> {
+    let (mut points, mut n_recv, mut reference) = (500_000usize, 100_000usize, 4096u32);
+    let mut names = Vec::new();
+    let mut a = Args::new(args);
+    while let Some(arg) = a.next() {
+        match arg {
+            "-points" => points = a.number(arg)?,
+            "-receivers" => n_recv = a.number(arg)?,
+            "-reference" => reference = a.number(arg)?,
+            "bunny" | "teapot" => names.push(arg),
             _ => bail!(
                 "usage: umbra bench occlusion [bunny] [teapot] [-points n] [-receivers n] [-reference rays]"
             ),
         }
-        i += 1;
     }
-    if o.scenes.is_empty() {
-        o.scenes = vec!["bunny".into(), "teapot".into()];
+    if names.is_empty() {
+        names = vec!["bunny", "teapot"];
     }
-    Ok(o)
+    let sweep = Sweep {
+        rays: vec![64, 256, 1024],
+        maxsolidangles: vec![0.01, 0.03, 0.1],
+        reference,
+    };
+    println!(
+        "umbra bench occlusion: {} threads, ~{points} disks, {n_recv} receivers, reference {reference} rays",
+        rayon::current_num_threads()
+    );
+    for name in names {
+        let cloud = scenes::mesh_on_plane(&scenes::bundled_mesh(name)?, points)?;
+        let disks = SourceDisks::from_cloud(&cloud, name)?;
+        let recv = subsample(&receivers(&cloud, name, true)?, n_recv);
+        let r = sweep::occlusion(name, &disks, &recv, &sweep, &|s| eprintln!("{s}"))?;
+        let mut doc = Doc::default();
+        umbra_bench::report::scene_section(&mut doc, &format!("{name} on a plane"), &r, None);
+        print!("\n{}", doc.markdown());
+    }
+    Ok(())
 }
 
-pub fn run(args: &[String]) -> Result<()> {
-    match args.first().map(|s| s.as_str()) {
-        Some("occlusion") => occlusion(&parse(&args[1..])?),
-        Some("bake") => bake(&args[1..]),
-        Some("colorbleeding") => colorbleeding(&args[1..]),
-        _ => bail!(
-            "usage: umbra bench occlusion [options] | umbra bench colorbleeding [-receivers n] \
-             [-reference rays] | umbra bench bake [FILE.rib] [-runs n]"
-        ),
+/// `umbra bench colorbleeding [-receivers n] [-reference rays]`: on the seed's Cornell bake.
+fn colorbleeding(args: &[String]) -> Result<()> {
+    let (mut n_recv, mut reference) = (10_000usize, 4096u32);
+    let mut a = Args::new(args);
+    while let Some(arg) = a.next() {
+        match arg {
+            "-receivers" => n_recv = a.number(arg)?,
+            "-reference" => reference = a.number(arg)?,
+            _ => bail!("usage: umbra bench colorbleeding [-receivers n] [-reference rays]"),
+        }
     }
+    let (cloud, radiosity) = scenes::cornell_bake(None)?;
+    let name = "cornell";
+    let disks = SourceDisks::from_cloud(&cloud, name)?;
+    let recv = subsample(&receivers(&cloud, name, true)?, n_recv);
+    let sweep = Sweep {
+        rays: vec![64, 256, 1024],
+        maxsolidangles: vec![0.05, 0.02],
+        reference,
+    };
+    println!(
+        "umbra bench colorbleeding: {} threads; Cornell bake: {} disks, {} receivers, reference {reference} rays",
+        rayon::current_num_threads(),
+        cloud.len(),
+        recv.len()
+    );
+    let r = sweep::colorbleeding(name, &disks, &radiosity, &recv, &sweep, &|s| eprintln!("{s}"))?;
+    let mut doc = Doc::default();
+    umbra_bench::report::scene_section(&mut doc, "Cornell box: colour bleeding", &r, None);
+    print!("\n{}", doc.markdown());
+    Ok(())
 }
 
 /// `umbra bench bake [FILE.rib] [-runs n]`: the bake pass end to end (parse, dice, shadow BVH,
 /// shade, write), by default the seed's Cornell box bake, into a temporary directory; prints
 /// each run's points/s and the median.
 fn bake(args: &[String]) -> Result<()> {
-    let mut file = super::demo::examples_dir().join("seed/ribs/cornell_bake_radiosity.rib");
+    let mut file = scenes::examples_dir().join("seed/ribs/cornell_bake_radiosity.rib");
     let mut runs = 3usize;
-    let mut i = 0;
-    while i < args.len() {
-        match args[i].as_str() {
-            "-runs" => {
-                i += 1;
-                let v = args.get(i).ok_or_else(|| anyhow!("-runs needs a value"))?;
-                runs = v
-                    .parse()
-                    .map_err(|_| anyhow!("-runs: `{v}` is not a whole number"))?;
-            }
+    let mut a = Args::new(args);
+    while let Some(arg) = a.next() {
+        match arg {
+            "-runs" => runs = a.number(arg)?,
             f => file = f.into(),
         }
-        i += 1;
     }
-    let dir = std::env::temp_dir().join(format!("umbra-bench-bake-{}", std::process::id()));
-    std::fs::create_dir_all(&dir)?;
+    let dir = scenes::WorkDir::new("bench-bake")?;
     let settings = umbra_render::RenderSettings {
-        output_dir: Some(dir.clone()),
+        output_dir: Some(dir.path().to_path_buf()),
         ..Default::default()
     };
     println!(
@@ -123,327 +281,5 @@ fn bake(args: &[String]) -> Result<()> {
     }
     rates.sort_by(f64::total_cmp);
     println!("median: {:.0} points/s", rates[rates.len() / 2]);
-    let _ = std::fs::remove_dir_all(&dir);
-    Ok(())
-}
-
-fn rmse(a: &[f32], b: &[f32]) -> (f64, f64) {
-    let n = a.len() as f64;
-    let (mut se, mut sum) = (0.0f64, 0.0f64);
-    for (x, y) in a.iter().zip(b) {
-        let d = *x as f64 - *y as f64;
-        se += d * d;
-        sum += d;
-    }
-    ((se / n).sqrt(), sum / n)
-}
-
-/// Peak resident memory of this process so far, in bytes (Linux `VmHWM`), if known.
-pub fn peak_rss() -> Option<u64> {
-    let s = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
-    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb * 1024)
-}
-
-/// Receivers/s of the ray tracer at the given RMSE, interpolated log-log on its measured curve
-/// (extrapolated beyond the ends, which the output marks).
-fn rt_speed_at(curve: &[(f64, f64)], e: f64) -> (f64, bool) {
-    // curve: (rmse, receivers/s), rmse decreasing with more rays.
-    let mut c = curve.to_vec();
-    c.sort_by(|a, b| b.0.total_cmp(&a.0));
-    let (lo, hi, extrapolated) = if e >= c[0].0 {
-        (c[0], c[1], e > c[0].0)
-    } else if e <= c[c.len() - 1].0 {
-        (c[c.len() - 2], c[c.len() - 1], e < c[c.len() - 1].0)
-    } else {
-        let k = c.windows(2).position(|w| e <= w[0].0 && e >= w[1].0).unwrap_or(0);
-        (c[k], c[k + 1], false)
-    };
-    let t = (e.ln() - lo.0.ln()) / (hi.0.ln() - lo.0.ln());
-    ((lo.1.ln() + t * (hi.1.ln() - lo.1.ln())).exp(), extrapolated)
-}
-
-fn occlusion(o: &Opts) -> Result<()> {
-    println!(
-        "umbra bench occlusion: {} threads, ~{} disks, {} receivers, reference {} rays",
-        rayon::current_num_threads(),
-        o.points,
-        o.receivers,
-        o.reference
-    );
-    for name in &o.scenes {
-        let file = super::demo::examples_dir()
-            .join("meshes")
-            .join(match name.as_str() {
-                "bunny" => "bunny_lowres.obj",
-                _ => "utah_teapot.obj",
-            });
-        let mut m = mesh::load_mesh(&file)?;
-        m.add_ground_plane(0.5);
-        let cloud = mesh::mesh_to_cloud(&m, Some(super::demo::spacing_for(&m, o.points)));
-        let disks = SourceDisks::from_cloud(&cloud, name)?;
-        let all = receivers(&cloud, name, true)?;
-        let step = (all.len() / o.receivers.max(1)).max(1);
-        let recv: Vec<Receiver> = all.iter().step_by(step).take(o.receivers).copied().collect();
-        println!(
-            "\n## {name} on a plane: {} disks, {} receivers",
-            cloud.len(),
-            recv.len()
-        );
-
-        let t = Instant::now();
-        let octree = umbra_engine::Octree::build(&disks.disks(), &Default::default())?;
-        let bt = t.elapsed().as_secs_f64();
-        println!(
-            "octree build: {:.3} s, {:.0} points/s",
-            bt,
-            cloud.len() as f64 / bt
-        );
-
-        let t = Instant::now();
-        let bvh = disks.bvh()?;
-        println!("bvh build: {:.3} s", t.elapsed().as_secs_f64());
-
-        let base = OcclusionSettings::default();
-        // The converged reference, with seeds offset so its noise is independent of the runs below.
-        let ref_recv: Vec<Receiver> = recv
-            .iter()
-            .map(|r| Receiver {
-                seed: r.seed ^ 0x5bd1_e995,
-                ..*r
-            })
-            .collect();
-        let t = Instant::now();
-        let reference: Vec<f32> = umbra_engine::raytrace_batch(&bvh, &ref_recv, &base, o.reference, &|_| {})
-            .iter()
-            .map(|r| r.occlusion)
-            .collect();
-        println!(
-            "reference ({} rays): {:.1} s",
-            o.reference,
-            t.elapsed().as_secs_f64()
-        );
-
-        println!("\n| method | receivers/s | RMSE | mean error |");
-        println!("| --- | ---: | ---: | ---: |");
-        let mut curve = Vec::new();
-        for rays in [64u32, 256, 1024] {
-            let t = Instant::now();
-            let r = umbra_engine::raytrace_batch(&bvh, &recv, &base, rays, &|_| {});
-            let s = t.elapsed().as_secs_f64();
-            let v: Vec<f32> = r.iter().map(|x| x.occlusion).collect();
-            let (e, bias) = rmse(&v, &reference);
-            let rps = recv.len() as f64 / s;
-            curve.push((e, rps));
-            println!("| ray traced, {rays} rays | {rps:.0} | {e:.4} | {bias:+.4} |");
-        }
-        let mut pb = Vec::new();
-        for clamp in [false, true] {
-            for msa in [0.01f32, 0.03, 0.1] {
-                let s = OcclusionSettings {
-                    clamp,
-                    maxsolidangle: msa,
-                    ..base.clone()
-                };
-                let t = Instant::now();
-                let r = umbra_engine::occlusion_batch(&octree, &recv, &s, &|_| {});
-                let secs = t.elapsed().as_secs_f64();
-                let v: Vec<f32> = r.iter().map(|x| x.occlusion).collect();
-                let (e, bias) = rmse(&v, &reference);
-                let rps = recv.len() as f64 / secs;
-                pb.push((clamp, msa, e, rps));
-                println!(
-                    "| point-based, clamp {}, maxsolidangle {msa} | {rps:.0} | {e:.4} | {bias:+.4} |",
-                    clamp as u8
-                );
-            }
-        }
-        println!("\nspeed ratio point-based / ray-traced at equal RMSE:");
-        for (clamp, msa, e, rps) in pb {
-            let (rt, extra) = rt_speed_at(&curve, e);
-            println!(
-                "  clamp {} maxsolidangle {msa}: {:.1}x{}",
-                clamp as u8,
-                rps / rt,
-                if extra {
-                    " (ray-traced curve extrapolated)"
-                } else {
-                    ""
-                }
-            );
-        }
-        if let Some(peak) = peak_rss() {
-            println!(
-                "peak memory: {:.1} MB, {:.0} bytes per disk",
-                peak as f64 / 1e6,
-                peak as f64 / cloud.len() as f64
-            );
-        }
-    }
-    Ok(())
-}
-
-/// RMSE of the irradiance over all channels, relative to the reference's mean, and the mean
-/// error relative to it.
-fn rgb_rmse(a: &[umbra_engine::BleedingResult], b: &[umbra_engine::BleedingResult]) -> (f64, f64) {
-    let (mut se, mut sum, mut bias) = (0.0f64, 0.0f64, 0.0f64);
-    for (x, y) in a.iter().zip(b) {
-        for c in 0..3 {
-            let d = (x.irradiance[c] - y.irradiance[c]) as f64;
-            se += d * d;
-            bias += d;
-            sum += y.irradiance[c] as f64;
-        }
-    }
-    let n = 3.0 * a.len() as f64;
-    let mean = sum / n;
-    ((se / n).sqrt() / mean, bias / n / mean)
-}
-
-/// `umbra bench colorbleeding [-receivers n] [-reference rays]`: on the seed's baked Cornell box
-/// (rendered into a temporary directory first), receivers/s of point-based colour bleeding
-/// against point-based occlusion on the same cloud and receivers (the ratio), and against the
-/// ray-traced colour bleeding at 64/256/1024 rays at equal error, all errors against a
-/// converged ray-traced reference (`-reference` rays, default 4096, independent seeds).
-fn colorbleeding(args: &[String]) -> Result<()> {
-    let (mut n_recv, mut reference) = (10_000usize, 4096u32);
-    let mut i = 0;
-    while i < args.len() {
-        let a = args[i].as_str();
-        i += 1;
-        let v: usize = args
-            .get(i)
-            .ok_or_else(|| anyhow!("{a} needs a value"))?
-            .parse()
-            .map_err(|_| anyhow!("{a}: not a whole number"))?;
-        match a {
-            "-receivers" => n_recv = v,
-            "-reference" => reference = v as u32,
-            _ => bail!("usage: umbra bench colorbleeding [-receivers n] [-reference rays]"),
-        }
-        i += 1;
-    }
-    let file = super::demo::examples_dir().join("seed/ribs/cornell_bake_radiosity.rib");
-    let dir = std::env::temp_dir().join(format!("umbra-bench-cb-{}", std::process::id()));
-    std::fs::create_dir_all(&dir)?;
-    let settings = umbra_render::RenderSettings {
-        output_dir: Some(dir.clone()),
-        ..Default::default()
-    };
-    let report = umbra_render::render_file(&file, &settings)?;
-    let path = report
-        .frames
-        .iter()
-        .flat_map(|f| &f.outputs)
-        .map(|o| o.path.clone())
-        .next()
-        .ok_or_else(|| anyhow!("{}: baked no point cloud", file.display()))?;
-    let cloud = umbra_pointcloud::read_cloud(&path)?;
-    let _ = std::fs::remove_dir_all(&dir);
-    let name = "cornell bake";
-    let disks = SourceDisks::from_cloud(&cloud, name)?;
-    let b = super::colorbleeding::colors(&cloud, "_radiosity", name, "colour bleeding")?;
-    let all = receivers(&cloud, name, true)?;
-    let step = (all.len() / n_recv.max(1)).max(1);
-    let recv: Vec<Receiver> = all.iter().step_by(step).take(n_recv).copied().collect();
-    println!(
-        "umbra bench colorbleeding: {} threads; Cornell bake: {} disks, {} receivers, reference {} rays",
-        rayon::current_num_threads(),
-        cloud.len(),
-        recv.len(),
-        reference
-    );
-    let t = Instant::now();
-    let octree = umbra_engine::Octree::build(&disks.disks(), &Default::default())?;
-    let bt = t.elapsed().as_secs_f64();
-    let t = Instant::now();
-    let rad = umbra_engine::RadiosityTree::new(&octree, &b)?;
-    println!(
-        "octree build {bt:.3} s; radiosity projection {:.3} s",
-        t.elapsed().as_secs_f64()
-    );
-    let bvh = disks.bvh()?;
-    let ref_recv: Vec<Receiver> = recv
-        .iter()
-        .map(|r| Receiver {
-            seed: r.seed ^ 0x5bd1_e995,
-            ..*r
-        })
-        .collect();
-    let base = OcclusionSettings {
-        clamp: true,
-        ..Default::default()
-    };
-    let t = Instant::now();
-    let truth =
-        umbra_engine::raytrace_bleeding_batch(Some(&bvh), &b, None, &ref_recv, &base, reference, &|_| {});
-    println!("reference: {:.1} s", t.elapsed().as_secs_f64());
-
-    println!("\n| method | receivers/s | irradiance RMSE / mean | mean error / mean |");
-    println!("| --- | ---: | ---: | ---: |");
-    let mut curve = Vec::new();
-    for rays in [64u32, 256, 1024] {
-        let t = Instant::now();
-        let r = umbra_engine::raytrace_bleeding_batch(Some(&bvh), &b, None, &recv, &base, rays, &|_| {});
-        let rps = recv.len() as f64 / t.elapsed().as_secs_f64();
-        let (e, bias) = rgb_rmse(&r, &truth);
-        curve.push((e, rps));
-        println!(
-            "| ray traced, {rays} rays | {rps:.0} | {:.2} % | {:+.2} % |",
-            100.0 * e,
-            100.0 * bias
-        );
-    }
-    let mut rows = Vec::new();
-    for clamp in [false, true] {
-        for msa in [0.05f32, 0.02] {
-            let s = OcclusionSettings {
-                clamp,
-                maxsolidangle: msa,
-                ..Default::default()
-            };
-            let t = Instant::now();
-            let _ = umbra_engine::occlusion_batch(&octree, &recv, &s, &|_| {});
-            let occ_rps = recv.len() as f64 / t.elapsed().as_secs_f64();
-            let sorts: &[bool] = if clamp { &[false, true] } else { &[false] };
-            for &sortbleeding in sorts {
-                let s = OcclusionSettings {
-                    sortbleeding,
-                    ..s.clone()
-                };
-                let t = Instant::now();
-                let r = umbra_engine::bleeding_batch(&octree, &rad, None, &recv, &s, &|_| {});
-                let rps = recv.len() as f64 / t.elapsed().as_secs_f64();
-                let (e, bias) = rgb_rmse(&r, &truth);
-                let label = format!(
-                    "point-based, clamp {}{}, maxsolidangle {msa}",
-                    clamp as u8,
-                    if clamp {
-                        format!(", sortbleeding {}", sortbleeding as u8)
-                    } else {
-                        String::new()
-                    }
-                );
-                println!(
-                    "| {label} | {rps:.0} | {:.2} % | {:+.2} % |",
-                    100.0 * e,
-                    100.0 * bias
-                );
-                rows.push((label, rps, occ_rps, e));
-            }
-        }
-    }
-    println!("\n| point-based setting | occlusion receivers/s | colour bleeding / occlusion time | speed-up over ray tracing at equal error |");
-    println!("| --- | ---: | ---: | ---: |");
-    for (label, rps, occ_rps, e) in rows {
-        let (rt, extra) = rt_speed_at(&curve, e);
-        println!(
-            "| {label} | {occ_rps:.0} | {:.2}x | {:.1}x{} |",
-            occ_rps / rps,
-            rps / rt,
-            if extra { " (extrapolated)" } else { "" }
-        );
-    }
     Ok(())
 }

@@ -8,11 +8,13 @@
 use super::ptfilter::{positions, receivers, report, set_occlusion, set_vec3, SourceDisks};
 use super::ptfilter_args::PtfilterArgs;
 use crate::progress;
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{Context, Result};
 use glam::Vec3;
 use std::time::Instant;
 use umbra_engine::{BleedingResult, EnvironmentMap, Octree, RadiosityTree, Receiver};
-use umbra_pointcloud::{ChannelType, PointCloud};
+use umbra_pointcloud::ChannelType;
+
+pub use umbra_bench::scenes::colors;
 
 /// Loads a lat-long environment map (OpenEXR, Radiance HDR or float TIFF). Tiny negative values
 /// that lossy compression leaves are clamped to zero.
@@ -21,18 +23,6 @@ pub fn load_environment(path: &str) -> Result<EnvironmentMap> {
     let rgb: Vec<f32> = im.data.iter().map(|v| v.max(0.0)).collect();
     EnvironmentMap::from_latlong(im.width, im.height, &rgb)
         .with_context(|| format!("{path}: environment map"))
-}
-
-/// A colour channel of a cloud as Vec3s, or an error naming the file and what needs it.
-pub fn colors(cloud: &PointCloud, name: &str, what: &str, why: &str) -> Result<Vec<Vec3>> {
-    let c = cloud
-        .channel(name)
-        .ok_or_else(|| anyhow!("{what}: has no `{name}` channel ({why})"))?;
-    if c.ty.floats() != 3 {
-        bail!("{what}: channel `{name}` is a {}, not a color", c.ty);
-    }
-    let v = cloud.channel_values(c);
-    Ok(v.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect())
 }
 
 /// The method: the ray tracer with n rays, or the point-based octree.

@@ -14,26 +14,12 @@
 
 use super::ptfilter::{receivers, SourceDisks};
 use anyhow::{Context, Result};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 use umbra_engine::{OcclusionSettings, Receiver};
 use umbra_pointcloud::{mesh, ChannelType};
 
-/// The bundled examples directory: `examples/` at the workspace root.
-/// The bundled examples: `./examples` when run from the repository root, else the one beside
-/// the sources this binary was built from.
-pub fn examples_dir() -> PathBuf {
-    let here = Path::new("examples");
-    if here.join("meshes").is_dir() {
-        return here.to_path_buf();
-    }
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
-}
-
-/// Disks about `spacing` across that give roughly `points` disks over the mesh's area.
-pub fn spacing_for(m: &mesh::Mesh, points: usize) -> f32 {
-    (m.area() / points as f64).sqrt() as f32 * 2.0
-}
+pub use umbra_bench::scenes::{examples_dir, spacing_for};
 
 struct Row {
     scene: String,

@@ -1,0 +1,129 @@
+//! Running a report: checks the options, then for each scene builds its disks and receivers and
+//! runs its sweep ([`crate::sweep`]), renders the view ([`crate::views`]), and writes the
+//! report ([`crate::report`]). A missing dragon is a note in the report, or an error when it is
+//! required; everything else that fails is an error.
+
+use crate::disks::{receivers, subsample, SourceDisks};
+use crate::machine::Machine;
+use crate::options::{ReportOptions, SceneName};
+use crate::scenes::{self, DRAGON_INSTALL};
+use crate::sweep::{self, SceneResult, Sweep};
+use crate::views::{self, ViewResult};
+use anyhow::{bail, Context, Result};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// What a run measured, for the report writer.
+#[derive(Clone, Debug)]
+pub struct ReportData {
+    pub options: ReportOptions,
+    pub machine: Machine,
+    pub scenes: Vec<(SceneName, SceneResult)>,
+    pub view: Option<ViewResult>,
+    /// Things the reader must know (a scene left out, and why).
+    pub notes: Vec<String>,
+    /// Wall-clock seconds of the whole run.
+    pub seconds: f64,
+}
+
+/// The files a report wrote.
+#[derive(Clone, Debug)]
+pub struct ReportFiles {
+    pub html: PathBuf,
+    pub markdown: PathBuf,
+    pub plots: Vec<PathBuf>,
+    pub images: Vec<PathBuf>,
+    pub csv: PathBuf,
+}
+
+/// Checks the options (one clear error for each kind of mistake).
+pub fn check(o: &ReportOptions) -> Result<()> {
+    if o.scenes.is_empty() && o.view.is_none() {
+        bail!("no scene to measure and no view to render");
+    }
+    if o.points == 0 || o.receivers == 0 || o.reference == 0 {
+        bail!("-points, -receivers and -reference must be at least 1");
+    }
+    if o.rays.len() < 2 || o.rays.contains(&0) {
+        bail!("-rays needs at least two ray counts, each at least 1 (the equal-RMSE comparison interpolates between them)");
+    }
+    if o.maxsolidangles.is_empty() || !o.maxsolidangles.iter().all(|m| m.is_finite() && *m > 0.0) {
+        bail!("-maxsolidangles needs at least one value, each > 0");
+    }
+    if let Some(v) = &o.view {
+        if v.width == 0 || v.height == 0 || v.samples == 0 {
+            bail!("the view needs a resolution and samples of at least 1");
+        }
+    }
+    Ok(())
+}
+
+/// Runs the report and writes it to `o.output`; `log` hears each step.
+pub fn run_report(o: &ReportOptions, log: &dyn Fn(&str)) -> Result<ReportFiles> {
+    let data = measure(o, log)?;
+    crate::report::write_report(&data)
+}
+
+/// Runs the measurements of a report.
+pub fn measure(o: &ReportOptions, log: &dyn Fn(&str)) -> Result<ReportData> {
+    check(o)?;
+    let t0 = Instant::now();
+    let mut notes = Vec::new();
+    let mut names = o.scenes.clone();
+    if names.contains(&SceneName::Dragon) && !o.dragon_file.is_file() {
+        let what = format!(
+            "the Stanford dragon is not installed (no {}): run `{DRAGON_INSTALL}` to install it",
+            scenes::shown(&o.dragon_file)
+        );
+        if o.require_dragon {
+            bail!("{what} (or leave out -dragon)");
+        }
+        log(&format!("note: {what}; going on without it"));
+        notes.push(format!("The dragon scene is left out: {what}."));
+        names.retain(|n| *n != SceneName::Dragon);
+    }
+    std::fs::create_dir_all(&o.output).with_context(|| format!("creating {}", o.output.display()))?;
+    let machine = Machine::here(&scenes::checkout_dir());
+    let sweep = Sweep {
+        rays: o.rays.clone(),
+        maxsolidangles: o.maxsolidangles.clone(),
+        reference: o.reference,
+    };
+    let mut results = Vec::new();
+    for name in names {
+        let label = name.name();
+        log(&format!("{label}: building disks"));
+        let r = match name {
+            SceneName::Cornell => {
+                let (cloud, radiosity) = scenes::cornell_bake(Some(scenes::cornell_resolution(o.points)))?;
+                let disks = SourceDisks::from_cloud(&cloud, label)?;
+                let recv = subsample(&receivers(&cloud, label, true)?, o.receivers);
+                sweep::colorbleeding(label, &disks, &radiosity, &recv, &sweep, log)?
+            }
+            mesh => {
+                let file = match mesh {
+                    SceneName::Dragon => o.dragon_file.clone(),
+                    m => scenes::bundled_mesh(m.name())?,
+                };
+                let cloud = scenes::mesh_on_plane(&file, o.points)?;
+                let disks = SourceDisks::from_cloud(&cloud, label)?;
+                let recv = subsample(&receivers(&cloud, label, true)?, o.receivers);
+                drop(cloud);
+                sweep::occlusion(label, &disks, &recv, &sweep, log)?
+            }
+        };
+        results.push((name, r));
+    }
+    let view = match &o.view {
+        Some(v) => Some(views::bunny_view(&o.output, v, log)?),
+        None => None,
+    };
+    Ok(ReportData {
+        options: o.clone(),
+        machine,
+        scenes: results,
+        view,
+        notes,
+        seconds: t0.elapsed().as_secs_f64(),
+    })
+}

@@ -1,0 +1,209 @@
+//! The report generator end to end on tiny scenes (`ReportOptions::tiny`, a few seconds): the
+//! files exist and reference each other, the plots hold every curve, the tables hold finite
+//! numbers, the ray tracer's RMSE falls with its ray count, and a missing dragon is a note
+//! (or, when required, an error that says how to install it).
+
+use std::path::Path;
+use std::time::Instant;
+use umbra_bench::report::write_report;
+use umbra_bench::run::measure;
+use umbra_bench::sweep::{Method, Quantity};
+use umbra_bench::{ReportOptions, SceneName};
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// The cells of the Markdown tables' body rows whose header is one of `columns`.
+fn table_cells(md: &str, columns: &[&str]) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    let mut header: Vec<String> = Vec::new();
+    for line in md.lines() {
+        if !line.starts_with('|') {
+            header.clear();
+            continue;
+        }
+        let cells: Vec<String> = line
+            .trim_matches('|')
+            .split(" | ")
+            .map(|c| c.trim().to_string())
+            .collect();
+        if header.is_empty() {
+            header = cells;
+        } else if !cells[0].starts_with("---") {
+            for (h, c) in header.iter().zip(&cells) {
+                if columns.contains(&h.as_str()) {
+                    out.push((h.clone(), c.clone()));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The contents of an SVG's text elements, trimmed.
+fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| {
+            let body = &t[t.find('>')? + 1..];
+            Some(body[..body.find("</text>")?].trim().to_string())
+        })
+        .collect()
+}
+
+/// A table cell as a number: `12,345`, `+0.0012`, `5.43 %`, `2.1×*`.
+fn number(cell: &str) -> Option<f64> {
+    let s: String = cell.chars().filter(|c| !",%×* ".contains(*c)).collect();
+    s.parse().ok()
+}
+
+#[test]
+fn tiny_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("report");
+    let o = ReportOptions {
+        output: out.clone(),
+        dragon_file: dir.path().join("no-dragon.ply.gz"),
+        command_line: "umbra bench report -tiny".into(),
+        ..ReportOptions::tiny()
+    };
+    let t = Instant::now();
+    let data = measure(&o, &|s| eprintln!("{s}")).unwrap();
+    let files = write_report(&data).unwrap();
+    eprintln!("tiny report: {:.1} s", t.elapsed().as_secs_f64());
+
+    // The bundled scenes ran; the dragon is left out with a note.
+    let names: Vec<SceneName> = data.scenes.iter().map(|(n, _)| *n).collect();
+    assert_eq!(names, [SceneName::Bunny, SceneName::Teapot, SceneName::Cornell]);
+    let md = read(&files.markdown);
+    let html = read(&files.html);
+    for text in [&md, &html] {
+        assert!(text.contains("dragon is not installed") && text.contains("scripts/fetch-dragon.sh"));
+        assert!(text.contains("umbra bench report -tiny"));
+        assert!(text.contains("logical CPUs") && text.contains("UTC"));
+    }
+
+    // Every plot and image is there and both documents reference it.
+    assert_eq!(files.plots.len(), 3);
+    assert_eq!(files.images.len(), 4);
+    for f in files.plots.iter().chain(&files.images) {
+        assert!(f.is_file(), "{}", f.display());
+        let name = f.file_name().unwrap().to_str().unwrap();
+        assert!(
+            md.contains(&format!("]({name})")),
+            "report.md does not show {name}"
+        );
+        assert!(
+            html.contains(&format!("src=\"{name}\"")),
+            "index.html does not show {name}"
+        );
+    }
+    assert_eq!(&std::fs::read(&files.images[0]).unwrap()[1..4], b"PNG");
+
+    // Each plot has a curve per method: legend labels and one polyline each (and the legend's).
+    for (f, (_, r)) in files.plots.iter().zip(&data.scenes) {
+        let svg = read(f);
+        let texts = svg_texts(&svg);
+        let mut labels = vec!["ray traced", "point-based, clamp 0", "point-based, clamp 1"];
+        if r.quantity == Quantity::ColorBleeding {
+            labels.push("point-based, clamp 1, sortbleeding 1");
+        }
+        for l in &labels {
+            assert!(
+                texts.iter().any(|t| t == l),
+                "{}: no legend label `{l}`",
+                f.display()
+            );
+        }
+        let polylines = svg.matches("<polyline").count();
+        assert!(
+            polylines >= 2 * labels.len(),
+            "{}: {polylines} polylines",
+            f.display()
+        );
+    }
+
+    // The tables hold finite numbers.
+    let columns = [
+        "RMSE",
+        "RMSE / mean",
+        "max error",
+        "max error / mean",
+        "bias",
+        "bias / mean",
+        "receivers/s",
+        "µs per receiver",
+        "peak memory MB",
+        "speed-up at equal RMSE",
+    ];
+    let cells = table_cells(&md, &columns);
+    // Bunny and teapot: 9 rows; Cornell: 12 rows; 7 of the columns each.
+    assert_eq!(cells.len(), (9 + 9 + 12) * 7, "{cells:?}");
+    for (h, c) in &cells {
+        let v = number(c).unwrap_or_else(|| panic!("{h}: `{c}` is not a number"));
+        assert!(v.is_finite(), "{h}: {c}");
+    }
+    for line in read(&files.csv).lines().skip(1) {
+        for f in line.split(',').skip(7).filter(|f| !f.is_empty()) {
+            let v: f64 = f
+                .parse()
+                .unwrap_or_else(|_| panic!("results.csv: `{f}` in {line}"));
+            assert!(v.is_finite(), "{line}");
+        }
+    }
+    assert!(md.contains("Speed ratio point-based / ray-traced at equal RMSE"));
+
+    // More rays, less error; every point-based run has a speed ratio; the errors are sane.
+    for (name, r) in &data.scenes {
+        let rt: Vec<(u32, f64)> = r
+            .measurements
+            .iter()
+            .filter_map(|m| match m.method {
+                Method::RayTraced { rays } => Some((rays, m.errors.rmse)),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(rt.len(), 3);
+        for w in rt.windows(2) {
+            assert!(
+                w[0].0 < w[1].0 && w[1].1 < w[0].1,
+                "{name:?}: RMSE does not fall with rays: {rt:?}"
+            );
+        }
+        for m in &r.measurements {
+            assert!(
+                m.errors.rmse > 0.0
+                    && m.errors.max_abs >= m.errors.rmse
+                    && m.errors.rmse >= m.errors.bias.abs()
+            );
+            assert!(m.seconds > 0.0);
+            if let Method::PointBased { .. } = m.method {
+                assert!(r
+                    .speed_ratio(m)
+                    .is_some_and(|x| x.value.is_finite() && x.value > 0.0));
+            }
+        }
+    }
+    let v = data.view.as_ref().unwrap();
+    assert!(v.errors.rmse.is_finite() && v.errors.rmse < 0.1, "{:?}", v.errors);
+    assert!(md.contains(&format!("from −{} (blue) to +{} (red)", v.scale, v.scale)));
+}
+
+#[test]
+fn a_required_dragon_that_is_missing_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = ReportOptions {
+        output: dir.path().join("report"),
+        scenes: vec![SceneName::Dragon],
+        dragon_file: dir.path().join("no-dragon.ply.gz"),
+        require_dragon: true,
+        ..ReportOptions::tiny()
+    };
+    let e = measure(&o, &|_| {}).unwrap_err().to_string();
+    assert!(
+        e.contains("not installed") && e.contains("scripts/fetch-dragon.sh"),
+        "{e}"
+    );
+    assert!(!dir.path().join("report").exists(), "nothing is written");
+}
