@@ -208,6 +208,12 @@ fn main() {
                 );
                 println!("rt hits by (k, 10·nn): {:?}", grp);
             }
+            let small = umbra_engine::DiskBvh::build_with_radii(&disks, None).unwrap();
+            let o = umbra_engine::raytrace_batch(&small, &[w], &s, 65536, &|_| {});
+            println!(
+                "worst receiver: rt 65536 with area-equivalent radii: {:.4}",
+                o[0].occlusion
+            );
             let o = umbra_engine::raytrace_batch(bvh1, &[w], &s, 65536, &|_| {});
             println!("worst receiver: rt 65536: {:.4}", o[0].occlusion);
             for &i in &idx[..15] {
