@@ -20,7 +20,11 @@ commands:
                              as IN becomes disks (-spacing s for denser disks)
   mesh2ptc MESH OUT          the same as ptconvert with a mesh input
   ptfilter -filter occlusion [options] sources... output
-                             PRMan-compatible point-cloud filtering (see `umbra ptfilter -help`)";
+                             PRMan-compatible point-cloud filtering (see `umbra ptfilter -help`)
+  render FILE.rib...         render RIB frames (bake passes and images)
+  bench report [options]     the accuracy and speed report against ray tracing (report/index.html)
+  bench occlusion|colorbleeding|bake
+                             the single measurements";
 
 /// Dispatches `cmd` with its arguments.
 pub fn run(cmd: &str, args: &[String]) -> Result<()> {
