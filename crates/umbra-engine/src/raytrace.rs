@@ -104,6 +104,20 @@ pub struct DiskBvh {
     prims: Vec<PrimDisk>,
     /// Largest absolute coordinate of the scene bound (for the rounding epsilon).
     magnitude: f32,
+    /// The power of two by which the BVH's boxes (and the rays that traverse them) are scaled,
+    /// [`bvh_scale`].
+    scale: f32,
+}
+
+/// obvhs's CWBVH traversal culls every box that a ray leaves before `t = 10⁻⁴` (an absolute
+/// minimum distance, `cwbvh::node::EPSILON`, whatever the ray's own `tmin`), so in a scene a few
+/// tenths across a disk 5·10⁻⁵ from the receiver (an object's base resting on the ground) was
+/// missed. The boxes are therefore built, and traversed, in a copy of the scene scaled by a
+/// power of two (exact in floating point) to a magnitude of about 2¹⁴, where 10⁻⁴ is below the
+/// rounding of f32; the hit tests themselves stay in scene units.
+fn bvh_scale(magnitude: f32) -> f32 {
+    let e = magnitude.max(f32::MIN_POSITIVE).log2().ceil() as i32;
+    2f32.powi((14 - e).clamp(-100, 100))
 }
 
 impl std::fmt::Debug for DiskBvh {
@@ -130,6 +144,8 @@ struct Query {
     /// is within [`NEIGHBOUR_COS`] of `n` and that overlaps the receiver's disk is a neighbour on
     /// the receiver's own surface curving away, not an occluder.
     near: f32,
+    /// [`DiskBvh::scale`]: the traversal's ray is in the scaled scene.
+    scale: f32,
 }
 
 impl Query {
@@ -141,10 +157,10 @@ impl Query {
         // disks through the origin (contact) are entered; the hits are measured from the origin.
         let back = self.plane_eps;
         Ray::new(
-            Vec3A::from(self.o - back * self.d),
+            Vec3A::from((self.o - back * self.d) * self.scale),
             Vec3A::from(self.d + Vec3::ZERO),
             0.0,
-            tmax + back,
+            (tmax + back) * self.scale,
         )
     }
 
@@ -228,12 +244,16 @@ impl DiskBvh {
             .into_par_iter()
             .map(|i| (disks.positions[i], disks.normals[i].normalize(), disks.radius(i)))
             .collect();
-        let aabbs: Vec<Aabb> = data.par_iter().map(|&(c, nn, r)| disk_aabb(c, nn, r)).collect();
+        let mut aabbs: Vec<Aabb> = data.par_iter().map(|&(c, nn, r)| disk_aabb(c, nn, r)).collect();
         let mut total = Aabb::empty();
         for b in &aabbs {
             total = total.union(b);
         }
         let magnitude = total.min.abs().max(total.max.abs()).max_element();
+        let scale = bvh_scale(magnitude);
+        aabbs
+            .par_iter_mut()
+            .for_each(|b| *b = Aabb::new(b.min * scale, b.max * scale));
 
         // obvhs's `slow_build` preset (PLOC search distance 24, 128-bit Morton sort, reinsertion of
         // 20 % of the nodes): on the rt_speed scene its traversal is as fast as `very_slow_build`
@@ -269,6 +289,7 @@ impl DiskBvh {
             bvh,
             prims,
             magnitude,
+            scale,
         })
     }
 
@@ -295,6 +316,7 @@ impl DiskBvh {
             plane_eps: 0.0,
             n: Vec3::ZERO,
             near: 0.0,
+            scale: self.scale,
         }
     }
 
@@ -319,6 +341,7 @@ impl DiskBvh {
             plane_eps: eps + COPLANAR_RADIUS_FRACTION * radius.max(0.0),
             n: normal,
             near: radius.max(0.0),
+            scale: self.scale,
         }
     }
 
@@ -334,7 +357,7 @@ impl DiskBvh {
             let t = q.intersect(&self.prims[id], best_t);
             if t < best_t {
                 best_t = t;
-                ray.tmax = t + q.plane_eps;
+                ray.tmax = (t + q.plane_eps) * q.scale;
                 best = id as u32;
             }
         });
@@ -607,6 +630,27 @@ mod tests {
             let res = bvh.raytrace_occlusion(&receiver(p, Vec3::Z, seed), &sides(HitSides::Both), 4096);
             assert!((res.occlusion - want).abs() < 0.01, "{} vs {want}", res.occlusion);
         }
+    }
+
+    #[test]
+    fn hits_closer_than_obvhs_minimum_distance() {
+        // An object's base 5·10⁻⁵ above the ground in a scene 0.1 across (the Stanford dragon's
+        // scale): the facing ground disk of radius 10⁻³ below covers nearly the whole hemisphere,
+        // occ = R²/(R² + h²) = 0.9975. obvhs alone culls boxes nearer than 10⁻⁴ (0 here).
+        let (h, r) = (5e-5f32, 1e-3f32);
+        let mut sc = Scene::default();
+        let c = Vec3::new(0.035, 0.0527, -0.018);
+        sc.add(c, Vec3::Y, r);
+        sc.add(c + Vec3::new(0.05, 0.05, 0.05), Vec3::Y, 1e-3);
+        let bvh = sc.bvh();
+        let rc = receiver(c + Vec3::new(1e-4, h, 0.0), -Vec3::Y, 3);
+        let occ = bvh
+            .raytrace_occlusion(&rc, &sides(HitSides::Both), 4096)
+            .occlusion;
+        let want = r * r / (r * r + h * h);
+        assert!((occ - want).abs() < 0.01, "{occ} vs {want}");
+        let hit = bvh.closest_hit(rc.position, -Vec3::Y, 1.0, HitSides::Both, u32::MAX);
+        assert!(hit.is_some_and(|x| (x.t - h).abs() < 1e-6), "{hit:?}");
     }
 
     #[test]
