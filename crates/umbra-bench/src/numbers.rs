@@ -61,7 +61,13 @@ pub fn ratio(x: f64, extrapolated: bool) -> String {
     if !x.is_finite() {
         return "–".into();
     }
-    let digits = if x >= 10.0 { 0 } else { 1 };
+    let digits = if x >= 10.0 {
+        0
+    } else if x >= 0.095 {
+        1
+    } else {
+        2
+    };
     format!("{x:.digits$}×{}", if extrapolated { "*" } else { "" })
 }
 
@@ -83,6 +89,7 @@ mod tests {
         assert_eq!(megabytes(534_000_000), "534");
         assert_eq!(ratio(2.13, false), "2.1×");
         assert_eq!(ratio(12.6, true), "13×*");
+        assert_eq!(ratio(0.04, true), "0.04×*");
         assert_eq!(sig(f64::NAN, 3), "–");
     }
 }

@@ -1,7 +1,7 @@
 //! The report writer: from a run's [`ReportData`], one error-against-time plot per scene
 //! ([`crate::plot`]), the document ([`crate::doc`]) with the run's machine, date and command
 //! line, the headline speed ratios, each scene's table (RMSE, maximum error, bias, receivers/s,
-//! time per receiver, peak memory and the run's own, speed ratio at equal RMSE) and the rendered view with its
+//! time per receiver, peak memory, speed ratio at equal RMSE) and the rendered view with its
 //! false-colour difference, written as `index.html` and `report.md`, and every measurement as
 //! `results.csv`. Every file is written atomically.
 
@@ -80,7 +80,6 @@ pub fn scene_table(r: &SceneResult) -> Block {
         "receivers/s".into(),
         "µs per receiver".into(),
         "peak memory MB".into(),
-        "new kB".into(),
     ];
     if q == Quantity::ColorBleeding {
         header.push("time / occlusion's".into());
@@ -98,7 +97,6 @@ pub fn scene_table(r: &SceneResult) -> Block {
                 thousands(m.rate(r.receivers)),
                 sig(1e6 * m.seconds / r.receivers as f64, 3),
                 m.memory.map_or("–".into(), |x| megabytes(x.peak)),
-                m.memory.map_or("–".into(), |x| thousands(x.extra as f64 / 1e3)),
             ];
             if q == Quantity::ColorBleeding {
                 row.push(
@@ -279,7 +277,7 @@ fn method_notes(doc: &mut Doc) {
         "The reference is the ray tracer (stratified cosine-weighted rays against the same disks) at many rays, with seeds independent of the measured ray-traced runs, so its noise adds to every RMSE in quadrature; the estimate of that noise is given per scene.".into(),
         "RMSE, maximum absolute error and bias (mean of result − reference) over all receivers; for colour bleeding over all three channels of the irradiance, divided by the reference's mean.".into(),
         "Times are wall-clock, of the query alone on all worker threads (the octree, the radiosity projection and the BVH are built once per scene and timed separately); receivers/s is receivers / time.".into(),
-        "Peak memory is the process's peak resident set while the run went (Linux VmHWM, reset before each run), which holds the scene's disks, octree and BVH; “new kB” is the part above what was resident when the run started: the run's own results and scratch memory.".into(),
+        "Peak memory is the process's peak resident set while the run went (Linux VmHWM, reset before each run), which holds the scene's disks, octree and BVH; results.csv also gives the part above what was resident when the run started (new_bytes: the run's own results and scratch, mostly memory the allocator already had).".into(),
         "Speed-up at equal RMSE: the point-based method's receivers/s over the ray tracer's at the same RMSE, interpolated linearly in log(RMSE)–log(receivers/s) between the two ray counts around it; * marks a ratio where the ray-traced curve had to be extended beyond its measured ends.".into(),
     ]));
 }
