@@ -45,14 +45,16 @@ const COPLANAR_COS: f32 = 0.999;
 /// square at its centroid.
 pub const CLUSTER_EXTENT: f32 = 2.0;
 
-/// A cluster used whole is rasterised over at least `CLUSTER_FOOTPRINT · R²/d²` sr (its
+/// A cluster used whole is rasterised over at least `CLUSTER_FOOTPRINT · R²/d²` sr (part of its
 /// apparent extent, `R` the radius of its bounding sphere) at the density that keeps its mass
 /// `Ω`: a square of solid angle `Ω` at the centroid is more compact than the cluster, so the
 /// squares of neighbouring clusters of a surface leave gaps and overlap, and the clamp turns the
-/// overlaps into lost occlusion (at maxsolidangle 0.1 on the bundled bunny on a plane the bias
-/// fell from −0.012 to −0.005 and the RMSE from 0.024 to 0.018 against 4096 rays). Sums
-/// (`clamp 0`) see only the product of solid angle and weight, which is unchanged.
-pub const CLUSTER_FOOTPRINT: f32 = 1.0;
+/// overlaps into lost occlusion. On the bundled bunny on a plane at maxsolidangle 0.1 (raster 12,
+/// against 4096 rays) 0.5 takes the RMSE from 0.0237 to 0.0216 and the bias from −0.0118 to
+/// −0.0097; 1.0 gains more (0.0177) but its thinner spread leaves 1 % of the hemisphere
+/// uncovered inside a closed sphere. Sums (`clamp 0`) see only the product of solid angle and
+/// weight, which is unchanged.
+pub const CLUSTER_FOOTPRINT: f32 = 0.5;
 
 /// Receivers per parallel work item in the batch queries.
 const CHUNK: usize = 256;
