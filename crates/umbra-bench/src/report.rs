@@ -337,26 +337,34 @@ pub fn document(data: &ReportData, plots: &[(SceneName, String)]) -> Doc {
 /// Every measurement, one line each.
 pub fn csv(data: &ReportData) -> String {
     let mut out = String::from(
-        "scene,quantity,curve,rays,clamp,sortbleeding,maxsolidangle,receivers,seconds,receivers_per_s,rmse,max_abs,bias,peak_bytes,new_bytes,speed_ratio,extrapolated\n",
+        "scene,quantity,curve,rays,clamp,sortbleeding,maxsolidangle,rasterresolution,receivers,seconds,receivers_per_s,rmse,max_abs,bias,peak_bytes,new_bytes,speed_ratio,extrapolated\n",
     );
     for (_, r) in &data.scenes {
         for m in &r.measurements {
-            let (rays, clamp, sort, msa) = match m.method {
-                Method::RayTraced { rays } => (rays.to_string(), String::new(), String::new(), String::new()),
+            let (rays, clamp, sort, msa, res) = match m.method {
+                Method::RayTraced { rays } => (
+                    rays.to_string(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                ),
                 Method::PointBased {
                     clamp,
                     sortbleeding,
                     maxsolidangle,
+                    rasterresolution,
                 } => (
                     String::new(),
                     (clamp as u8).to_string(),
                     (sortbleeding as u8).to_string(),
                     maxsolidangle.to_string(),
+                    rasterresolution.to_string(),
                 ),
             };
             let ratio = r.speed_ratio(m);
             out.push_str(&format!(
-                "{},{},{},{rays},{clamp},{sort},{msa},{},{},{},{},{},{},{},{},{},{}\n",
+                "{},{},{},{rays},{clamp},{sort},{msa},{res},{},{},{},{},{},{},{},{},{},{}\n",
                 r.name,
                 match r.quantity {
                     Quantity::Occlusion => "occlusion",

@@ -35,8 +35,14 @@ pub enum Method {
         clamp: bool,
         sortbleeding: bool,
         maxsolidangle: f32,
+        rasterresolution: usize,
     },
 }
+
+/// The coarser clamp-1 raster the occlusion sweep also measures: on the bundled meshes it is
+/// more accurate than the default 12 at the same speed (the blur of its pixels hides the gaps
+/// between the cluster squares).
+pub const COARSE_RASTER: usize = 8;
 
 /// A family of methods drawn as one curve.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -44,6 +50,8 @@ pub enum Curve {
     RayTraced,
     PointClamp0,
     PointClamp1,
+    /// Clamp 1 at rasterresolution [`COARSE_RASTER`].
+    PointClamp1Coarse,
     /// Colour bleeding with clamp 1 and sortbleeding 1.
     PointClamp1Sorted,
 }
@@ -54,6 +62,7 @@ impl Curve {
             Curve::RayTraced => "ray traced",
             Curve::PointClamp0 => "point-based, clamp 0",
             Curve::PointClamp1 => "point-based, clamp 1",
+            Curve::PointClamp1Coarse => "point-based, clamp 1, rasterresolution 8",
             Curve::PointClamp1Sorted => "point-based, clamp 1, sortbleeding 1",
         }
     }
@@ -67,6 +76,10 @@ impl Method {
             Method::PointBased {
                 sortbleeding: true, ..
             } => Curve::PointClamp1Sorted,
+            Method::PointBased {
+                rasterresolution: COARSE_RASTER,
+                ..
+            } => Curve::PointClamp1Coarse,
             Method::PointBased { .. } => Curve::PointClamp1,
         }
     }
@@ -204,11 +217,11 @@ fn build(disks: &SourceDisks) -> Result<Built> {
     })
 }
 
-/// The point-based settings of a sweep: each (clamp, sortbleeding) pair at each maxsolidangle.
-fn point_methods(pairs: &[(bool, bool)], sweep: &Sweep) -> Vec<Method> {
-    pairs
-        .iter()
-        .flat_map(|&(clamp, sortbleeding)| {
+/// The point-based settings of a sweep: each (clamp, sortbleeding, rasterresolution) at each
+/// maxsolidangle.
+fn point_methods(sets: &[(bool, bool, usize)], sweep: &Sweep) -> Vec<Method> {
+    sets.iter()
+        .flat_map(|&(clamp, sortbleeding, rasterresolution)| {
             sweep
                 .maxsolidangles
                 .iter()
@@ -216,6 +229,7 @@ fn point_methods(pairs: &[(bool, bool)], sweep: &Sweep) -> Vec<Method> {
                     clamp,
                     sortbleeding,
                     maxsolidangle,
+                    rasterresolution,
                 })
         })
         .collect()
@@ -260,11 +274,13 @@ fn run<T>(
                 clamp,
                 sortbleeding,
                 maxsolidangle,
+                rasterresolution,
             } => {
                 let s = OcclusionSettings {
                     clamp,
                     sortbleeding,
                     maxsolidangle,
+                    rasterresolution,
                     ..Default::default()
                 };
                 let occ = q.occlusion.map(|f| seconds(|| f(&s)).1);
@@ -295,8 +311,8 @@ fn run<T>(
     }
 }
 
-/// Occlusion on `recv` from `disks`, clamp 0 and 1 at each maxsolidangle; `log` hears each
-/// step.
+/// Occlusion on `recv` from `disks`, clamp 0 and 1 at each maxsolidangle (clamp 1 also at
+/// rasterresolution [`COARSE_RASTER`]); `log` hears each step.
 pub fn occlusion(
     name: &str,
     disks: &SourceDisks,
@@ -314,7 +330,11 @@ pub fn occlusion(
         occlusion: None,
         compare: |a: &[f32], r: &[f32]| Errors::between(a, r),
     };
-    let methods = point_methods(&[(false, false), (true, false)], sweep);
+    let r = OcclusionSettings::default().rasterresolution;
+    let methods = point_methods(
+        &[(false, false, r), (true, false, r), (true, false, COARSE_RASTER)],
+        sweep,
+    );
     Ok(SceneResult {
         octree_seconds: b.octree_seconds,
         bvh_seconds: b.bvh_seconds,
@@ -369,7 +389,8 @@ pub fn colorbleeding(
         }),
         compare: |a: &[Vec3], r: &[Vec3]| Errors::between_rgb_relative(a, r),
     };
-    let methods = point_methods(&[(false, false), (true, false), (true, true)], sweep);
+    let r = base.rasterresolution;
+    let methods = point_methods(&[(false, false, r), (true, false, r), (true, true, r)], sweep);
     Ok(SceneResult {
         octree_seconds: b.octree_seconds,
         bvh_seconds: b.bvh_seconds,

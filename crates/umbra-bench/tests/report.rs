@@ -138,8 +138,9 @@ fn tiny_report() {
         "speed-up at equal RMSE",
     ];
     let cells = table_cells(&md, &columns);
-    // Bunny and teapot: 9 rows; Cornell: 12 rows; 7 of the columns each.
-    assert_eq!(cells.len(), (9 + 9 + 12) * 7, "{cells:?}");
+    // Bunny and teapot: 12 rows (3 ray counts, clamp 0, clamp 1 and clamp 1 at the coarse
+    // raster at 3 maxsolidangles); Cornell: 12 rows; 7 of the columns each.
+    assert_eq!(cells.len(), (12 + 12 + 12) * 7, "{cells:?}");
     for (h, c) in &cells {
         let v = number(c).unwrap_or_else(|| panic!("{h}: `{c}` is not a number"));
         assert!(v.is_finite(), "{h}: {c}");
