@@ -208,58 +208,6 @@ fn main() {
                 );
                 println!("rt hits by (k, 10·nn): {:?}", grp);
             }
-            for ang in [0.0f32, 0.3, 0.6, 1.0, 1.3] {
-                let (t, _) = umbra_engine::raster::tangent_frame(w.normal);
-                let d = (w.normal * ang.cos() + t * ang.sin()).normalize();
-                let h1 = bvh1.closest_hit(w.position, d, 1e30, s.hitsides, w.skip);
-                let h2 = bvh1
-                    .closest_hit_from_surface(w.position, w.normal, w.radius, d, 1e30, s.hitsides, w.skip);
-                let show = |h: Option<umbra_engine::Hit>| {
-                    h.map(|h| {
-                        (
-                            h.disk,
-                            h.t,
-                            positions[h.disk as usize],
-                            normals[h.disk as usize],
-                            cloud.radii[h.disk as usize],
-                        )
-                    })
-                };
-                let mut best = (f32::INFINITY, usize::MAX);
-                for i in 0..positions.len() {
-                    let den = normals[i].dot(d);
-                    let t = (positions[i] - w.position).dot(normals[i]) / den;
-                    if t > 1e-7
-                        && t < best.0
-                        && (w.position + d * t - positions[i]).length_squared()
-                            <= cloud.radii[i] * cloud.radii[i]
-                        && i as u32 != w.skip
-                    {
-                        best = (t, i);
-                    }
-                }
-                println!(
-                    "brute force at {ang}: {best:?}, receiver {:?}",
-                    w.position.to_array()
-                );
-                let g = 1205304usize;
-                let one = umbra_engine::DiskBvh::build(&Disks {
-                    positions: &positions[g..g + 1],
-                    normals: &normals[g..g + 1],
-                    areas: &areas[g..g + 1],
-                    radii: Some(&cloud.radii[g..g + 1]),
-                })
-                .unwrap();
-                println!(
-                    "   only the ground disk: {:?}",
-                    one.closest_hit(w.position, d, 1e30, s.hitsides, u32::MAX)
-                );
-                println!(
-                    "ray at {ang}: closest {:?}\n      from surface {:?}",
-                    show(h1),
-                    show(h2)
-                );
-            }
             let small = umbra_engine::DiskBvh::build_with_radii(&disks, None).unwrap();
             let o = umbra_engine::raytrace_batch(&small, &[w], &s, 65536, &|_| {});
             println!(
