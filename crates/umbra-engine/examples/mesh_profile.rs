@@ -14,13 +14,8 @@ use glam::Vec3;
 use umbra_engine::{occlusion_batch, Disks, OcclusionSettings, Octree, Receiver, Scratch};
 use umbra_pointcloud::mesh;
 
-fn cpu_seconds() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    let rest = stat.rfind(')').map_or("", |i| &stat[i + 2..]);
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let t = |k: usize| f.get(k).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
-    (t(11) + t(12)) / 100.0
-}
+mod common;
+use common::cpu_seconds;
 
 fn main() {
     let a: Vec<String> = std::env::args().skip(1).collect();

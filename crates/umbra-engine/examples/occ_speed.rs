@@ -9,15 +9,8 @@ use std::time::Instant;
 use umbra_engine::testgeom;
 use umbra_engine::{occlusion_batch, OcclusionSettings, Octree, OctreeSettings};
 
-/// CPU seconds used by this process so far (Linux `/proc/self/stat`), so that throughput per
-/// CPU-second can be read on a shared machine.
-fn cpu_seconds() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    let rest = stat.rfind(')').map_or("", |i| &stat[i + 2..]);
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let t = |k: usize| f.get(k).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
-    (t(11) + t(12)) / 100.0
-}
+mod common;
+use common::cpu_seconds;
 
 fn rmse(a: &[umbra_engine::OcclusionResult], b: &[umbra_engine::OcclusionResult]) -> f64 {
     let s: f64 = a
