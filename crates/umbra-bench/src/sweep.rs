@@ -57,13 +57,13 @@ pub enum Curve {
 }
 
 impl Curve {
-    pub fn label(self) -> &'static str {
+    pub fn label(self) -> String {
         match self {
-            Curve::RayTraced => "ray traced",
-            Curve::PointClamp0 => "point-based, clamp 0",
-            Curve::PointClamp1 => "point-based, clamp 1",
-            Curve::PointClamp1Coarse => "point-based, clamp 1, rasterresolution 8",
-            Curve::PointClamp1Sorted => "point-based, clamp 1, sortbleeding 1",
+            Curve::RayTraced => "ray traced".into(),
+            Curve::PointClamp0 => "point-based, clamp 0".into(),
+            Curve::PointClamp1 => "point-based, clamp 1".into(),
+            Curve::PointClamp1Coarse => format!("point-based, clamp 1, rasterresolution {COARSE_RASTER}"),
+            Curve::PointClamp1Sorted => "point-based, clamp 1, sortbleeding 1".into(),
         }
     }
 }
