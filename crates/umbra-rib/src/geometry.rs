@@ -142,7 +142,20 @@ pub(crate) fn points_polygons(
     params: &ParamList,
     loc: &Location,
 ) -> Result<(), RibError> {
-    let req = "PointsPolygons";
+    faces("PointsPolygons", nverts.len(), nverts, verts, params, loc)
+}
+
+/// A mesh of `uniform` faces whose loops have `nverts` vertices each, indexing "P" through
+/// `verts`: the counts agree and the primitive variables have one value per face (uniform),
+/// point (varying, vertex) or face corner (facevarying).
+fn faces(
+    req: &str,
+    uniform: usize,
+    nverts: &[i32],
+    verts: &[i32],
+    params: &ParamList,
+    loc: &Location,
+) -> Result<(), RibError> {
     let total = loop_sizes(req, nverts, loc)?;
     if total != verts.len() {
         return Err(geo(
@@ -158,7 +171,7 @@ pub(crate) fn points_polygons(
         req,
         params,
         Counts {
-            uniform: nverts.len(),
+            uniform,
             varying: n,
             vertex: n,
             facevarying: verts.len(),
@@ -194,27 +207,7 @@ pub(crate) fn points_general_polygons(
             ),
         ));
     }
-    let total = loop_sizes(req, nverts, loc)?;
-    if total != verts.len() {
-        return Err(geo(
-            loc,
-            format!(
-                "{req}: nvertices adds up to {total} but there are {} indices",
-                verts.len()
-            ),
-        ));
-    }
-    let n = indexed(req, verts, params, loc)?;
-    check_counts(
-        req,
-        params,
-        Counts {
-            uniform: nloops.len(),
-            varying: n,
-            vertex: n,
-            facevarying: verts.len(),
-        },
-    )
+    faces(req, nloops.len(), nverts, verts, params, loc)
 }
 
 /// `SubdivisionMesh`: faces, indices and tag argument counts.
@@ -224,28 +217,7 @@ pub(crate) fn subdivision_mesh(
     params: &ParamList,
     loc: &Location,
 ) -> Result<(), RibError> {
-    let req = "SubdivisionMesh";
-    let total = loop_sizes(req, nverts, loc)?;
-    if total != verts.len() {
-        return Err(geo(
-            loc,
-            format!(
-                "{req}: nvertices adds up to {total} but there are {} indices",
-                verts.len()
-            ),
-        ));
-    }
-    let n = indexed(req, verts, params, loc)?;
-    check_counts(
-        req,
-        params,
-        Counts {
-            uniform: nverts.len(),
-            varying: n,
-            vertex: n,
-            facevarying: verts.len(),
-        },
-    )
+    faces("SubdivisionMesh", nverts.len(), nverts, verts, params, loc)
 }
 
 /// Quadrics: no positions; varying/vertex variables have 4 values (the parametric corners).
