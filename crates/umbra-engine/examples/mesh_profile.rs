@@ -91,6 +91,12 @@ fn main() {
     );
     if let Some(rays) = std::env::var("RMSE").ok().and_then(|v| v.parse::<u32>().ok()) {
         let bvh = umbra_engine::DiskBvh::build(&disks).unwrap();
+        let mesh_bvh = umbra_engine::MeshBvh::build(&m.positions, &m.triangles).unwrap();
+        let tracer: &dyn umbra_engine::OcclusionTracer = if std::env::var("MESHREF").is_ok() {
+            &mesh_bvh
+        } else {
+            &bvh
+        };
         let refr: Vec<Receiver> = recv
             .iter()
             .map(|r| Receiver {
@@ -98,7 +104,7 @@ fn main() {
                 ..*r
             })
             .collect();
-        let reference = umbra_engine::raytrace_batch(&bvh, &refr, &s, rays, &|_| {});
+        let reference = umbra_engine::raytrace_batch(tracer, &refr, &s, rays, &|_| {});
         let err = |o: &[umbra_engine::OcclusionResult]| {
             let (mut se, mut b) = (0.0f64, 0.0f64);
             for (x, y) in o.iter().zip(&reference) {
@@ -110,6 +116,34 @@ fn main() {
         };
         let (e, b) = err(&out);
         println!("point-based: rmse {e:.4}, bias {b:+.4}");
+        // Breakdown: ground receivers against the others, and by reference occlusion.
+        let mut groups = [[0.0f64; 3]; 12];
+        for ((x, y), r) in out.iter().zip(&reference).zip(&recv) {
+            let d = (x.occlusion - y.occlusion) as f64;
+            let g = if r.normal.z > 0.9999 {
+                0
+            } else {
+                1 + ((y.occlusion * 10.0) as usize).min(9)
+            };
+            groups[g][0] += 1.0;
+            groups[g][1] += d * d;
+            groups[g][2] += d;
+        }
+        for (g, [n, se, b]) in groups.iter().enumerate() {
+            if *n > 0.0 {
+                println!(
+                    "  {}: {n:.0} receivers, share of squared error {:.2}, rmse {:.4}, bias {:+.4}",
+                    if g == 0 {
+                        "ground".to_string()
+                    } else {
+                        format!("occ {:.1}..", (g - 1) as f32 / 10.0)
+                    },
+                    se / (e * e * out.len() as f64),
+                    (se / n).sqrt(),
+                    b / n
+                );
+            }
+        }
         if std::env::var("WORST").is_ok() {
             let mut idx: Vec<usize> = (0..out.len()).collect();
             idx.sort_by(|&i, &j| {
@@ -219,15 +253,18 @@ fn main() {
                 );
             }
         }
-        for rr in [64u32, 256] {
-            let c0 = cpu_seconds();
-            let o = umbra_engine::raytrace_batch(&bvh, &recv, &s, rr, &|_| {});
-            let cpu = cpu_seconds() - c0;
-            let (e, b) = err(&o);
-            println!(
-                "rt {rr}: {:.0} receivers per CPU-s, rmse {e:.4}, bias {b:+.4}",
-                recv.len() as f64 / cpu
-            );
+        let tracers: [(&str, &dyn umbra_engine::OcclusionTracer); 2] = [("disks", &bvh), ("mesh", &mesh_bvh)];
+        for (name, t) in tracers {
+            for rr in [64u32, 256] {
+                let c0 = cpu_seconds();
+                let o = umbra_engine::raytrace_batch(t, &recv, &s, rr, &|_| {});
+                let cpu = cpu_seconds() - c0;
+                let (e, b) = err(&o);
+                println!(
+                    "rt {name} {rr}: {:.0} receivers per CPU-s, rmse {e:.4}, bias {b:+.4}",
+                    recv.len() as f64 / cpu
+                );
+            }
         }
     }
 }

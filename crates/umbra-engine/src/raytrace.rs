@@ -50,33 +50,27 @@
 
 use std::sync::Mutex;
 
-use glam::{UVec2, Vec3, Vec3A};
-use obvhs::{
-    aabb::Aabb, bvh2::reinsertion::ReinsertionOptimizer, cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh, cwbvh::CwBvh,
-    ploc::PlocBuilder, ray::Ray, BvhBuildParams,
-};
+use glam::{Vec3, Vec3A};
+use obvhs::aabb::Aabb;
 use rayon::prelude::*;
 
-use crate::sampling::{
-    cosine_hemisphere, for_each_cmj, hash2, orthonormal_basis, samplebase_offset, strata_dims,
-};
+use crate::prim_bvh::{PrimBvh, RayFrame};
+use crate::sampling::{estimate_occlusion, samplebase_offset};
 use crate::settings::{HitSides, OcclusionSettings};
 use crate::types::{Disks, EngineError, OcclusionResult, Receiver};
 
 /// Relative scene-magnitude epsilon for hit distances and plane tests (≈ 8 f32 ulps).
-const EPS_REL: f32 = 1e-6;
+pub(crate) const EPS_REL: f32 = 1e-6;
 /// A disk whose plane passes within this fraction of the receiver radius of the origin (and
 /// that is parallel to the receiver) is the receiver's own surface.
-const COPLANAR_RADIUS_FRACTION: f32 = 1e-2;
+pub(crate) const COPLANAR_RADIUS_FRACTION: f32 = 1e-2;
 /// `|n_disk · n_receiver|` at or above this counts as parallel (2.6°).
-const COPLANAR_COS: f32 = 0.999;
+pub(crate) const COPLANAR_COS: f32 = 0.999;
 /// Normals within about 37° of each other count as one smooth surface for the neighbour rule:
 /// a disk seen from behind, overlapping the receiver's disk, whose plane passes behind the
 /// receiver by no more than its tilt explains, is the surface curving away (its covering radius
 /// lets it reach over the tangent plane on a convex surface), not an occluder.
 pub(crate) const NEIGHBOUR_COS: f32 = 0.8;
-/// Salt of the per-receiver ray pattern (kept apart from the `samplebase` jitter's).
-const RAY_STREAM: u32 = 0x0ccf_0001;
 
 /// A disk as the traversal reads it, in BVH primitive order (32 bytes, one half cache line).
 #[derive(Debug, Clone, Copy)]
@@ -100,70 +94,42 @@ pub struct Hit {
 
 /// A bounding volume hierarchy over disks, for exact ray queries.
 pub struct DiskBvh {
-    bvh: CwBvh,
-    prims: Vec<PrimDisk>,
-    /// Largest absolute coordinate of the scene bound (for the rounding epsilon).
-    magnitude: f32,
-    /// The power of two by which the BVH's boxes (and the rays that traverse them) are scaled,
-    /// [`bvh_scale`].
-    scale: f32,
-}
-
-/// obvhs's CWBVH traversal culls every box that a ray leaves before `t = 10⁻⁴` (an absolute
-/// minimum distance, `cwbvh::node::EPSILON`, whatever the ray's own `tmin`), so in a scene a few
-/// tenths across a disk 5·10⁻⁵ from the receiver (an object's base resting on the ground) was
-/// missed. The boxes are therefore built, and traversed, in a copy of the scene scaled by a
-/// power of two (exact in floating point) to a magnitude of about 2¹⁴, where 10⁻⁴ is below the
-/// rounding of f32; the hit tests themselves stay in scene units.
-fn bvh_scale(magnitude: f32) -> f32 {
-    let e = magnitude.max(f32::MIN_POSITIVE).log2().ceil() as i32;
-    2f32.powi((14 - e).clamp(-100, 100))
+    t: PrimBvh<PrimDisk>,
 }
 
 impl std::fmt::Debug for DiskBvh {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("DiskBvh")
-            .field("disks", &self.prims.len())
-            .field("nodes", &self.bvh.nodes.len())
+            .field("disks", &self.t.len())
+            .field("nodes", &self.t.nodes())
             .finish()
     }
 }
 
-/// The per-ray constants of a query.
+/// The per-ray constants of a disk query.
 struct Query {
-    o: Vec3,
-    d: Vec3,
-    sides: HitSides,
+    f: RayFrame,
     skip: u32,
-    /// Hits need `t > eps_t`.
-    eps_t: f32,
-    /// Disks parallel to `n` whose plane is within this of `o` are ignored (0: no such test).
-    plane_eps: f32,
-    n: Vec3,
     /// The receiver's radius for a surface query (0: none): a disk seen from behind whose normal
     /// is within [`NEIGHBOUR_COS`] of `n` and that overlaps the receiver's disk is a neighbour on
     /// the receiver's own surface curving away, not an occluder.
     near: f32,
-    /// [`DiskBvh::scale`]: the traversal's ray is in the scaled scene.
-    scale: f32,
+}
+
+impl std::ops::Deref for Query {
+    type Target = RayFrame;
+    fn deref(&self) -> &RayFrame {
+        &self.f
+    }
+}
+
+impl std::ops::DerefMut for Query {
+    fn deref_mut(&mut self) -> &mut RayFrame {
+        &mut self.f
+    }
 }
 
 impl Query {
-    #[inline(always)]
-    fn ray(&self, tmax: f32) -> Ray {
-        // `+ 0.0` turns −0 into +0: obvhs takes the octant from `d < 0` but the slab sign from
-        // the inverse, and the two disagree for −0 (an axis-aligned ray would miss everything).
-        // A surface query's traversal starts `plane_eps` behind the origin, so that the boxes of
-        // disks through the origin (contact) are entered; the hits are measured from the origin.
-        let back = self.plane_eps;
-        Ray::new(
-            Vec3A::from((self.o - back * self.d) * self.scale),
-            Vec3A::from(self.d + Vec3::ZERO),
-            0.0,
-            (tmax + back) * self.scale,
-        )
-    }
-
     /// Distance to `p` along the ray if it is an accepted hit before `tmax`, else infinity.
     #[inline(always)]
     fn intersect(&self, p: &PrimDisk, tmax: f32) -> f32 {
@@ -244,79 +210,49 @@ impl DiskBvh {
             .into_par_iter()
             .map(|i| (disks.positions[i], disks.normals[i].normalize(), disks.radius(i)))
             .collect();
-        let mut aabbs: Vec<Aabb> = data.par_iter().map(|&(c, nn, r)| disk_aabb(c, nn, r)).collect();
-        let mut total = Aabb::empty();
-        for b in &aabbs {
-            total = total.union(b);
-        }
-        let magnitude = total.min.abs().max(total.max.abs()).max_element();
-        let scale = bvh_scale(magnitude);
-        aabbs
-            .par_iter_mut()
-            .for_each(|b| *b = Aabb::new(b.min * scale, b.max * scale));
-
-        // obvhs's `slow_build` preset (PLOC search distance 24, 128-bit Morton sort, reinsertion of
-        // 20 % of the nodes): on the rt_speed scene its traversal is as fast as `very_slow_build`
-        // (full reinsertion) at half the build time, and ~10 % faster than `medium_build`.
-        let params = BvhBuildParams::slow_build();
-        let mut bvh2 = PlocBuilder::with_capacity(n).build(
-            params.ploc_search_distance,
-            &aabbs,
-            (0..n as u32).collect(),
-            params.sort_precision,
-            params.search_depth_threshold,
-        );
-        ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
-        let mut bvh = bvh2_to_cwbvh(&bvh2, params.max_prims_per_leaf.clamp(1, 3), true, false);
-        drop(bvh2);
-
-        let prims = bvh
-            .primitive_indices
+        let aabbs: Vec<Aabb> = data.par_iter().map(|&(c, nn, r)| disk_aabb(c, nn, r)).collect();
+        let prims: Vec<PrimDisk> = data
             .iter()
-            .map(|&i| {
-                let (c, nn, r) = data[i as usize];
-                PrimDisk {
-                    center: c,
-                    r2: r * r,
-                    normal: nn,
-                    index: i,
-                }
+            .enumerate()
+            .map(|(i, &(c, nn, r))| PrimDisk {
+                center: c,
+                r2: r * r,
+                normal: nn,
+                index: i as u32,
             })
             .collect();
-        // `prims` mirrors the primitive order (and holds the original indices).
-        bvh.primitive_indices = Vec::new();
         Ok(DiskBvh {
-            bvh,
-            prims,
-            magnitude,
-            scale,
+            t: PrimBvh::build(aabbs, &prims),
         })
     }
 
     /// Number of disks.
     pub fn len(&self) -> usize {
-        self.prims.len()
+        self.t.len()
     }
 
+    /// Whether it holds no disk (never, once built).
     pub fn is_empty(&self) -> bool {
-        self.prims.is_empty()
+        self.t.len() == 0
     }
 
     fn rounding_eps(&self, origin: Vec3) -> f32 {
-        EPS_REL * self.magnitude.max(origin.abs().max_element())
+        EPS_REL * self.t.magnitude.max(origin.abs().max_element())
     }
 
     fn query(&self, origin: Vec3, dir: Vec3, sides: HitSides, skip: u32) -> Query {
         Query {
-            o: origin,
-            d: dir,
-            sides,
+            f: RayFrame {
+                o: origin,
+                d: dir,
+                n: Vec3::ZERO,
+                sides,
+                eps_t: self.rounding_eps(origin),
+                plane_eps: 0.0,
+                scale: self.t.scale,
+            },
             skip,
-            eps_t: self.rounding_eps(origin),
-            plane_eps: 0.0,
-            n: Vec3::ZERO,
             near: 0.0,
-            scale: self.scale,
         }
     }
 
@@ -331,56 +267,23 @@ impl DiskBvh {
         sides: HitSides,
         skip: u32,
     ) -> Query {
-        let eps = self.rounding_eps(origin);
+        let mut f = RayFrame::surface(origin, normal, radius, sides, self.t.magnitude, self.t.scale);
+        f.d = dir;
         Query {
-            o: origin,
-            d: dir,
-            sides,
+            f,
             skip,
-            eps_t: eps,
-            plane_eps: eps + COPLANAR_RADIUS_FRACTION * radius.max(0.0),
-            n: normal,
             near: radius.max(0.0),
-            scale: self.scale,
         }
     }
 
     fn closest_impl(&self, q: &Query, tmax: f32) -> Option<Hit> {
-        let mut ray = q.ray(tmax);
-        let mut state = self.bvh.new_traversal(ray.direction);
-        let mut best = u32::MAX;
-        let mut best_t = tmax;
-        let mut node;
-        obvhs::traverse!(self.bvh, node, state, node.intersect_ray(&ray, state.oct_inv4), {
-            // SAFETY-free: primitive ids index `primitive_indices`, which `prims` mirrors.
-            let id = state.primitive_id as usize;
-            let t = q.intersect(&self.prims[id], best_t);
-            if t < best_t {
-                best_t = t;
-                ray.tmax = (t + q.plane_eps) * q.scale;
-                best = id as u32;
-            }
-        });
-        (best != u32::MAX).then(|| Hit {
-            disk: self.prims[best as usize].index,
-            t: best_t,
-        })
+        self.t
+            .closest(q, tmax, |p, t| q.intersect(p, t))
+            .map(|(p, t)| Hit { disk: p.index, t })
     }
 
     fn occluded_impl(&self, q: &Query, tmax: f32) -> bool {
-        let ray = q.ray(tmax);
-        let mut state = self.bvh.new_traversal(ray.direction);
-        let mut node;
-        let mut hit = false;
-        'outer: {
-            obvhs::traverse!(self.bvh, node, state, node.intersect_ray(&ray, state.oct_inv4), {
-                if q.intersect(&self.prims[state.primitive_id as usize], tmax) < tmax {
-                    hit = true;
-                    break 'outer;
-                }
-            });
-        }
-        hit
+        self.t.any(q, tmax, |p| q.intersect(p, tmax) < tmax)
     }
 
     /// The closest disk that `dir` (unit) from `origin` meets before `tmax`. Disks that `sides`
@@ -428,66 +331,36 @@ impl DiskBvh {
     /// point-based method does.
     pub fn raytrace_occlusion(&self, r: &Receiver, s: &OcclusionSettings, rays: u32) -> OcclusionResult {
         let n = r.normal.normalize_or(Vec3::Z);
-        let unoccluded = OcclusionResult {
-            occlusion: 0.0,
-            envdir: r.normal,
-        };
-        if rays == 0 {
-            return unoccluded;
-        }
-        let tmax = if s.maxdist.is_nan() {
-            f32::INFINITY
-        } else {
-            s.maxdist
-        };
-        if tmax <= 0.0 {
-            return unoccluded;
-        }
-        let origin = Self::ray_origin(r, s);
-        let (tx, ty) = orthonormal_basis(n);
-        let (sa, sb) = strata_dims(rays);
-        let pattern = hash2(r.seed, RAY_STREAM);
-        let mut q = self.surface_query(origin, n, r.radius, n, s.hitsides, r.skip);
-        let closest = s.falloff != 0.0;
-
-        let mut occ = 0.0f32;
-        let mut free_dir = Vec3::ZERO;
-        // Directions first (a tight loop that the compiler can pipeline), then the rays.
-        let mut dirs = Vec::with_capacity(rays as usize);
-        for_each_cmj(sa, sb, pattern, |uv| {
-            let l = cosine_hemisphere(uv.x, uv.y);
-            // Unit up to rounding: (t, b, n) is orthonormal and |l| = 1.
-            dirs.push(tx * l.x + ty * l.y + n * l.z);
-        });
-        for &d in &dirs {
+        let mut q = self.surface_query(Self::ray_origin(r, s), n, r.radius, n, s.hitsides, r.skip);
+        estimate_occlusion(r, s, rays, |d, tmax, closest| {
             q.d = d;
-            let w = if closest {
-                self.closest_impl(&q, tmax).map_or(0.0, |h| s.falloff_weight(h.t))
-            } else if self.occluded_impl(&q, tmax) {
-                1.0
+            if closest {
+                self.closest_impl(&q, tmax).map(|h| h.t)
             } else {
-                0.0
-            };
-            occ += w;
-            if s.envdirs {
-                free_dir += d * (1.0 - w);
+                self.occluded_impl(&q, tmax).then_some(tmax)
             }
-        }
-        let occlusion = (occ / rays as f32).clamp(0.0, 1.0);
-        let envdir = if s.envdirs {
-            free_dir.try_normalize().unwrap_or(r.normal)
-        } else {
-            r.normal
-        };
-        OcclusionResult { occlusion, envdir }
+        })
     }
 }
 
-/// [`DiskBvh::raytrace_occlusion`] for every receiver, in parallel (rayon's current pool).
+/// A scene that the ray-traced reference can trace occlusion rays through: the disks
+/// ([`DiskBvh`]) or the triangles they were made from ([`crate::raytrace_mesh::MeshBvh`]).
+pub trait OcclusionTracer: Sync {
+    /// The occlusion of one receiver with `rays` stratified cosine-weighted rays.
+    fn raytrace_occlusion(&self, r: &Receiver, s: &OcclusionSettings, rays: u32) -> OcclusionResult;
+}
+
+impl OcclusionTracer for DiskBvh {
+    fn raytrace_occlusion(&self, r: &Receiver, s: &OcclusionSettings, rays: u32) -> OcclusionResult {
+        DiskBvh::raytrace_occlusion(self, r, s, rays)
+    }
+}
+
+/// [`OcclusionTracer::raytrace_occlusion`] for every receiver, in parallel (rayon's current pool).
 /// Results are identical for any number of threads. `progress` is called with the number of
 /// receivers done so far, increasing, one call at a time.
-pub fn raytrace_batch(
-    bvh: &DiskBvh,
+pub fn raytrace_batch<T: OcclusionTracer + ?Sized>(
+    bvh: &T,
     receivers: &[Receiver],
     s: &OcclusionSettings,
     rays: u32,
@@ -518,7 +391,7 @@ pub fn raytrace_batch(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sampling::Pcg32;
+    use crate::sampling::{orthonormal_basis, Pcg32};
     use crate::settings::FalloffMode;
     use std::f32::consts::PI;
 
@@ -1004,7 +877,7 @@ mod tests {
             let skip = if k % 5 == 0 { k % 3000 } else { u32::MAX };
             let q = bvh.query(o, d, sides, skip);
             let mut best: Option<Hit> = None;
-            for p in &bvh.prims {
+            for p in bvh.t.prims() {
                 let t = q.intersect(p, 1e30);
                 if t < best.map_or(1e30, |h| h.t) {
                     best = Some(Hit { disk: p.index, t });

@@ -6,6 +6,9 @@
 
 use glam::{Vec2, Vec3};
 
+use crate::settings::OcclusionSettings;
+use crate::types::{OcclusionResult, Receiver};
+
 /// A 32-bit integer hash with good avalanche ("lowbias32", C. Wellons).
 #[inline]
 pub fn hash_u32(mut x: u32) -> u32 {
@@ -236,6 +239,69 @@ pub fn samplebase_offset(normal: Vec3, radius: f32, samplebase: f32, seed: u32) 
     let d = concentric_disk(rng.next_f32(), rng.next_f32()) * scale;
     let (t, b) = orthonormal_basis(normal);
     t * d.x + b * d.y
+}
+
+/// Salt of the per-receiver ray pattern (kept apart from the `samplebase` jitter's).
+const RAY_STREAM: u32 = 0x0ccf_0001;
+
+/// The Monte Carlo estimator shared by the tracers (see [`crate::raytrace`]): `rays` stratified,
+/// cosine-weighted directions from the receiver's pattern; `trace(d, tmax, closest)` gives the
+/// hit distance along the unit `d` before `tmax` (`None`: a miss; with `closest == false` any
+/// hit will do and its distance is not used).
+pub(crate) fn estimate_occlusion(
+    r: &Receiver,
+    s: &OcclusionSettings,
+    rays: u32,
+    mut trace: impl FnMut(Vec3, f32, bool) -> Option<f32>,
+) -> OcclusionResult {
+    let n = r.normal.normalize_or(Vec3::Z);
+    let unoccluded = OcclusionResult {
+        occlusion: 0.0,
+        envdir: r.normal,
+    };
+    if rays == 0 {
+        return unoccluded;
+    }
+    let tmax = if s.maxdist.is_nan() {
+        f32::INFINITY
+    } else {
+        s.maxdist
+    };
+    if tmax <= 0.0 {
+        return unoccluded;
+    }
+    let (tx, ty) = orthonormal_basis(n);
+    let (sa, sb) = strata_dims(rays);
+    let pattern = hash2(r.seed, RAY_STREAM);
+    let closest = s.falloff != 0.0;
+
+    let mut occ = 0.0f32;
+    let mut free_dir = Vec3::ZERO;
+    // Directions first (a tight loop that the compiler can pipeline), then the rays.
+    let mut dirs = Vec::with_capacity(rays as usize);
+    for_each_cmj(sa, sb, pattern, |uv| {
+        let l = cosine_hemisphere(uv.x, uv.y);
+        // Unit up to rounding: (t, b, n) is orthonormal and |l| = 1.
+        dirs.push(tx * l.x + ty * l.y + n * l.z);
+    });
+    for &d in &dirs {
+        let w = match trace(d, tmax, closest) {
+            Some(t) if closest => s.falloff_weight(t),
+            Some(_) => 1.0,
+            None => 0.0,
+        };
+        occ += w;
+        if s.envdirs {
+            free_dir += d * (1.0 - w);
+        }
+    }
+    let occlusion = (occ / rays as f32).clamp(0.0, 1.0);
+    let envdir = if s.envdirs {
+        free_dir.try_normalize().unwrap_or(r.normal)
+    } else {
+        r.normal
+    };
+    OcclusionResult { occlusion, envdir }
 }
 
 #[cfg(test)]

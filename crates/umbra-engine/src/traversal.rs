@@ -49,12 +49,27 @@ pub const CLUSTER_EXTENT: f32 = 2.0;
 /// apparent extent, `R` the radius of its bounding sphere) at the density that keeps its mass
 /// `Ω`: a square of solid angle `Ω` at the centroid is more compact than the cluster, so the
 /// squares of neighbouring clusters of a surface leave gaps and overlap, and the clamp turns the
-/// overlaps into lost occlusion. On the bundled bunny on a plane at maxsolidangle 0.1 (raster 12,
-/// against 4096 rays) 0.5 takes the RMSE from 0.0237 to 0.0216 and the bias from −0.0118 to
-/// −0.0097; 1.0 gains more (0.0177) but its thinner spread leaves 1 % of the hemisphere
-/// uncovered inside a closed sphere. Sums (`clamp 0`) see only the product of solid angle and
-/// weight, which is unchanged.
-pub const CLUSTER_FOOTPRINT: f32 = 0.5;
+/// overlaps into lost occlusion. Sums (`clamp 0`) see only the product of solid angle and
+/// weight, which is unchanged. A wider spread is smoother but, at a density below 1, its
+/// ripples lose coverage where everything is covered: at 1.0 a point inside a closed sphere of
+/// bright points (`ptfilter` colour-bleeding test) receives 1.0 % too little.
+pub const CLUSTER_FOOTPRINT: f32 = 0.75;
+
+/// A mid-range disk (rasterised as a square, not exactly) is spread over at least
+/// `DISK_FOOTPRINT · π r²` of area (`r` its geometric radius) instead of its own area `A`, at the
+/// density that keeps its mass `A|cos θ|/d²`. Disks from an irregular mesh (one a triangle, the
+/// radius reaching the farthest corner) have covering disks 2–5 times their area; squares of
+/// the area's own size leave gaps and overlaps on such an irregular lattice, and the clamp loses
+/// the overlaps. Baked micropolygons (`π r² ≈ 1.6 A`) on their regular grids tile with squares
+/// of their own size, and a non-integer spread would make ripples there, so 0.5 spreads only
+/// the irregular ones.
+///
+/// Measured with [`CLUSTER_FOOTPRINT`] 0.75 against 0.5 and no disk spread (bundled meshes on a
+/// plane, 500k disks, against 4096 rays; `cargo run --release -p umbra-engine --example
+/// mesh_profile -- MESH 500000 1 MSA 3000` with `RES=` and `RMSE=4096`): RMSE at raster 12,
+/// maxsolidangle 0.03, bunny 0.0087 → 0.0063, teapot 0.0140 → 0.0102; at 0.1 0.0217 → 0.0182
+/// and 0.0218 → 0.0181; at raster 8, 0.03: 0.0058 → 0.0055 and 0.0101 → 0.0090.
+pub const DISK_FOOTPRINT: f32 = 0.5;
 
 /// Receivers per parallel work item in the batch queries.
 const CHUNK: usize = 256;
@@ -326,7 +341,11 @@ impl Octree {
                     sink.near(q, slot, dk, v, weight);
                 } else if omega > 0.0 {
                     counters[1] += 1;
-                    sink.add(q, Src::Disk(slot as u32), v / d, d, omega, weight);
+                    // Spread over the covering disk at the same mass.
+                    let foot = (DISK_FOOTPRINT * std::f32::consts::PI * dk.radius * dk.radius / dk.area
+                        * omega)
+                        .max(omega);
+                    sink.add(q, Src::Disk(slot as u32), v / d, d, foot, weight * (omega / foot));
                 }
             }
         }

@@ -122,6 +122,8 @@ pub enum EngineError {
     BadDisk { index: usize, what: &'static str },
     #[error("there are no source disks")]
     Empty,
+    #[error("triangle {index}: {what}")]
+    BadTriangle { index: usize, what: String },
     #[error("environment map: {0}")]
     BadEnvironment(&'static str),
 }
