@@ -4,9 +4,10 @@
 //!
 //! `cargo run --release -p umbra-engine --example mesh_profile -- MESH [points] [clamp] [maxsolidangle] [receivers]`
 //! `RES=r` sets the raster resolution. `RMSE=rays` also measures the ray tracer at 64 and 256
-//! rays and the errors against a reference of `rays`; `WORST=1` then lists the receivers with
-//! the largest errors and takes the worst one apart (settings, the disks around it, where the
-//! rays hit).
+//! rays, against the disks and against the mesh's triangles, and the errors against a reference
+//! of `rays` (against the disks; with `MESHREF=1` against the mesh), with the point-based error
+//! broken down by the reference's occlusion; `WORST=1` then lists the receivers with the largest
+//! errors and takes the worst one apart (settings, the disks around it, where the rays hit).
 
 use std::time::Instant;
 
@@ -116,15 +117,11 @@ fn main() {
         };
         let (e, b) = err(&out);
         println!("point-based: rmse {e:.4}, bias {b:+.4}");
-        // Breakdown: ground receivers against the others, and by reference occlusion.
-        let mut groups = [[0.0f64; 3]; 12];
-        for ((x, y), r) in out.iter().zip(&reference).zip(&recv) {
+        // Breakdown by the reference's occlusion, in tenths.
+        let mut groups = [[0.0f64; 3]; 10];
+        for (x, y) in out.iter().zip(&reference) {
             let d = (x.occlusion - y.occlusion) as f64;
-            let g = if r.normal.z > 0.9999 {
-                0
-            } else {
-                1 + ((y.occlusion * 10.0) as usize).min(9)
-            };
+            let g = ((y.occlusion * 10.0) as usize).min(9);
             groups[g][0] += 1.0;
             groups[g][1] += d * d;
             groups[g][2] += d;
@@ -132,12 +129,9 @@ fn main() {
         for (g, [n, se, b]) in groups.iter().enumerate() {
             if *n > 0.0 {
                 println!(
-                    "  {}: {n:.0} receivers, share of squared error {:.2}, rmse {:.4}, bias {:+.4}",
-                    if g == 0 {
-                        "ground".to_string()
-                    } else {
-                        format!("occ {:.1}..", (g - 1) as f32 / 10.0)
-                    },
+                    "  occlusion {:.1}..{:.1}: {n:.0} receivers, share of squared error {:.2}, rmse {:.4}, bias {:+.4}",
+                    g as f32 / 10.0,
+                    (g + 1) as f32 / 10.0,
                     se / (e * e * out.len() as f64),
                     (se / n).sqrt(),
                     b / n

@@ -30,7 +30,7 @@ pub(crate) struct PrimBvh<P> {
 
 impl<P: Copy + Send + Sync> PrimBvh<P> {
     /// Builds the BVH over the boxes `aabbs` (scene units) of `prims` (same order).
-    pub fn build(mut aabbs: Vec<Aabb>, prims: &[P]) -> Self {
+    pub fn build(mut aabbs: Vec<Aabb>, prims: Vec<P>) -> Self {
         let mut total = Aabb::empty();
         for b in &aabbs {
             total = total.union(b);
@@ -41,6 +41,7 @@ impl<P: Copy + Send + Sync> PrimBvh<P> {
             .par_iter_mut()
             .for_each(|b| *b = Aabb::new(b.min * scale, b.max * scale));
         let mut bvh = build_cwbvh(&aabbs);
+        drop(aabbs);
         let prims = bvh.primitive_indices.iter().map(|&i| prims[i as usize]).collect();
         bvh.primitive_indices = Vec::new();
         PrimBvh {

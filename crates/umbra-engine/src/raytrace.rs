@@ -206,23 +206,25 @@ impl DiskBvh {
             return Err(EngineError::Empty);
         }
         let n = disks.len();
-        let data: Vec<(Vec3, Vec3, f32)> = (0..n)
+        let prims: Vec<PrimDisk> = (0..n)
             .into_par_iter()
-            .map(|i| (disks.positions[i], disks.normals[i].normalize(), disks.radius(i)))
-            .collect();
-        let aabbs: Vec<Aabb> = data.par_iter().map(|&(c, nn, r)| disk_aabb(c, nn, r)).collect();
-        let prims: Vec<PrimDisk> = data
-            .iter()
-            .enumerate()
-            .map(|(i, &(c, nn, r))| PrimDisk {
-                center: c,
-                r2: r * r,
-                normal: nn,
-                index: i as u32,
+            .map(|i| {
+                let r = disks.radius(i);
+                PrimDisk {
+                    center: disks.positions[i],
+                    r2: r * r,
+                    normal: disks.normals[i].normalize(),
+                    index: i as u32,
+                }
             })
             .collect();
+        let aabbs: Vec<Aabb> = prims
+            .par_iter()
+            .zip(0..n)
+            .map(|(p, i)| disk_aabb(p.center, p.normal, disks.radius(i)))
+            .collect();
         Ok(DiskBvh {
-            t: PrimBvh::build(aabbs, &prims),
+            t: PrimBvh::build(aabbs, prims),
         })
     }
 

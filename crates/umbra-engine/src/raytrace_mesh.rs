@@ -163,7 +163,7 @@ impl MeshBvh {
             })
             .collect();
         Ok(MeshBvh {
-            t: PrimBvh::build(aabbs, &prims),
+            t: PrimBvh::build(aabbs, prims),
         })
     }
 
