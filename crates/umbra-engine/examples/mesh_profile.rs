@@ -3,7 +3,7 @@
 //! contributions per receiver, and optionally the RMSE against the ray tracer.
 //!
 //! `cargo run --release -p umbra-engine --example mesh_profile -- MESH [points] [clamp] [maxsolidangle] [receivers]`
-//! `RES=r` sets the raster resolution. `RMSE=rays` also measures the ray tracer at 64 and 256
+//! `RES=r` sets the raster resolution and `LEAF=n` the octree's largest leaf. `RMSE=rays` also measures the ray tracer at 64 and 256
 //! rays, against the disks and against the mesh's triangles, and the errors against a reference
 //! of `rays` (against the disks; with `MESHREF=1` against the mesh), with the point-based error
 //! broken down by the reference's occlusion; `WORST=1` then lists the receivers with the largest
@@ -56,7 +56,17 @@ fn main() {
     let step = (all.len() / nrec).max(1);
     let recv: Vec<Receiver> = all.iter().step_by(step).take(nrec).copied().collect();
     let t = Instant::now();
-    let tree = Octree::build(&disks, &Default::default()).unwrap();
+    let tree = Octree::build(
+        &disks,
+        &umbra_engine::OctreeSettings {
+            max_leaf: std::env::var("LEAF")
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(8),
+            ..Default::default()
+        },
+    )
+    .unwrap();
     println!(
         "{} disks, {} receivers, build {:.3} s",
         cloud.len(),
