@@ -103,7 +103,7 @@ fn main() {
     if let Some(rays) = std::env::var("RMSE").ok().and_then(|v| v.parse::<u32>().ok()) {
         let bvh = umbra_engine::DiskBvh::build(&disks).unwrap();
         let mesh_bvh = umbra_engine::MeshBvh::build(&m.positions, &m.triangles).unwrap();
-        let tracer: &dyn umbra_engine::OcclusionTracer = if std::env::var("MESHREF").is_ok() {
+        let tracer: &dyn umbra_engine::OcclusionTracer = if std::env::var("MESHREF").is_ok_and(|v| v == "1") {
             &mesh_bvh
         } else {
             &bvh
