@@ -10,7 +10,7 @@ pub mod bounces;
 pub mod envmap;
 pub mod occlusion;
 pub mod octree;
-pub mod prim_bvh;
+mod prim_bvh;
 pub mod radiosity;
 pub mod raster;
 pub mod raytrace;

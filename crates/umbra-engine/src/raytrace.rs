@@ -2,11 +2,11 @@
 //!
 //! Occlusion `occ = (1/π) ∫ V(ω) max(0, n·ω) dω` is estimated by **Monte Carlo** integration
 //! with `n` **stratified, cosine-weighted** rays per receiver. The unit square is split into an
-//! `a × b` grid (`a·b = n`, as square as possible, [`strata_dims`]) and one sample is jittered
+//! `a × b` grid (`a·b = n`, as square as possible, [`crate::sampling::strata_dims`]) and one sample is jittered
 //! inside each cell; the jitter is Kensler's correlated multi-jittered pattern, which also puts
-//! the `n` x and the `n` y coordinates one per 1/n interval ([`for_each_cmj`]). Each sample is
+//! the `n` x and the `n` y coordinates one per 1/n interval ([`crate::sampling::for_each_cmj`]). Each sample is
 //! carried to the hemisphere by **Malley's method**: the Shirley–Chiu concentric map to the unit
-//! disk, lifted to the hemisphere ([`cosine_hemisphere`]). With pdf `cos θ / π` a ray's estimate
+//! disk, lifted to the hemisphere ([`crate::sampling::cosine_hemisphere`]). With pdf `cos θ / π` a ray's estimate
 //! is its visibility (times the `falloff` weight of the hit distance), and the occlusion is the
 //! mean. The pattern is a hash of the receiver's `seed`, so results are reproducible and
 //! independent of the number of threads.
@@ -17,6 +17,9 @@
 //! disks are stored compactly (32 bytes: centre, r², normal, original index) in the BVH's
 //! primitive order, so a leaf's disks are adjacent in memory. Without falloff an occlusion ray
 //! stops at the first accepted hit (any-hit); with falloff the closest hit is found.
+//!
+//! The estimator (`sampling::estimate_occlusion`) and the BVH (`prim_bvh`) are
+//! shared with the reference against triangle meshes ([`crate::raytrace_mesh`]).
 //!
 //! Ray/disk test: `t = ((c − o)·n)/(d·n)`, a hit when `t ∈ (tmin, tmax)` and
 //! `|o + t·d − c|² ≤ r²`. Disks that `hitsides` rejects are transparent.

@@ -13,9 +13,9 @@
 //! disk (`Ω > 0.05` sr, or closer than the sum of the radii) is evaluated exactly. Contributions
 //! are weighted by the falloff.
 //!
-//! What a contribution does is up to a [`Sink`]: occlusion sums or rasterises coverage
+//! What a contribution does is up to a `Sink`: occlusion sums or rasterises coverage
 //! ([`crate::occlusion`]); colour bleeding also carries the source's colour
-//! ([`crate::bleeding`]). The sink learns which node or disk contributed ([`Src`]), so the
+//! ([`crate::bleeding`]). The sink learns which node or disk contributed (`Src`), so the
 //! traversal is written once. Every receiver is computed on its own, so batch results do not
 //! depend on the thread count.
 
