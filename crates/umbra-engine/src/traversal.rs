@@ -341,7 +341,7 @@ impl Octree {
                     sink.near(q, slot, dk, v, weight);
                 } else if omega > 0.0 {
                     counters[1] += 1;
-                    // Spread over the covering disk at the same mass.
+                    // Spread over half the covering disk (when larger) at the same mass.
                     let foot = (DISK_FOOTPRINT * std::f32::consts::PI * dk.radius * dk.radius / dk.area
                         * omega)
                         .max(omega);
