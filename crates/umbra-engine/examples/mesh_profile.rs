@@ -3,7 +3,9 @@
 //! contributions per receiver, and optionally the RMSE against the ray tracer.
 //!
 //! `cargo run --release -p umbra-engine --example mesh_profile -- MESH [points] [clamp] [maxsolidangle] [receivers]`
-//! `RES=r` sets the raster resolution and `LEAF=n` the octree's largest leaf. `RMSE=rays` also measures the ray tracer at 64 and 256
+//! `RES=r` sets the raster resolution and `LEAF=n` the octree's largest leaf. `HOT=1` also
+//! times the queries on one thread, each receiver once (cold caches) and ten times in a row
+//! (hot: the cost of the arithmetic alone). `RMSE=rays` also measures the ray tracer at 64 and 256
 //! rays, against the disks and against the mesh's triangles, and the errors against a reference
 //! of `rays` (against the disks; with `MESHREF=1` against the mesh), with the point-based error
 //! broken down by the reference's occlusion; `WORST=1` then lists the receivers with the largest
@@ -100,6 +102,28 @@ fn main() {
         scratch.counters[0] as f64 / n,
         scratch.counters[1] as f64 / n
     );
+    if std::env::var("HOT").is_ok() {
+        let mut sc = Scratch::new(&s);
+        let t0 = Instant::now();
+        let mut acc = 0.0;
+        for r in &recv {
+            acc += tree.occlusion(r, &s, &mut sc).occlusion;
+        }
+        let cold = t0.elapsed().as_secs_f64() / recv.len() as f64;
+        let t0 = Instant::now();
+        for r in &recv {
+            for _ in 0..10 {
+                acc += tree.occlusion(r, &s, &mut sc).occlusion;
+            }
+        }
+        let hot = t0.elapsed().as_secs_f64() / (10 * recv.len()) as f64;
+
+        println!(
+            "single thread: {:.1} us cold, {:.1} us hot ({acc})",
+            cold * 1e6,
+            hot * 1e6
+        );
+    }
     if let Some(rays) = std::env::var("RMSE").ok().and_then(|v| v.parse::<u32>().ok()) {
         let bvh = umbra_engine::DiskBvh::build(&disks).unwrap();
         let mesh_bvh = umbra_engine::MeshBvh::build(&m.positions, &m.triangles).unwrap();

@@ -19,6 +19,7 @@ pub mod raytrace_mesh;
 pub mod sampling;
 pub mod settings;
 pub mod sh;
+mod splat8;
 #[doc(hidden)]
 pub mod testgeom;
 pub mod traversal;

@@ -15,6 +15,7 @@ use glam::Vec3;
 use crate::octree::{LeafDisk, Octree};
 use crate::raster::{tangent_frame, Raster};
 use crate::settings::OcclusionSettings;
+use crate::splat8::SplatQueue;
 use crate::traversal::{batch, prepare_raster, Query, Sink, Src};
 pub use crate::traversal::{Scratch, NEAR_SOLID_ANGLE};
 use crate::types::{OcclusionResult, Receiver};
@@ -121,12 +122,12 @@ impl Sink for Sum {
     }
 }
 
-struct Rast<'a>(&'a mut Raster);
+struct Rast<'a>(&'a mut Raster, SplatQueue);
 
 impl Sink for Rast<'_> {
     #[inline(always)]
     fn add(&mut self, q: &Query, _src: Src, w: Vec3, _d: f32, omega: f32, weight: f32) {
-        self.0.splat(q.local(w), omega, weight);
+        self.1.push(self.0, q.local(w), omega, weight);
     }
 
     fn near(&mut self, q: &Query, _slot: usize, disk: &LeafDisk, v: Vec3, weight: f32) {
@@ -151,7 +152,9 @@ impl Octree {
                 ..
             } = scratch;
             prepare_raster(raster, s.rasterresolution);
-            self.traverse(&q, s, stack, counters, &mut Rast(raster));
+            let mut sink = Rast(raster, SplatQueue::default());
+            self.traverse(&q, s, stack, counters, &mut sink);
+            sink.1.flush(raster);
             let (occ, e) = raster.resolve(s.envdirs);
             let envdir = if s.envdirs { q.world_dir(e) } else { q.n };
             OcclusionResult {

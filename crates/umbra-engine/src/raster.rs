@@ -22,9 +22,14 @@
 //! fractional coverage filtered by a tent of one pixel's half-width (separable, integer pixel
 //! ranges; the tent's integral is closed-form): the mass `Ω` is kept, and a finely tiled surface
 //! (squares smaller than pixels, on a lattice that beats against the pixel grid) covers its
-//! pixels evenly (a box filter leaves ±7 % ripples there, which the clamp turns into losses). A square crossing a face edge is also rasterised on
-//! the neighbouring face(s) from the same direction and solid angle, each part clipped to its
-//! face. **Near disks** are rasterised exactly: every pixel inside the disk's bounding cone
+//! pixels evenly (a box filter leaves ±7 % ripples there, which the clamp turns into losses). A
+//! square crossing a face edge is also rasterised on the neighbouring face(s) from the same
+//! direction and solid angle, each part clipped to its face. A square inside a face writes its
+//! filter's spill beyond the edge into the face's one-pixel border, which is folded onto the
+//! neighbouring face's pixel of the same direction at resolve ([`Raster::fold_borders`]): by
+//! the tent's symmetry across the edge that is what the neighbour's edge pixel would have
+//! received, and most squares near an edge are rasterised once. Occlusion queues its squares
+//! and rasterises them eight at a time in SIMD lanes (`splat8`). **Near disks** are rasterised exactly: every pixel inside the disk's bounding cone
 //! intersects its ray with the disk's plane and gets the coverage `clamp(½ + (r − dist)/f, 0, 1)`
 //! with `f` the pixel's footprint on the plane (an anti-aliased ray/disk test).
 
@@ -64,6 +69,9 @@ pub struct RasterTables {
     pub dir: [Vec<f32>; 3],
     /// Angular size `√dω` of each pixel.
     pub width: Vec<f32>,
+    /// Border pixels whose coverage is moved onto a pixel of a neighbouring face at resolve:
+    /// `(border, target)` (see [`fold_table`]).
+    fold: Vec<(u32, u32)>,
     /// Cosine of the largest angle between a pixel's centre and its corners.
     cos_pixel: f32,
     sin_pixel: f32,
@@ -71,6 +79,11 @@ pub struct RasterTables {
 
 /// Face 0 is the top (+n); 1..=4 are the side faces +t, −t, +b, −b.
 const SIDE_FACES: usize = 4;
+
+/// Pixels of border around each face: written by squares near an edge, folded onto the
+/// neighbouring faces at resolve, weight 0.
+pub(crate) const BORDER: usize = 1;
+const B: i64 = BORDER as i64;
 
 /// The direction through face coordinates `(u, v)` of `face` (unnormalised).
 fn face_dir(face: usize, u: f64, v: f64) -> [f64; 3] {
@@ -101,8 +114,8 @@ impl RasterTables {
         let res = res.max(2);
         let side_row0 = res / 2;
         let side_rows = res - side_row0;
-        let stride = res + 2;
-        let n = stride * (res + 2) + SIDE_FACES * stride * (side_rows + 2);
+        let stride = res + 2 * BORDER;
+        let n = stride * (res + 2 * BORDER) + SIDE_FACES * stride * (side_rows + 2 * BORDER);
         let mut t = RasterTables {
             res,
             side_row0,
@@ -119,6 +132,7 @@ impl RasterTables {
                 Vec::with_capacity(n),
             ],
             width: Vec::with_capacity(n),
+            fold: Vec::new(),
             cos_pixel: 1.0,
             sin_pixel: 0.0,
         };
@@ -127,10 +141,10 @@ impl RasterTables {
         let mut min_cos = 1.0f64;
         for face in 0..=SIDE_FACES {
             let row0 = if face == 0 { 0 } else { side_row0 };
-            for j in row0 as i64 - 1..=res as i64 {
-                for i in -1..=res as i64 {
+            for j in row0 as i64 - B..res as i64 + B {
+                for i in -B..res as i64 + B {
                     if j < row0 as i64 || j >= res as i64 || i < 0 || i >= res as i64 {
-                        // The one-pixel border: written by splats near the edge, never read.
+                        // The border: spill of the squares near the edge, folded at resolve.
                         t.weight.push(0.0);
                         for k in 0..3 {
                             t.wdir[k].push(0.0);
@@ -178,9 +192,23 @@ impl RasterTables {
         let s = (1.0 / total) as f32;
         t.weight.iter_mut().for_each(|w| *w *= s);
         t.wdir.iter_mut().for_each(|a| a.iter_mut().for_each(|w| *w *= s));
+        t.fold = fold_table(&t);
         t.cos_pixel = min_cos as f32;
         t.sin_pixel = (1.0 - min_cos * min_cos).max(0.0).sqrt() as f32;
         t
+    }
+
+    /// Index of pixel `(i, j)` of `face` (`j` from the face's first row; −1 and `res` are the
+    /// border).
+    fn index(&self, face: usize, i: i64, j: i64) -> usize {
+        let row0 = if face == 0 { 0 } else { self.side_row0 } as i64;
+        (self.face_offset(face) as i64 + (j - row0 + B) * self.stride() as i64 + i + B) as usize
+    }
+
+    /// Distance between rows of a face (borders included).
+    #[inline(always)]
+    pub(crate) fn stride(&self) -> usize {
+        self.res + 2 * BORDER
     }
 
     /// Number of pixels, borders included.
@@ -191,14 +219,58 @@ impl RasterTables {
     /// Offset of `face`'s pixel `(-1, row0 − 1)` (faces are stored with a one-pixel border,
     /// rows of `res + 2`).
     #[inline(always)]
-    fn face_offset(&self, face: usize) -> usize {
-        let stride = self.res + 2;
+    pub(crate) fn face_offset(&self, face: usize) -> usize {
+        let stride = self.stride();
         if face == 0 {
             0
         } else {
-            stride * (self.res + 2) + (face - 1) * stride * (self.side_rows + 2)
+            stride * (self.res + 2 * BORDER) + (face - 1) * stride * (self.side_rows + 2 * BORDER)
         }
     }
+}
+
+/// How the borders fold onto the neighbouring faces: each border pixel of each face whose
+/// centre direction lies on another face above the horizon, with the pixel of that face
+/// holding the direction. A border pixel holds only the spill of the tent filter of squares
+/// that lie inside the face (a square crossing an edge is rasterised on both faces instead):
+/// by the tent's symmetry across the edge, that is what the neighbour's edge pixel would
+/// have received from those squares in its own plane, so it is added unscaled. A hemisphere
+/// tiled with tiny squares then covers every pixel to 1 within 2 % (the `folding_keeps_full_cover`
+/// test). Spill below the horizon is dropped, as for the pixels below the horizon.
+fn fold_table(t: &RasterTables) -> Vec<(u32, u32)> {
+    let res = t.res as i64;
+    let ps = 2.0 / res as f64;
+    let mut out = Vec::new();
+    for face in 0..=SIDE_FACES {
+        let row0 = if face == 0 { 0 } else { t.side_row0 as i64 };
+        for j in row0 - B..res + B {
+            for i in -B..res + B {
+                if i >= 0 && i < res && j >= row0 && j < res {
+                    continue;
+                }
+                let u = -1.0 + (i as f64 + 0.5) * ps;
+                let v = -1.0 + (j as f64 + 0.5) * ps;
+                let [x, y, z] = face_dir(face, u, v);
+                // The face of the largest component, and (u', v') on it.
+                let (ax, ay) = (x.abs(), y.abs());
+                let (f2, m, a, b) = if z >= ax && z >= ay {
+                    (0, z, x, y)
+                } else if ax >= ay {
+                    (if x > 0.0 { 1 } else { 2 }, ax, y, z)
+                } else {
+                    (if y > 0.0 { 3 } else { 4 }, ay, x, z)
+                };
+                if f2 == face || z < 0.0 {
+                    continue;
+                }
+                let r0 = if f2 == 0 { 0 } else { t.side_row0 as i64 };
+                let i2 = (((a / m + 1.0) / ps).floor() as i64).clamp(0, res - 1);
+                let j2 = (((b / m + 1.0) / ps).floor() as i64).clamp(r0, res - 1);
+                out.push((t.index(face, i, j) as u32, t.index(f2, i2, j2) as u32));
+            }
+        }
+    }
+    out
 }
 
 /// `⌊v⌋` for `v > −4096` without a libm call.
@@ -235,6 +307,11 @@ fn tent_cdf3(p: f32) -> [f32; 3] {
 
 /// How a contribution's coverage `a` of a pixel is written (monomorphised into the splats).
 pub(crate) trait PixelOp: Copy {
+    /// Whether a small square at a face edge leaves its spill in the face's border, folded onto
+    /// the neighbouring face at resolve, instead of being rasterised again on that face. The
+    /// front-to-back compositing of `sortbleeding` needs the contributions in order, so it
+    /// rasterises again.
+    const FOLD: bool = true;
     /// Pixel `i` gets coverage `a`.
     fn add(self, cov: &mut [f32], col: &mut [Vec3], i: usize, a: f32);
     /// Pixels `base..base + w.len()` get coverage `scale·w[k]`.
@@ -264,6 +341,19 @@ impl PixelOp for Coverage {
     }
 }
 
+/// Coverage, for a square clipped to a face (its filter leaves no spill in the border).
+#[derive(Clone, Copy)]
+pub(crate) struct NoSpill;
+
+impl PixelOp for NoSpill {
+    const FOLD: bool = false;
+
+    #[inline(always)]
+    fn add(self, cov: &mut [f32], _col: &mut [Vec3], i: usize, a: f32) {
+        cov[i] += a;
+    }
+}
+
 /// `sortbleeding 0`: the colour is accumulated in proportion to the coverage (mixed regardless
 /// of distance; [`Raster::resolve_color`] divides by the coverage where it exceeds 1).
 #[derive(Clone, Copy)]
@@ -286,6 +376,8 @@ impl PixelOp for Mix {
 pub(crate) struct Front(pub Vec3);
 
 impl PixelOp for Front {
+    const FOLD: bool = false;
+
     #[inline(always)]
     fn add(self, cov: &mut [f32], col: &mut [Vec3], i: usize, a: f32) {
         let take = a.min(1.0 - cov[i]).max(0.0);
@@ -302,6 +394,8 @@ pub struct Raster {
     /// Colour of each pixel (colour bleeding; cleared by [`Raster::clear_color`]).
     col: Vec<Vec3>,
     span: Vec<f32>,
+    /// Whether the borders may hold spill to fold ([`PixelOp::FOLD`] splats since the clear).
+    spill: bool,
     env: EnvCache,
 }
 
@@ -316,6 +410,7 @@ impl Raster {
             cov: vec![0.0; n],
             col: vec![Vec3::ZERO; n],
             span,
+            spill: false,
             env: EnvCache::default(),
         }
     }
@@ -323,6 +418,13 @@ impl Raster {
     /// The tables.
     pub fn tables(&self) -> &RasterTables {
         &self.tables
+    }
+
+    /// The coverage buffer and the flag saying the borders may hold spill to fold (for
+    /// writers that compute their pixels first).
+    #[inline(always)]
+    pub(crate) fn coverage_mut(&mut self) -> (&mut [f32], &mut bool) {
+        (&mut self.cov, &mut self.spill)
     }
 
     /// The coverage of each pixel (unclamped), in the layout of the tables (faces with a
@@ -335,6 +437,7 @@ impl Raster {
     #[inline]
     pub fn clear(&mut self) {
         self.cov.fill(0.0);
+        self.spill = false;
     }
 
     /// Clears the colours (the coverage is cleared by [`Raster::clear`]).
@@ -356,8 +459,35 @@ impl Raster {
 
     #[inline]
     pub(crate) fn fill_op<P: PixelOp>(&mut self, op: P, weight: f32) {
-        for i in 0..self.cov.len() {
-            op.add(&mut self.cov, &mut self.col, i, weight);
+        // The real pixels only: the borders hold spill to fold.
+        for (i, w) in self.tables.weight.iter().enumerate() {
+            if *w > 0.0 {
+                op.add(&mut self.cov, &mut self.col, i, weight);
+            }
+        }
+    }
+
+    /// Moves the coverage (and colour) that the tent filter of squares inside a face spilled
+    /// into its border onto the neighbouring faces' pixels holding the same directions
+    /// ([`fold_table`]), and clears the borders (so a second call does nothing).
+    pub(crate) fn fold_borders(&mut self) {
+        if !self.spill {
+            return;
+        }
+        self.spill = false;
+        let fold = &self.tables.fold;
+        for &(b, t) in fold {
+            let (b, t) = (b as usize, t as usize);
+            let c = self.cov[b];
+            if c != 0.0 {
+                self.cov[t] += c;
+                let k = self.col[b];
+                self.col[t] += k;
+            }
+        }
+        for &(b, _) in fold {
+            self.cov[b as usize] = 0.0;
+            self.col[b as usize] = Vec3::ZERO;
         }
     }
 
@@ -386,10 +516,34 @@ impl Raster {
         if m <= 0.0 || d.z < -mx {
             return;
         }
-        if !self.face(op, primary, d, m, omega, weight) {
-            return;
+        if P::FOLD {
+            self.spill = true;
         }
-        // The square crosses an edge: the other faces with a positive component get their part.
+        if self.face(op, primary, d, m, omega, weight) {
+            self.splat_others(op, d, primary, m, omega, weight);
+        }
+    }
+
+    /// The square on `face` only (`m`: `d`'s component along the face axis), clipped to it.
+    pub(crate) fn splat_face(&mut self, d: Vec3, face: usize, m: f32, omega: f32, weight: f32) {
+        self.face(NoSpill, face, d, m, omega, weight);
+    }
+
+    /// The parts of a square that crosses an edge of its `primary` face (`m`: `d`'s component
+    /// along that face's axis) on the other faces with a positive component.
+    #[inline]
+    pub(crate) fn splat_others<P: PixelOp>(
+        &mut self,
+        op: P,
+        d: Vec3,
+        primary: usize,
+        m: f32,
+        omega: f32,
+        weight: f32,
+    ) {
+        let (ax, ay) = (d.x.abs(), d.y.abs());
+        let fx = if d.x >= 0.0 { 1 } else { 2 };
+        let fy = if d.y >= 0.0 { 3 } else { 4 };
         let lim = 0.2 * m;
         if primary != 0 && d.z > lim {
             self.face(op, 0, d, d.z, omega, weight);
@@ -434,9 +588,11 @@ impl Raster {
         let crossed = x - r < 0.0 || x + r > res || y + r > res || (face == 0 && y - r < 0.0);
         let n = t.res as i32;
         let off = t.face_offset(face);
-        let stride = t.res + 2;
+        let stride = t.stride();
         let (ic, jc) = (floor(x), floor(y));
-        if h < 0.5 && ic >= 0 && ic < n && jc >= row0 as i32 && jc < n {
+        // With folding, only a square inside the face may leave its filter's spill in the border.
+        let inside = !P::FOLD || x - h >= 0.0 && x + h <= res && y + h <= res && (face != 0 || y - h >= 0.0);
+        if h < 0.5 && inside && ic >= 0 && ic < n && jc >= row0 as i32 && jc < n {
             // The common case: a 3×3 block around the centre pixel, borders absorbing overflow.
             // Separable weights from the closed-form tent integral at the two ends of each axis.
             let (fx, fy) = (x - ic as f32, y - jc as f32);
@@ -448,11 +604,11 @@ impl Raster {
                 wx[k] = weight * (xh[k] - xl[k]);
                 wy[k] = yh[k] - yl[k];
             }
-            let base = off + (jc as usize - row0) * stride + ic as usize;
+            let base = off + (jc as usize + BORDER - 1 - row0) * stride + ic as usize + BORDER - 1;
             for (ky, wy) in wy.iter().enumerate() {
                 op.add_row(cov, col, base + ky * stride, &wx, *wy);
             }
-            return crossed;
+            return crossed && !P::FOLD;
         }
         let ix0 = (floor(x - r - 0.5) + 1).max(0);
         let ix1 = (floor(x + r - 0.5) + 1).min(n);
@@ -469,7 +625,7 @@ impl Raster {
         for iy in iy0..iy1 {
             let c = iy as f32 + 0.5;
             let oy = tent_cdf(y + h - c) - tent_cdf(y - h - c);
-            let base = off + (iy as usize + 1 - row0) * stride + ix0 as usize + 1;
+            let base = off + (iy as usize + BORDER - row0) * stride + ix0 as usize + BORDER;
             op.add_row(cov, col, base, &span[..w], oy);
         }
         crossed
@@ -536,7 +692,7 @@ impl Raster {
         let neg = |(lo, hi): (f32, f32)| (-hi, -lo);
         let res = t.res as i32;
         let ps = 2.0 / t.res as f32;
-        let stride = t.res + 2;
+        let stride = t.stride();
         // Pixel index range [i0, i1) of centres −1 + (i + ½)·ps within [lo, hi], widened by one.
         let span = |(lo, hi): (f32, f32), first: i32| -> (i32, i32) {
             let i0 = floor((lo.max(-1.5) + 1.0) / ps - 0.5);
@@ -565,7 +721,7 @@ impl Raster {
             let (j0, j1) = span(ratio(b, f), row0 as i32);
             let off = t.face_offset(face);
             for j in j0..j1 {
-                let base = off + (j as usize + 1 - row0) * stride + 1;
+                let base = off + (j as usize + BORDER - row0) * stride + BORDER;
                 for i in i0..i1 {
                     pixel(base + i as usize);
                 }
@@ -576,7 +732,8 @@ impl Raster {
     /// `(occlusion, Σ (1 − min(1, cov))·∫ cos ω dω / π)`: the clamped, cosine-weighted coverage and
     /// the unnormalised mean unoccluded direction (receiver frame).
     #[inline]
-    pub fn resolve(&self, envdir: bool) -> (f32, Vec3) {
+    pub fn resolve(&mut self, envdir: bool) -> (f32, Vec3) {
+        self.fold_borders();
         let t = &*self.tables;
         let mut occ = 0.0f32;
         for (c, w) in self.cov.iter().zip(&t.weight) {
@@ -597,7 +754,8 @@ impl Raster {
     /// divided by its coverage where that exceeds 1 (`sortbleeding 0`; with front-to-back
     /// compositing the coverage never does).
     #[inline]
-    pub fn resolve_color(&self) -> Vec3 {
+    pub fn resolve_color(&mut self) -> Vec3 {
+        self.fold_borders();
         let t = &*self.tables;
         let mut irr = Vec3::ZERO;
         for ((c, cov), w) in self.col.iter().zip(&self.cov).zip(&t.weight) {
@@ -615,6 +773,7 @@ impl Raster {
     /// `Σ (1 − min(1, cov))·E·w` but exact with nothing occluded (432 point lookups of a map of
     /// small bright lights err by ±5 %) and 0 with everything occluded.
     pub fn resolve_env(&mut self, t_axis: Vec3, b_axis: Vec3, n: Vec3, env: &EnvironmentMap) -> Vec3 {
+        self.fold_borders();
         let t = &*self.tables;
         let cache = &mut self.env;
         if cache.map != env.id() {

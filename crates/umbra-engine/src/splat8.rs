@@ -1,0 +1,379 @@
+//! Eight squares at once: the common case of the cube raster's squares ([`crate::raster`],
+//! Christensen, Pixar Technical Memo #08-01, 2008, §4.2) in SIMD lanes.
+//!
+//! A square of solid angle `Ω` in the unit direction `d` (receiver frame) lies on the face of
+//! `d`'s largest component `m`, at face coordinates `(a/m, b/m)`, with side `s = √(Ω/m³)`. Its
+//! coverage is filtered by a tent of one pixel's half-width: pixel `k` (centre `k + ½` in pixel
+//! units) of an axis gets `T(x + h − k − ½) − T(x − h − k − ½)`, `x` the square's centre and
+//! `h` its half side in pixels, `T` the tent's integral
+//! `T(u) = ½(1 + v)²` for `v = clamp(u, −1, 1) < 0` and `1 − ½(1 − v)²` else. A square with
+//! `h ≤ 1` touches at most four pixels an axis, from `k₀ = ⌊x − h − ½⌋`; when those 4×4 lie
+//! within the face and its one-pixel border, this module writes them (the border's share is
+//! folded onto the neighbouring face at resolve, [`Raster::fold_borders`]). Everything else
+//! (larger squares, squares reaching farther beyond an edge) goes to the scalar
+//! [`Raster::splat`], which rasterises them on every face they cross.
+//!
+//! The directions, faces, positions and the 2×4 tent weights of eight squares are computed in
+//! the lanes of `f32x8` without branches; only the writes are per square. The weights are the
+//! same numbers the scalar path computes for the same square (up to rounding).
+
+use glam::Vec3;
+use wide::f32x8;
+
+#[cfg(test)]
+use crate::raster::NoSpill;
+use crate::raster::{Raster, RasterTables, BORDER};
+
+/// Squares waiting to be rasterised, eight at a time.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct SplatQueue {
+    d: [[f32; 8]; 3],
+    omega: [f32; 8],
+    weight: [f32; 8],
+    len: usize,
+}
+
+impl SplatQueue {
+    /// Queues a square of solid angle `omega` in the unit direction `d` (receiver frame), its
+    /// coverage scaled by `weight`; rasterises the queue into `raster` when it is full.
+    #[inline(always)]
+    pub fn push(&mut self, raster: &mut Raster, d: Vec3, omega: f32, weight: f32) {
+        let i = self.len;
+        self.d[0][i] = d.x;
+        self.d[1][i] = d.y;
+        self.d[2][i] = d.z;
+        self.omega[i] = omega;
+        self.weight[i] = weight;
+        self.len = i + 1;
+        if self.len == 8 {
+            self.flush(raster);
+        }
+    }
+
+    /// Rasterises the queued squares into `raster`, in the order they came.
+    pub fn flush(&mut self, raster: &mut Raster) {
+        if self.len > 0 {
+            raster.splat8(&self.d, &self.omega, &self.weight, self.len);
+            self.len = 0;
+        }
+    }
+}
+
+/// `T(u)`, the integral of the unit tent up to `u`, in every lane.
+#[inline(always)]
+fn tent_cdf8(u: f32x8) -> f32x8 {
+    let v = u.clamp(f32x8::splat(-1.0), f32x8::splat(1.0));
+    let a = f32x8::ONE - v.abs();
+    let r = f32x8::splat(0.5) * a * a;
+    v.simd_ge(f32x8::ZERO).select(f32x8::ONE - r, r)
+}
+
+/// Up to eight squares on given faces, by lane.
+#[derive(Default)]
+struct Lanes {
+    d: [[f32; 8]; 3],
+    omega: [f32; 8],
+    weight: [f32; 8],
+    /// The face of each lane (0 top, 1..=4 sides), or [`PRIMARY`].
+    face: [f32; 8],
+    len: usize,
+}
+
+/// The face of a lane is that of its direction's largest component.
+const PRIMARY: f32 = -1.0;
+
+/// Per lane: the face, its axis component `m`, the 4×4 block's first pixel `(kx, ky)` (face
+/// pixel coordinates) and its tent weights by column (scaled by the weight) and by row.
+struct Blocks {
+    face: [f32; 8],
+    m: [f32; 8],
+    valid: u32,
+    inside: u32,
+    h: [f32; 8],
+    kx: [f32; 8],
+    ky: [f32; 8],
+    wx: [[f32; 8]; 4],
+    wy: [[f32; 8]; 4],
+}
+
+impl Raster {
+    /// Rasterises the first `n` of eight squares (directions by component, solid angles,
+    /// weights), as [`Raster::splat`] would one after the other.
+    pub(crate) fn splat8(&mut self, d: &[[f32; 8]; 3], omega: &[f32; 8], weight: &[f32; 8], n: usize) {
+        if self.tables().res < 4 {
+            for i in 0..n {
+                self.splat(Vec3::new(d[0][i], d[1][i], d[2][i]), omega[i], weight[i]);
+            }
+            return;
+        }
+        let lanes = Lanes {
+            d: *d,
+            omega: *omega,
+            weight: *weight,
+            face: [PRIMARY; 8],
+            len: n,
+        };
+        // The squares that cross an edge of their face, on the other faces (at most two each).
+        let mut next = [Lanes::default(), Lanes::default()];
+        self.write_lanes(&lanes, &mut next);
+        for l in &next {
+            if l.len > 0 {
+                self.write_lanes(l, &mut []);
+            }
+        }
+    }
+
+    /// Writes the squares of `lanes`; with [`PRIMARY`] faces, those crossing an edge go to `next`
+    /// on the faces they cross.
+    fn write_lanes(&mut self, lanes: &Lanes, next: &mut [Lanes]) {
+        let b = blocks(self.tables(), lanes);
+        let t = self.tables();
+        let res = t.res as f32;
+        let stride = t.stride();
+        let border = BORDER as f32;
+        let side_row0 = t.side_row0 as f32;
+        let off: [usize; 5] = std::array::from_fn(|f| t.face_offset(f));
+        let mut scalar = 0u32;
+        let (cov, spill) = self.coverage_mut();
+        for i in 0..lanes.len {
+            if b.valid & (1 << i) == 0 {
+                continue;
+            }
+            if b.h[i] > 1.0 {
+                scalar |= 1 << i;
+                continue;
+            }
+            let face = b.face[i] as usize;
+            let row0 = if face == 0 { 0.0 } else { side_row0 };
+            let base = off[face] + (b.ky[i] - row0 + border) as usize * stride + (b.kx[i] + border) as usize;
+            let mut row = [b.wx[0][i], b.wx[1][i], b.wx[2][i], b.wx[3][i]];
+            let mut col = [b.wy[0][i], b.wy[1][i], b.wy[2][i], b.wy[3][i]];
+            if b.inside & (1 << i) != 0 {
+                // The filter's spill into the border is folded at resolve.
+                *spill = true;
+            } else {
+                // Clipped to the face; the other faces get their part.
+                for k in 0..4 {
+                    let (c, r) = (b.kx[i] + k as f32, b.ky[i] + k as f32);
+                    if c < 0.0 || c >= res {
+                        row[k] = 0.0;
+                    }
+                    if r < row0 || r >= res {
+                        col[k] = 0.0;
+                    }
+                }
+                if lanes.face[i] == PRIMARY {
+                    push_others(lanes, i, face, b.m[i], next);
+                }
+            }
+            add_block4(&mut cov[base..base + 3 * stride + 4], stride, row, col);
+        }
+        // Squares larger than two pixels.
+        while scalar != 0 {
+            let i = scalar.trailing_zeros() as usize;
+            scalar &= scalar - 1;
+            let dir = Vec3::new(lanes.d[0][i], lanes.d[1][i], lanes.d[2][i]);
+            if lanes.face[i] == PRIMARY {
+                self.splat(dir, lanes.omega[i], lanes.weight[i]);
+            } else {
+                self.splat_face(dir, b.face[i] as usize, b.m[i], lanes.omega[i], lanes.weight[i]);
+            }
+        }
+    }
+}
+
+/// Queues square `i` of `lanes` (on `primary`, axis component `m`) on the other faces with a
+/// component above `0.2·m`, as [`Raster::splat`] does.
+fn push_others(lanes: &Lanes, i: usize, primary: usize, m: f32, next: &mut [Lanes]) {
+    let (x, y, z) = (lanes.d[0][i], lanes.d[1][i], lanes.d[2][i]);
+    let lim = 0.2 * m;
+    let fx = if x >= 0.0 { 1 } else { 2 };
+    let fy = if y >= 0.0 { 3 } else { 4 };
+    let mut slot = 0;
+    for (f, c) in [(0, z), (fx, x.abs()), (fy, y.abs())] {
+        if f != primary && c > lim {
+            let l = &mut next[slot];
+            let k = l.len;
+            for a in 0..3 {
+                l.d[a][k] = lanes.d[a][i];
+            }
+            l.omega[k] = lanes.omega[i];
+            l.weight[k] = lanes.weight[i];
+            l.face[k] = f as f32;
+            l.len += 1;
+            slot += 1;
+        }
+    }
+}
+
+/// The faces, positions and tent weights of the squares of `lanes`, in SIMD lanes.
+#[inline(always)]
+fn blocks(t: &RasterTables, lanes: &Lanes) -> Blocks {
+    let res = t.res as f32;
+    let half_res = f32x8::splat(0.5 * res);
+    let (x, y, z) = (
+        f32x8::from(lanes.d[0]),
+        f32x8::from(lanes.d[1]),
+        f32x8::from(lanes.d[2]),
+    );
+    let (ax, ay) = (x.abs(), y.abs());
+    let mx = ax.max(ay);
+    // The primary face: the largest component (0 top, 1/2 ±x, 3/4 ±y).
+    let top = z.simd_ge(mx);
+    let xf = ax.simd_ge(ay);
+    let fxs = x
+        .simd_ge(f32x8::ZERO)
+        .select(f32x8::splat(1.0), f32x8::splat(2.0));
+    let fys = y
+        .simd_ge(f32x8::ZERO)
+        .select(f32x8::splat(3.0), f32x8::splat(4.0));
+    let primary = top.select(f32x8::ZERO, xf.select(fxs, fys));
+    let given = f32x8::from(lanes.face);
+    let face = given.simd_lt(f32x8::ZERO).select(primary, given);
+    let on = |f: f32| face.simd_eq(f32x8::splat(f));
+    let on_top = on(0.0);
+    let on_x = on(1.0) | on(2.0);
+    let m = on_top.select(z, on(1.0).select(x, on(2.0).select(-x, on(3.0).select(y, -y))));
+    let a = on_x.select(y, x);
+    let b = on_top.select(y, z);
+    // Lanes with m ≤ 0 or below the horizon (the bottom face) are invalid.
+    let valid = m.simd_gt(f32x8::ZERO) & z.simd_ge(-mx);
+    let m_safe = m.max(f32x8::splat(1e-20));
+    let inv = f32x8::ONE / m_safe;
+    let root = (f32x8::from(lanes.omega) * m_safe).sqrt();
+    let cx = (a * inv + f32x8::ONE) * half_res;
+    let cy = (b * inv + f32x8::ONE) * half_res;
+    let h = f32x8::splat(0.5) * root * (inv * inv) * half_res;
+    let half = f32x8::splat(0.5);
+    let row0 = on_top.select(f32x8::ZERO, f32x8::splat(t.side_row0 as f32));
+    // Inside the face (the bottom of a side face is the horizon: what lies below is dropped).
+    let resv = f32x8::splat(res);
+    let inside = (cx - h).simd_ge(f32x8::ZERO)
+        & (cx + h).simd_le(resv)
+        & (cy + h).simd_le(resv)
+        & ((cy - h).simd_ge(f32x8::ZERO) | !on_top);
+    // The first of the four pixels an axis the square (with the filter) touches, moved into
+    // the face and its border: a clipped square's pixels outside the face get no weight.
+    let border = f32x8::splat(BORDER as f32);
+    let last = resv + border - f32x8::splat(4.0);
+    let kx = floor8(cx - h - half).max(-border).min(last);
+    let ky = floor8(cy - h - half).max(row0 - border).min(last);
+    let mut wx = [[0.0f32; 8]; 4];
+    let mut wy = [[0.0f32; 8]; 4];
+    let wgt = f32x8::from(lanes.weight);
+    for k in 0..4 {
+        let c = f32x8::splat(k as f32 + 0.5);
+        let px = cx - kx - c;
+        let py = cy - ky - c;
+        wx[k] = (wgt * (tent_cdf8(px + h) - tent_cdf8(px - h))).to_array();
+        wy[k] = (tent_cdf8(py + h) - tent_cdf8(py - h)).to_array();
+    }
+    Blocks {
+        face: face.to_array(),
+        m: m.to_array(),
+        valid: valid.to_bitmask(),
+        inside: inside.to_bitmask(),
+        h: h.to_array(),
+        kx: kx.to_array(),
+        ky: ky.to_array(),
+        wx,
+        wy,
+    }
+}
+
+/// Adds coverage `row[c]·col[r]` to the 4×4 pixels at the start of `cov` (rows `stride` apart).
+#[inline(always)]
+fn add_block4(cov: &mut [f32], stride: usize, row: [f32; 4], col: [f32; 4]) {
+    for (r, w) in col.iter().enumerate() {
+        let px = &mut cov[r * stride..r * stride + 4];
+        for c in 0..4 {
+            px[c] += w * row[c];
+        }
+    }
+}
+
+/// `⌊v⌋` in every lane for `v > −4096` (truncation of `v + 4096`; SSE2 has no floor).
+#[inline(always)]
+fn floor8(v: f32x8) -> f32x8 {
+    f32x8::from_i32x8((v + f32x8::splat(4096.0)).trunc_int()) - f32x8::splat(4096.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Directions on a Fibonacci sphere.
+    fn fibonacci(n: usize) -> impl Iterator<Item = Vec3> {
+        (0..n).map(move |k| {
+            let z = 1.0 - 2.0 * (k as f32 + 0.5) / n as f32;
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            let a = k as f32 * 2.399_963;
+            Vec3::new(r * a.cos(), r * a.sin(), z)
+        })
+    }
+
+    fn queued(r: &mut Raster, squares: impl Iterator<Item = (Vec3, f32)>) {
+        let mut q = SplatQueue::default();
+        for (d, omega) in squares {
+            q.push(r, d, omega, 1.0);
+        }
+        q.flush(r);
+        r.fold_borders();
+    }
+
+    #[test]
+    fn folding_keeps_full_cover() {
+        // The sphere tiled with 400,000 tiny squares of equal solid angle (4π/N each): every
+        // pixel of the hemicube is covered once, edges and corners included (the filter's
+        // spill into the borders folded onto the neighbouring faces), and occ = 1.
+        for res in [8, 12, 13] {
+            let n = 400_000;
+            let omega = 4.0 * std::f32::consts::PI / n as f32;
+            let mut r = Raster::new(res);
+            queued(&mut r, fibonacci(n).map(|d| (d, omega)));
+            let t = r.tables();
+            for (c, w) in r.coverage().iter().zip(&t.weight) {
+                if *w > 0.0 {
+                    assert!((c - 1.0).abs() < 0.02, "res {res}: coverage {c}");
+                }
+            }
+            let (occ, _) = r.resolve(false);
+            assert!((occ - 1.0).abs() < 5e-4, "res {res}: {occ}");
+        }
+    }
+
+    #[test]
+    fn eight_at_once_as_one_at_a_time() {
+        // A square of solid angle Ω in the direction d, well above the horizon, has the
+        // cosine-weighted mass Ω·d_z/π (Σ cov·w over the pixels). The queued path (the
+        // filter's spill folded onto the neighbouring face) is as close to it as the scalar
+        // path, which rasterises a square crossing an edge on each face (both within 8 %: a
+        // square of 0.05 sr spans two pixels at resolution 8, where the pixels vary in size).
+        for res in [8, 12] {
+            for omega in [0.001f32, 0.01, 0.05] {
+                let (mut e_queued, mut e_scalar) = (0.0f32, 0.0f32);
+                let dirs: Vec<Vec3> = fibonacci(4000).filter(|d| d.z > 0.3).collect();
+                for d in &dirs {
+                    let exact = omega * d.z / std::f32::consts::PI;
+                    let mass = |r: &Raster| -> f32 {
+                        r.coverage()
+                            .iter()
+                            .zip(&r.tables().weight)
+                            .map(|(c, w)| c * w)
+                            .sum()
+                    };
+                    let mut a = Raster::new(res);
+                    a.splat_op(NoSpill, *d, omega, 1.0);
+                    let mut b = Raster::new(res);
+                    queued(&mut b, std::iter::once((*d, omega)));
+                    e_scalar += (mass(&a) - exact).abs() / exact / dirs.len() as f32;
+                    e_queued += (mass(&b) - exact).abs() / exact / dirs.len() as f32;
+                }
+                assert!(
+                    e_queued < 0.08 && e_queued <= e_scalar + 0.002,
+                    "res {res} Ω {omega}: mean relative error {e_queued} against {e_scalar}"
+                );
+            }
+        }
+    }
+}
