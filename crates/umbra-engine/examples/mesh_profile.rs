@@ -104,6 +104,15 @@ fn main() {
     );
     if std::env::var("HOT").is_ok() {
         let mut sc = Scratch::new(&s);
+        let (mut diff, mut maxd) = (0usize, 0.0f32);
+        for (r, o) in recv.iter().zip(&out) {
+            let x = tree.occlusion(r, &s, &mut sc).occlusion;
+            if x != o.occlusion {
+                diff += 1;
+                maxd = maxd.max((x - o.occlusion).abs());
+            }
+        }
+        println!("batch against one at a time: {diff} differ, by at most {maxd:e}");
         let t0 = Instant::now();
         let mut acc = 0.0;
         for r in &recv {

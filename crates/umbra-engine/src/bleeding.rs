@@ -175,6 +175,7 @@ impl Octree {
                 raster,
                 items,
                 counters,
+                ..
             } = scratch;
             prepare_raster(raster, s.rasterresolution);
             raster.clear_color();

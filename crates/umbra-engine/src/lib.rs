@@ -10,6 +10,7 @@ pub mod bounces;
 pub mod envmap;
 pub mod occlusion;
 pub mod octree;
+mod packet;
 mod prim_bvh;
 pub mod radiosity;
 pub mod raster;

@@ -13,10 +13,11 @@ use std::f32::consts::{FRAC_1_PI, PI};
 use glam::Vec3;
 
 use crate::octree::{LeafDisk, Octree};
+use crate::packet::LANES;
 use crate::raster::{tangent_frame, Raster};
 use crate::settings::OcclusionSettings;
 use crate::splat8::SplatQueue;
-use crate::traversal::{batch, prepare_raster, Query, Sink, Src};
+use crate::traversal::{batch_packets, prepare_raster, Query, Sink, Src};
 pub use crate::traversal::{Scratch, NEAR_SOLID_ANGLE};
 use crate::types::{OcclusionResult, Receiver};
 
@@ -172,6 +173,55 @@ impl Octree {
     }
 }
 
+impl Octree {
+    /// The occlusion at up to [`LANES`] neighbouring receivers at once, through the packet
+    /// traversal ([`crate::packet`]): each result is [`Octree::occlusion`]'s at that receiver.
+    pub(crate) fn occlusion_packet(
+        &self,
+        rs: &[Receiver],
+        s: &OcclusionSettings,
+        scratch: &mut Scratch,
+        out: &mut [OcclusionResult],
+    ) {
+        let n = rs.len().min(LANES);
+        let qs: [Query; LANES] = std::array::from_fn(|l| self.query(&rs[l.min(n - 1)], s));
+        let Scratch {
+            packet_stack,
+            lanes,
+            counters,
+            ..
+        } = scratch;
+        if s.clamp {
+            if lanes.len() < LANES {
+                lanes.resize_with(LANES, || Raster::new(s.rasterresolution));
+            }
+            let rasters: &mut [Raster; LANES] = (&mut lanes[..LANES]).try_into().unwrap();
+            for r in rasters.iter_mut() {
+                prepare_raster(r, s.rasterresolution);
+            }
+            let mut sinks = rasters.each_mut().map(|r| Rast(r, SplatQueue::default()));
+            self.traverse_packet(&qs[..n], s, packet_stack, counters, &mut sinks[..n]);
+            for ((sink, q), o) in sinks.iter_mut().zip(&qs).zip(out.iter_mut()) {
+                sink.1.flush(sink.0);
+                let (occ, e) = sink.0.resolve(s.envdirs);
+                *o = OcclusionResult {
+                    occlusion: occ,
+                    envdir: if s.envdirs { q.world_dir(e) } else { q.n },
+                };
+            }
+        } else {
+            let mut sums: [Sum; LANES] = std::array::from_fn(|_| Sum::new());
+            self.traverse_packet(&qs[..n], s, packet_stack, counters, &mut sums[..n]);
+            for ((sum, q), o) in sums.iter().zip(&qs).zip(out.iter_mut()) {
+                *o = OcclusionResult {
+                    occlusion: sum.occ.min(1.0),
+                    envdir: if s.envdirs { sum.bent_normal(q.n) } else { q.n },
+                };
+            }
+        }
+    }
+}
+
 /// Occlusion at many receivers in parallel (rayon). The receivers are processed in Morton
 /// order of their positions (for cache reuse between neighbours), in chunks of 256 with one
 /// [`Scratch`] a work item; the results come back in the receivers' order. `progress` is called
@@ -187,7 +237,7 @@ pub fn occlusion_batch(
         occlusion: 0.0,
         envdir: Vec3::ZERO,
     };
-    batch(octree, receivers, s, progress, init, |r, scratch| {
-        octree.occlusion(r, s, scratch)
+    batch_packets(octree, receivers, s, progress, init, |rs, scratch, out| {
+        octree.occlusion_packet(rs, s, scratch, out)
     })
 }

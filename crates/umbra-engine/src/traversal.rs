@@ -24,7 +24,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use glam::Vec3;
 use rayon::prelude::*;
 
-use crate::octree::{LeafDisk, Octree};
+use crate::octree::{LeafDisk, Node, Octree};
 use crate::raster::{tangent_frame, Raster};
 use crate::sampling::samplebase_offset;
 use crate::settings::{HitSides, OcclusionSettings};
@@ -105,6 +105,10 @@ pub struct Scratch {
     pub(crate) stack: Vec<u32>,
     pub(crate) raster: Raster,
     pub(crate) items: Vec<Item>,
+    /// The packet traversal's stack (node, lane mask) and one raster a lane (made on first
+    /// use).
+    pub(crate) packet_stack: Vec<(u32, u32)>,
+    pub(crate) lanes: Vec<Raster>,
     /// Nodes visited and contributions made by the queries so far (for profiling).
     pub counters: [u64; 2],
 }
@@ -116,6 +120,8 @@ impl Scratch {
             stack: Vec::with_capacity(256),
             raster: Raster::new(settings.rasterresolution),
             items: Vec::new(),
+            packet_stack: Vec::new(),
+            lanes: Vec::new(),
             counters: [0; 2],
         }
     }
@@ -133,14 +139,14 @@ pub(crate) fn prepare_raster(raster: &mut Raster, res: usize) {
 pub(crate) struct Query {
     pub p: Vec3,
     pub n: Vec3,
-    n_abs: Vec3,
+    pub(crate) n_abs: Vec3,
     pub t: Vec3,
     pub b: Vec3,
     pub eps: f32,
-    limited: bool,
-    maxdist2: f32,
-    maxsa: f32,
-    max_size: f32,
+    pub(crate) limited: bool,
+    pub(crate) maxdist2: f32,
+    pub(crate) maxsa: f32,
+    pub(crate) max_size: f32,
     /// How the lobes combine into the projected area seen by the receiver (hitsides):
     /// `even·e + odd·o + pos·max(0, m·ω) + neg·max(0, −m·ω)`.
     pub even: f32,
@@ -154,7 +160,7 @@ pub(crate) struct Query {
     /// facing ones are in contact (the ray tracer's rules).
     plane_eps: f32,
     /// Whether a facing disk in contact counts (its front faces the receiver).
-    contact: bool,
+    pub(crate) contact: bool,
 }
 
 impl Query {
@@ -243,7 +249,6 @@ impl Octree {
         sink: &mut S,
     ) {
         let nodes = &self.nodes[..];
-        let disks = &self.disks[..];
         stack.clear();
         stack.push(0);
         while let Some(i) = stack.pop() {
@@ -282,10 +287,7 @@ impl Octree {
                 if omega < q.maxsa {
                     if omega > 0.0 {
                         counters[1] += 1;
-                        // Spread over the cluster's apparent extent at the same mass.
-                        let foot = (CLUSTER_FOOTPRINT * node.radius2 * (inv * inv)).max(omega);
-                        let weight = s.falloff_weight(d) * (omega / foot);
-                        sink.add(q, Src::Node(i, a), w, d, foot, weight);
+                        emit_node(q, s, i, node, a, w, d, inv, omega, sink);
                     }
                     continue;
                 }
@@ -294,62 +296,97 @@ impl Octree {
                 stack.extend(node.range().map(|c| c as u32));
                 continue;
             }
-            for slot in node.range() {
-                if slot == q.skip {
-                    continue;
-                }
-                let dk = &disks[slot];
-                let v = dk.position - q.p;
-                let h = q.n.dot(v);
-                let nn = q.n.dot(dk.normal);
-                if h.abs() <= q.plane_eps && nn.abs() >= COPLANAR_COS {
-                    // Own surface (parallel) or contact (facing, not behind the receiver, and
-                    // over it): as in the ray-traced reference.
-                    if nn < 0.0 && h >= -q.eps && q.contact {
-                        let lateral = v - h * q.n;
-                        if lateral.length_squared() <= dk.radius * dk.radius {
-                            sink.contact(q, slot, s.falloff_weight(v.length()));
-                        }
+            self.leaf(q, s, node, counters, sink);
+        }
+    }
+
+    /// Hands the disks of the leaf `node` that contribute at `q` to `sink`.
+    #[inline(always)]
+    pub(crate) fn leaf<S: Sink>(
+        &self,
+        q: &Query,
+        s: &OcclusionSettings,
+        node: &Node,
+        counters: &mut [u64; 2],
+        sink: &mut S,
+    ) {
+        let disks = &self.disks[..];
+        for slot in node.range() {
+            if slot == q.skip {
+                continue;
+            }
+            let dk = &disks[slot];
+            let v = dk.position - q.p;
+            let h = q.n.dot(v);
+            let nn = q.n.dot(dk.normal);
+            if h.abs() <= q.plane_eps && nn.abs() >= COPLANAR_COS {
+                // Own surface (parallel) or contact (facing, not behind the receiver, and
+                // over it): as in the ray-traced reference.
+                if nn < 0.0 && h >= -q.eps && q.contact {
+                    let lateral = v - h * q.n;
+                    if lateral.length_squared() <= dk.radius * dk.radius {
+                        sink.contact(q, slot, s.falloff_weight(v.length()));
                     }
-                    continue;
                 }
-                if h + dk.radius * (1.0 - nn * nn).max(0.0).sqrt() <= q.eps {
-                    continue;
-                }
-                let nd = dk.normal.dot(v);
-                if !q.hitsides.accepts(nd) {
-                    continue;
-                }
-                let d2 = v.length_squared();
-                // A neighbour on the receiver's own surface curving away, seen from behind: not
-                // an occluder (as in the ray-traced reference).
-                let lim = dk.radius + q.radius;
-                if nd > 0.0
-                    && nn > crate::raytrace::NEIGHBOUR_COS
-                    && d2 < lim * lim
-                    && nd <= d2.sqrt() * (1.0 - nn * nn).max(0.0).sqrt() + q.plane_eps
-                {
-                    continue;
-                }
-                let d = d2.sqrt();
-                if q.limited && d - dk.radius > s.maxdist {
-                    continue;
-                }
-                let weight = s.falloff_weight(d);
-                let omega = dk.area * nd.abs() / (d2 * d);
-                if omega > NEAR_SOLID_ANGLE || d < dk.radius + q.radius {
-                    sink.near(q, slot, dk, v, weight);
-                } else if omega > 0.0 {
-                    counters[1] += 1;
-                    // Spread over half the covering disk (when larger) at the same mass.
-                    let foot = (DISK_FOOTPRINT * std::f32::consts::PI * dk.radius * dk.radius / dk.area
-                        * omega)
-                        .max(omega);
-                    sink.add(q, Src::Disk(slot as u32), v / d, d, foot, weight * (omega / foot));
-                }
+                continue;
+            }
+            if h + dk.radius * (1.0 - nn * nn).max(0.0).sqrt() <= q.eps {
+                continue;
+            }
+            let nd = dk.normal.dot(v);
+            if !q.hitsides.accepts(nd) {
+                continue;
+            }
+            let d2 = v.length_squared();
+            // A neighbour on the receiver's own surface curving away, seen from behind: not
+            // an occluder (as in the ray-traced reference).
+            let lim = dk.radius + q.radius;
+            if nd > 0.0
+                && nn > crate::raytrace::NEIGHBOUR_COS
+                && d2 < lim * lim
+                && nd <= d2.sqrt() * (1.0 - nn * nn).max(0.0).sqrt() + q.plane_eps
+            {
+                continue;
+            }
+            let d = d2.sqrt();
+            if q.limited && d - dk.radius > s.maxdist {
+                continue;
+            }
+            let weight = s.falloff_weight(d);
+            let omega = dk.area * nd.abs() / (d2 * d);
+            if omega > NEAR_SOLID_ANGLE || d < dk.radius + q.radius {
+                sink.near(q, slot, dk, v, weight);
+            } else if omega > 0.0 {
+                counters[1] += 1;
+                // Spread over half the covering disk (when larger) at the same mass.
+                let foot = (DISK_FOOTPRINT * std::f32::consts::PI * dk.radius * dk.radius / dk.area * omega)
+                    .max(omega);
+                sink.add(q, Src::Disk(slot as u32), v / d, d, foot, weight * (omega / foot));
             }
         }
     }
+}
+
+/// Hands node `i`, used whole at `q` (direction `w`, distance `d = 1/inv`, projected area
+/// `a`, solid angle `omega > 0`), to `sink`: spread over the cluster's apparent extent at the
+/// same mass.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn emit_node<S: Sink>(
+    q: &Query,
+    s: &OcclusionSettings,
+    i: u32,
+    node: &Node,
+    a: f32,
+    w: Vec3,
+    d: f32,
+    inv: f32,
+    omega: f32,
+    sink: &mut S,
+) {
+    let foot = (CLUSTER_FOOTPRINT * node.radius2 * (inv * inv)).max(omega);
+    let weight = s.falloff_weight(d) * (omega / foot);
+    sink.add(q, Src::Node(i, a), w, d, foot, weight);
 }
 
 /// Runs `f` at every receiver in parallel (rayon): the receivers are processed in Morton order
@@ -365,6 +402,34 @@ pub(crate) fn batch<T: Copy + Send + Sync>(
     init: T,
     f: impl Fn(&Receiver, &mut Scratch) -> T + Sync,
 ) -> Vec<T> {
+    batch_packets(octree, receivers, s, progress, init, |rs, scratch, out| {
+        for (r, o) in rs.iter().zip(out) {
+            *o = f(r, scratch);
+        }
+    })
+}
+
+/// The results in Morton order `sorted` back in the receivers' order.
+fn unsort<T: Copy>(order: &[u32], sorted: &[T], init: T) -> Vec<T> {
+    let mut out = vec![init; sorted.len()];
+    for (k, &i) in order.iter().enumerate() {
+        out[i as usize] = sorted[k];
+    }
+    out
+}
+
+/// [`batch`] by packets: `f` gets up to [`LANES`](crate::packet::LANES) receivers that are
+/// neighbours in Morton order (consecutive in a chunk of 256) and writes their results. The
+/// packets depend on the receivers only, so the results do not depend on the number of threads.
+pub(crate) fn batch_packets<T: Copy + Send + Sync>(
+    octree: &Octree,
+    receivers: &[Receiver],
+    s: &OcclusionSettings,
+    progress: &(dyn Fn(usize) + Sync),
+    init: T,
+    f: impl Fn(&[Receiver], &mut Scratch, &mut [T]) + Sync,
+) -> Vec<T> {
+    use crate::packet::LANES;
     let order = octree.spatial_order(receivers.par_iter().map(|r| r.position));
     let done = AtomicUsize::new(0);
     let mut sorted = vec![init; receivers.len()];
@@ -374,15 +439,15 @@ pub(crate) fn batch<T: Copy + Send + Sync>(
         .for_each_init(
             || Scratch::new(s),
             |scratch, (o, idx)| {
-                for (oi, &i) in o.iter_mut().zip(idx) {
-                    *oi = f(&receivers[i as usize], scratch);
+                for (out, idx) in o.chunks_mut(LANES).zip(idx.chunks(LANES)) {
+                    let mut rs = [receivers[idx[0] as usize]; LANES];
+                    for (r, &i) in rs.iter_mut().zip(idx) {
+                        *r = receivers[i as usize];
+                    }
+                    f(&rs[..idx.len()], scratch, out);
                 }
                 progress(done.fetch_add(idx.len(), Ordering::Relaxed) + idx.len());
             },
         );
-    let mut out = vec![init; receivers.len()];
-    for (k, &i) in order.iter().enumerate() {
-        out[i as usize] = sorted[k];
-    }
-    out
+    unsort(&order, &sorted, init)
 }

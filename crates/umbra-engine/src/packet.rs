@@ -1,0 +1,246 @@
+//! Packet traversal: the octree traversal of [`crate::traversal`] for eight neighbouring
+//! receivers at once, one receiver a SIMD lane (as packet ray tracing shares a BVH traversal
+//! between coherent rays: Wald et al., "Interactive Rendering with Coherent Ray Tracing", 2001).
+//!
+//! Receivers next to each other in Morton order share most of their cut through the octree:
+//! on the bundled bunny (500k disks, 100,000 receivers, maxsolidangle 0.03) the union of the
+//! nodes eight neighbours use is 1.8 times one receiver's. Each node of the union is loaded
+//! once and tested for all eight lanes (tangent plane, `maxdist`, compactness, the solid angle
+//! of its projected-area lobe) in `f32x8`; a lane then uses it whole, skips it, or opens it,
+//! and a node is opened when any active lane opens it, carrying the mask of those lanes.
+//! Leaves are evaluated lane by lane with the scalar code.
+//!
+//! Every lane computes what the scalar traversal computes, with the same operations in the same
+//! order (IEEE `+ − × ÷ √` are exact in SIMD lanes as in scalar code), and each lane meets its
+//! nodes in the scalar traversal's order (children are pushed in the same order; a lane's
+//! nodes are a subtree of the union), so a receiver's contributions, and its result, are those
+//! of [`Octree::occlusion`] bit for bit.
+
+use wide::f32x8;
+
+use crate::octree::Octree;
+use crate::settings::OcclusionSettings;
+use crate::traversal::{emit_node, Query, Sink};
+use glam::Vec3;
+
+/// Receivers a packet.
+pub(crate) const LANES: usize = 8;
+
+/// `(a·b)` for lane vectors, summed as glam's `Vec3::dot` does: `(x·x' + y·y') + z·z'`.
+#[inline(always)]
+fn dot(a: [f32x8; 3], b: [f32x8; 3]) -> f32x8 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// A world vector in every lane.
+#[inline(always)]
+fn splat3(v: Vec3) -> [f32x8; 3] {
+    [f32x8::splat(v.x), f32x8::splat(v.y), f32x8::splat(v.z)]
+}
+
+/// One component of every lane's query.
+fn lanes(qs: &[Query], f: impl Fn(&Query) -> f32) -> f32x8 {
+    let mut a = [0.0f32; LANES];
+    for (x, q) in a.iter_mut().zip(qs) {
+        *x = f(q);
+    }
+    f32x8::from(a)
+}
+
+impl Octree {
+    /// Visits the nodes and disks that contribute at each of the queries `qs` (at most
+    /// [`LANES`], all with settings `s`), handing each lane's to `sinks[lane]`, in the order
+    /// [`Octree::traverse`] would.
+    pub(crate) fn traverse_packet<S: Sink>(
+        &self,
+        qs: &[Query],
+        s: &OcclusionSettings,
+        stack: &mut Vec<(u32, u32)>,
+        counters: &mut [u64; 2],
+        sinks: &mut [S],
+    ) {
+        let n = qs.len().min(LANES);
+        let q0 = &qs[0];
+        let p = [lanes(qs, |q| q.p.x), lanes(qs, |q| q.p.y), lanes(qs, |q| q.p.z)];
+        let nrm = [lanes(qs, |q| q.n.x), lanes(qs, |q| q.n.y), lanes(qs, |q| q.n.z)];
+        let nabs = [
+            lanes(qs, |q| q.n_abs.x),
+            lanes(qs, |q| q.n_abs.y),
+            lanes(qs, |q| q.n_abs.z),
+        ];
+        let eps = lanes(qs, |q| q.eps);
+        let neg_eps = -eps;
+        // The same for every lane (the settings).
+        let (even, odd) = (f32x8::splat(q0.even), f32x8::splat(q0.odd));
+        let (lobe_pos, lobe_neg) = (f32x8::splat(q0.lobe_pos), f32x8::splat(q0.lobe_neg));
+        let maxsa = f32x8::splat(q0.maxsa);
+        let max_size = f32x8::splat(q0.max_size);
+        let maxdist2 = f32x8::splat(q0.maxdist2);
+        let (limited, contact) = (q0.limited, q0.contact);
+        let zero = f32x8::ZERO;
+        let nodes = &self.nodes[..];
+        stack.clear();
+        stack.push((0, (1u32 << n) - 1));
+        while let Some((i, mask)) = stack.pop() {
+            let node = &nodes[i as usize];
+            counters[0] += mask.count_ones() as u64;
+            let center = splat3(node.center);
+            let half = splat3(node.half);
+            let rel = [center[0] - p[0], center[1] - p[1], center[2] - p[2]];
+            // Entirely below the tangent plane, unless it may hold disks in contact.
+            let top = dot(nrm, rel) + dot(nabs, half);
+            let mut keep = top.simd_gt(eps).to_bitmask();
+            if contact && keep & mask != mask {
+                let m = node.lobe.vec_area;
+                let area = 4.0 * node.lobe.residual.0[0] + m.length();
+                let mn = dot(splat3(m), nrm);
+                let lying = top.simd_ge(neg_eps) & mn.simd_lt(f32x8::splat(0.99 * area));
+                keep |= lying.to_bitmask();
+            }
+            let mut active = mask & keep;
+            if active == 0 {
+                continue;
+            }
+            let arel = [rel[0].abs(), rel[1].abs(), rel[2].abs()];
+            let gap = [arel[0] - half[0], arel[1] - half[1], arel[2] - half[2]];
+            if limited {
+                let g = [gap[0].max(zero), gap[1].max(zero), gap[2].max(zero)];
+                active &= !dot(g, g).simd_gt(maxdist2).to_bitmask();
+                if active == 0 {
+                    continue;
+                }
+            }
+            let centroid = splat3(node.centroid);
+            let v = [centroid[0] - p[0], centroid[1] - p[1], centroid[2] - p[2]];
+            let d2 = dot(v, v);
+            let outside = gap[0].max(gap[1]).max(gap[2]).simd_gt(zero);
+            let compact = f32x8::splat(node.radius2).simd_lt(max_size * d2);
+            let mut cand = (outside & compact).to_bitmask() & active;
+            if limited && cand != 0 {
+                let e = [arel[0] + half[0], arel[1] + half[1], arel[2] + half[2]];
+                cand &= !dot(e, e).simd_gt(maxdist2).to_bitmask();
+            }
+            let mut open = active;
+            if cand != 0 {
+                let d = d2.sqrt();
+                let inv = f32x8::ONE / d;
+                let w = [v[0] * inv, v[1] * inv, v[2] * inv];
+                // The folded SH residual (`ShFolded::even_odd`) and the vector-area lobe.
+                let c = &node.lobe.residual.0;
+                let k = |j: usize| f32x8::splat(c[j]);
+                let (x, y, z) = (w[0], w[1], w[2]);
+                let o = k(1) * x + k(2) * y + k(3) * z;
+                let zz = z * z;
+                let e = k(0)
+                    + k(4) * (x * x - zz)
+                    + k(5) * (y * y - zz)
+                    + k(6) * x * y
+                    + k(7) * y * z
+                    + k(8) * x * z;
+                let mw = dot(splat3(node.lobe.vec_area), w);
+                let a = even * e + odd * o + lobe_pos * mw.max(zero) + lobe_neg * (-mw).max(zero);
+                let inv2 = inv * inv;
+                let omega = a.max(zero) * inv2;
+                let used = omega.simd_lt(maxsa).to_bitmask() & cand;
+                open &= !used;
+                let mut emit = used & omega.simd_gt(zero).to_bitmask();
+                if emit != 0 {
+                    let (d, inv, a, omega) = (d.to_array(), inv.to_array(), a.to_array(), omega.to_array());
+                    let w = [w[0].to_array(), w[1].to_array(), w[2].to_array()];
+                    while emit != 0 {
+                        let l = emit.trailing_zeros() as usize;
+                        emit &= emit - 1;
+                        counters[1] += 1;
+                        let wl = Vec3::new(w[0][l], w[1][l], w[2][l]);
+                        emit_node(
+                            &qs[l],
+                            s,
+                            i,
+                            node,
+                            a[l],
+                            wl,
+                            d[l],
+                            inv[l],
+                            omega[l],
+                            &mut sinks[l],
+                        );
+                    }
+                }
+            }
+            if open == 0 {
+                continue;
+            }
+            if !node.is_leaf() {
+                stack.extend(node.range().map(|c| (c as u32, open)));
+                continue;
+            }
+            while open != 0 {
+                let l = open.trailing_zeros() as usize;
+                open &= open - 1;
+                self.leaf(&qs[l], s, node, counters, &mut sinks[l]);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::settings::{FalloffMode, HitSides, OcclusionSettings};
+    use crate::testgeom::sphere_on_plane;
+    use crate::{occlusion_batch, Octree, OctreeSettings, Scratch};
+
+    #[test]
+    fn packets_give_the_single_receiver_results_bit_for_bit() {
+        // A sphere on a plane, the disks their own receivers (some packets straddle the
+        // contact, the silhouette and the horizon), under every option the traversal tests.
+        let g = sphere_on_plane(3000, 3.0, 40);
+        let tree = Octree::build(&g.disks(), &OctreeSettings::default()).unwrap();
+        let receivers = g.self_receivers();
+        let base = OcclusionSettings::default();
+        let cases = [
+            OcclusionSettings { clamp: true, ..base },
+            OcclusionSettings {
+                clamp: false,
+                envdirs: true,
+                ..base
+            },
+            OcclusionSettings {
+                clamp: true,
+                envdirs: true,
+                hitsides: HitSides::Both,
+                maxsolidangle: 0.1,
+                ..base
+            },
+            OcclusionSettings {
+                clamp: true,
+                hitsides: HitSides::Back,
+                rasterresolution: 7,
+                ..base
+            },
+            OcclusionSettings {
+                clamp: true,
+                maxdist: 1.5,
+                falloff: 1.0,
+                falloffmode: FalloffMode::Power,
+                ..base
+            },
+            OcclusionSettings {
+                clamp: false,
+                maxdist: 0.8,
+                falloff: 2.0,
+                samplebase: 1.0,
+                bias: 0.01,
+                ..base
+            },
+        ];
+        for s in &cases {
+            let batch = occlusion_batch(&tree, &receivers, s, &|_| {});
+            let mut scratch = Scratch::new(s);
+            for (r, b) in receivers.iter().zip(&batch) {
+                let one = tree.occlusion(r, s, &mut scratch);
+                assert_eq!(one.occlusion.to_bits(), b.occlusion.to_bits(), "{s:?}");
+                assert_eq!(one.envdir, b.envdir, "{s:?}");
+            }
+        }
+    }
+}
