@@ -24,37 +24,73 @@ use wide::f32x8;
 use crate::raster::NoSpill;
 use crate::raster::{Raster, RasterTables, BORDER};
 
-/// Squares waiting to be rasterised, eight at a time.
-#[derive(Debug, Clone, Default)]
+/// Squares waiting to be rasterised, eight at a time: new squares on their own faces, and
+/// the parts of squares crossing an edge on the other faces.
+#[derive(Default)]
 pub(crate) struct SplatQueue {
-    d: [[f32; 8]; 3],
-    omega: [f32; 8],
-    weight: [f32; 8],
-    len: usize,
+    primary: Lanes,
+    /// Up to [`CROSSING`] parts on given faces (each primary batch adds at most 16).
+    crossing: Lanes<CROSSING>,
 }
+
+/// Room for the parts on other faces: eight pending and sixteen from a batch.
+const CROSSING: usize = 24;
 
 impl SplatQueue {
     /// Queues a square of solid angle `omega` in the unit direction `d` (receiver frame), its
-    /// coverage scaled by `weight`; rasterises the queue into `raster` when it is full.
+    /// coverage scaled by `weight`; rasterises eight when there are eight.
     #[inline(always)]
     pub fn push(&mut self, raster: &mut Raster, d: Vec3, omega: f32, weight: f32) {
-        let i = self.len;
-        self.d[0][i] = d.x;
-        self.d[1][i] = d.y;
-        self.d[2][i] = d.z;
-        self.omega[i] = omega;
-        self.weight[i] = weight;
-        self.len = i + 1;
-        if self.len == 8 {
-            self.flush(raster);
+        self.primary.push(d, omega, weight, PRIMARY);
+        if self.primary.len == 8 {
+            self.write_primary(raster);
         }
     }
 
-    /// Rasterises the queued squares into `raster`, in the order they came.
+    fn write_primary(&mut self, raster: &mut Raster) {
+        raster.write_lanes(&self.primary, &mut self.crossing);
+        self.primary.len = 0;
+        while self.crossing.len >= 8 {
+            self.write_crossing(raster);
+        }
+    }
+
+    /// Writes the first eight (or fewer) parts on other faces.
+    fn write_crossing(&mut self, raster: &mut Raster) {
+        let c = &mut self.crossing;
+        let n = c.len.min(8);
+        let mut l = Lanes::<8> {
+            len: n,
+            ..Default::default()
+        };
+        for i in 0..n {
+            for a in 0..3 {
+                l.d[a][i] = c.d[a][i];
+            }
+            l.omega[i] = c.omega[i];
+            l.weight[i] = c.weight[i];
+            l.face[i] = c.face[i];
+        }
+        raster.write_lanes(&l, &mut Lanes::<0>::default());
+        // Move the rest to the front.
+        for i in n..c.len {
+            for a in 0..3 {
+                c.d[a][i - n] = c.d[a][i];
+            }
+            c.omega[i - n] = c.omega[i];
+            c.weight[i - n] = c.weight[i];
+            c.face[i - n] = c.face[i];
+        }
+        c.len -= n;
+    }
+
+    /// Rasterises the queued squares into `raster`.
     pub fn flush(&mut self, raster: &mut Raster) {
-        if self.len > 0 {
-            raster.splat8(&self.d, &self.omega, &self.weight, self.len);
-            self.len = 0;
+        if self.primary.len > 0 {
+            self.write_primary(raster);
+        }
+        while self.crossing.len > 0 {
+            self.write_crossing(raster);
         }
     }
 }
@@ -68,15 +104,40 @@ fn tent_cdf8(u: f32x8) -> f32x8 {
     v.simd_ge(f32x8::ZERO).select(f32x8::ONE - r, r)
 }
 
-/// Up to eight squares on given faces, by lane.
-#[derive(Default)]
-struct Lanes {
-    d: [[f32; 8]; 3],
-    omega: [f32; 8],
-    weight: [f32; 8],
+/// Up to `N` squares (eight for the SIMD lanes), each on a given face or [`PRIMARY`].
+struct Lanes<const N: usize = 8> {
+    d: [[f32; N]; 3],
+    omega: [f32; N],
+    weight: [f32; N],
     /// The face of each lane (0 top, 1..=4 sides), or [`PRIMARY`].
-    face: [f32; 8],
+    face: [f32; N],
     len: usize,
+}
+
+impl<const N: usize> Default for Lanes<N> {
+    fn default() -> Self {
+        Lanes {
+            d: [[0.0; N]; 3],
+            omega: [0.0; N],
+            weight: [0.0; N],
+            face: [0.0; N],
+            len: 0,
+        }
+    }
+}
+
+impl<const N: usize> Lanes<N> {
+    #[inline(always)]
+    fn push(&mut self, d: Vec3, omega: f32, weight: f32, face: f32) {
+        let i = self.len;
+        self.d[0][i] = d.x;
+        self.d[1][i] = d.y;
+        self.d[2][i] = d.z;
+        self.omega[i] = omega;
+        self.weight[i] = weight;
+        self.face[i] = face;
+        self.len = i + 1;
+    }
 }
 
 /// The face of a lane is that of its direction's largest component.
@@ -97,35 +158,17 @@ struct Blocks {
 }
 
 impl Raster {
-    /// Rasterises the first `n` of eight squares (directions by component, solid angles,
-    /// weights), as [`Raster::splat`] would one after the other.
-    pub(crate) fn splat8(&mut self, d: &[[f32; 8]; 3], omega: &[f32; 8], weight: &[f32; 8], n: usize) {
+    /// Writes the squares of `lanes`, as [`Raster::splat`] would one after the other; those
+    /// on [`PRIMARY`] faces that cross an edge go to `next` on the faces they cross.
+    fn write_lanes<const M: usize>(&mut self, lanes: &Lanes, next: &mut Lanes<M>) {
         if self.tables().res < 4 {
-            for i in 0..n {
-                self.splat(Vec3::new(d[0][i], d[1][i], d[2][i]), omega[i], weight[i]);
+            // No room for 4×4 blocks: the scalar path.
+            for i in 0..lanes.len {
+                let d = Vec3::new(lanes.d[0][i], lanes.d[1][i], lanes.d[2][i]);
+                self.splat(d, lanes.omega[i], lanes.weight[i]);
             }
             return;
         }
-        let lanes = Lanes {
-            d: *d,
-            omega: *omega,
-            weight: *weight,
-            face: [PRIMARY; 8],
-            len: n,
-        };
-        // The squares that cross an edge of their face, on the other faces (at most two each).
-        let mut next = [Lanes::default(), Lanes::default()];
-        self.write_lanes(&lanes, &mut next);
-        for l in &next {
-            if l.len > 0 {
-                self.write_lanes(l, &mut []);
-            }
-        }
-    }
-
-    /// Writes the squares of `lanes`; with [`PRIMARY`] faces, those crossing an edge go to `next`
-    /// on the faces they cross.
-    fn write_lanes(&mut self, lanes: &Lanes, next: &mut [Lanes]) {
         let b = blocks(self.tables(), lanes);
         let t = self.tables();
         let res = t.res as f32;
@@ -184,24 +227,14 @@ impl Raster {
 
 /// Queues square `i` of `lanes` (on `primary`, axis component `m`) on the other faces with a
 /// component above `0.2·m`, as [`Raster::splat`] does.
-fn push_others(lanes: &Lanes, i: usize, primary: usize, m: f32, next: &mut [Lanes]) {
-    let (x, y, z) = (lanes.d[0][i], lanes.d[1][i], lanes.d[2][i]);
+fn push_others<const M: usize>(lanes: &Lanes, i: usize, primary: usize, m: f32, next: &mut Lanes<M>) {
+    let d = Vec3::new(lanes.d[0][i], lanes.d[1][i], lanes.d[2][i]);
     let lim = 0.2 * m;
-    let fx = if x >= 0.0 { 1 } else { 2 };
-    let fy = if y >= 0.0 { 3 } else { 4 };
-    let mut slot = 0;
-    for (f, c) in [(0, z), (fx, x.abs()), (fy, y.abs())] {
+    let fx = if d.x >= 0.0 { 1 } else { 2 };
+    let fy = if d.y >= 0.0 { 3 } else { 4 };
+    for (f, c) in [(0, d.z), (fx, d.x.abs()), (fy, d.y.abs())] {
         if f != primary && c > lim {
-            let l = &mut next[slot];
-            let k = l.len;
-            for a in 0..3 {
-                l.d[a][k] = lanes.d[a][i];
-            }
-            l.omega[k] = lanes.omega[i];
-            l.weight[k] = lanes.weight[i];
-            l.face[k] = f as f32;
-            l.len += 1;
-            slot += 1;
+            next.push(d, lanes.omega[i], lanes.weight[i], f as f32);
         }
     }
 }
