@@ -8,7 +8,7 @@
 //! once and tested for all eight lanes (tangent plane, `maxdist`, compactness, the solid angle
 //! of its projected-area lobe) in `f32x8`; a lane then uses it whole, skips it, or opens it,
 //! and a node is opened when any active lane opens it, carrying the mask of those lanes.
-//! Leaves are evaluated lane by lane with the scalar code.
+//! A leaf's disks are tested the same way, each disk for all the lanes that open the leaf.
 //!
 //! Every lane computes what the scalar traversal computes, with the same operations in the same
 //! order (IEEE `+ − × ÷ √` are exact in SIMD lanes as in scalar code), and each lane meets its
@@ -18,9 +18,10 @@
 
 use wide::f32x8;
 
-use crate::octree::Octree;
-use crate::settings::OcclusionSettings;
-use crate::traversal::{emit_node, Query, Sink};
+use crate::octree::{Node, Octree};
+use crate::raytrace::NEIGHBOUR_COS;
+use crate::settings::{HitSides, OcclusionSettings};
+use crate::traversal::{coplanar, emit_disk, emit_node, Query, Sink, COPLANAR_COS};
 use glam::Vec3;
 
 /// Receivers a packet.
@@ -45,6 +46,15 @@ fn lanes(qs: &[Query], f: impl Fn(&Query) -> f32) -> f32x8 {
         *x = f(q);
     }
     f32x8::from(a)
+}
+
+/// The lane-wise constants of a packet's queries that the leaves need.
+struct Packet {
+    p: [f32x8; 3],
+    n: [f32x8; 3],
+    eps: f32x8,
+    plane_eps: f32x8,
+    radius: f32x8,
 }
 
 impl Octree {
@@ -78,6 +88,13 @@ impl Octree {
         let maxdist2 = f32x8::splat(q0.maxdist2);
         let (limited, contact) = (q0.limited, q0.contact);
         let zero = f32x8::ZERO;
+        let pk = Packet {
+            p,
+            n: nrm,
+            eps,
+            plane_eps: lanes(qs, |q| q.plane_eps),
+            radius: lanes(qs, |q| q.radius),
+        };
         let nodes = &self.nodes[..];
         stack.clear();
         stack.push((0, (1u32 << n) - 1));
@@ -174,10 +191,103 @@ impl Octree {
                 stack.extend(node.range().map(|c| (c as u32, open)));
                 continue;
             }
-            while open != 0 {
-                let l = open.trailing_zeros() as usize;
-                open &= open - 1;
-                self.leaf(&qs[l], s, node, counters, &mut sinks[l]);
+            self.leaf_packet(qs, s, &pk, node, open, counters, sinks);
+        }
+    }
+
+    /// The disks of the leaf `node` for the lanes in `mask`, as [`Octree::leaf`] hands them
+    /// to each lane's sink, tested in SIMD lanes.
+    #[allow(clippy::too_many_arguments)]
+    fn leaf_packet<S: Sink>(
+        &self,
+        qs: &[Query],
+        s: &OcclusionSettings,
+        pk: &Packet,
+        node: &Node,
+        mask: u32,
+        counters: &mut [u64; 2],
+        sinks: &mut [S],
+    ) {
+        let range = node.range();
+        // The lanes whose own disk is in this leaf.
+        let mut skips = [(usize::MAX, 0u32); LANES];
+        let mut nskip = 0;
+        for (l, q) in qs.iter().enumerate() {
+            if mask & (1 << l) != 0 && range.contains(&q.skip) {
+                skips[nskip] = (q.skip, 1 << l);
+                nskip += 1;
+            }
+        }
+        let q0 = &qs[0];
+        let zero = f32x8::ZERO;
+        let one = f32x8::ONE;
+        for slot in range {
+            let mut active = mask;
+            for &(k, bit) in &skips[..nskip] {
+                if k == slot {
+                    active &= !bit;
+                }
+            }
+            let dk = &self.disks[slot];
+            let pos = splat3(dk.position);
+            let v = [pos[0] - pk.p[0], pos[1] - pk.p[1], pos[2] - pk.p[2]];
+            let dn = splat3(dk.normal);
+            let h = dot(pk.n, v);
+            let nn = dot(pk.n, dn);
+            let copl = (h.abs().simd_le(pk.plane_eps) & nn.abs().simd_ge(f32x8::splat(COPLANAR_COS)))
+                .to_bitmask()
+                & active;
+            if copl != 0 {
+                let (ha, nna) = (h.to_array(), nn.to_array());
+                let va = [v[0].to_array(), v[1].to_array(), v[2].to_array()];
+                let mut c = copl;
+                while c != 0 {
+                    let l = c.trailing_zeros() as usize;
+                    c &= c - 1;
+                    let vl = Vec3::new(va[0][l], va[1][l], va[2][l]);
+                    coplanar(&qs[l], s, slot, dk, vl, ha[l], nna[l], &mut sinks[l]);
+                }
+                active &= !copl;
+            }
+            let r = f32x8::splat(dk.radius);
+            let sin = (one - nn * nn).max(zero).sqrt();
+            active &= (h + r * sin).simd_gt(pk.eps).to_bitmask();
+            if active == 0 {
+                continue;
+            }
+            let nd = dot(dn, v);
+            active &= match q0.hitsides {
+                HitSides::Front => nd.simd_lt(zero).to_bitmask(),
+                HitSides::Back => nd.simd_gt(zero).to_bitmask(),
+                HitSides::Both => u32::MAX,
+            };
+            if active == 0 {
+                continue;
+            }
+            let d2 = dot(v, v);
+            // A neighbour on the receiver's own surface curving away, seen from behind.
+            let lim = r + pk.radius;
+            let root = d2.sqrt();
+            let away = nd.simd_gt(zero)
+                & nn.simd_gt(f32x8::splat(NEIGHBOUR_COS))
+                & d2.simd_lt(lim * lim)
+                & nd.simd_le(root * sin + pk.plane_eps);
+            active &= !away.to_bitmask();
+            let d = root;
+            if q0.limited {
+                active &= !(d - r).simd_gt(f32x8::splat(s.maxdist)).to_bitmask();
+            }
+            if active == 0 {
+                continue;
+            }
+            let omega = f32x8::splat(dk.area) * nd.abs() / (d2 * d);
+            let (d, omega) = (d.to_array(), omega.to_array());
+            let va = [v[0].to_array(), v[1].to_array(), v[2].to_array()];
+            while active != 0 {
+                let l = active.trailing_zeros() as usize;
+                active &= active - 1;
+                let vl = Vec3::new(va[0][l], va[1][l], va[2][l]);
+                emit_disk(&qs[l], s, slot, dk, vl, d[l], omega[l], counters, &mut sinks[l]);
             }
         }
     }

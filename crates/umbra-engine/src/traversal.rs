@@ -37,7 +37,7 @@ pub const NEAR_SOLID_ANGLE: f32 = 0.05;
 /// receiver's radius is its own surface (as in the ray-traced reference).
 const COPLANAR_RADIUS_FRACTION: f32 = 1e-2;
 /// `|n_disk · n_receiver|` at or above this counts as parallel (2.6°).
-const COPLANAR_COS: f32 = 0.999;
+pub(crate) const COPLANAR_COS: f32 = 0.999;
 
 /// A cluster is used whole only if also `(R/d)² < CLUSTER_EXTENT · maxsolidangle` (`R` the radius
 /// of its bounding sphere around the centroid, `d` the distance to the centroid): a large flat
@@ -153,12 +153,12 @@ pub(crate) struct Query {
     pub odd: f32,
     pub lobe_pos: f32,
     pub lobe_neg: f32,
-    hitsides: HitSides,
-    skip: usize,
-    radius: f32,
+    pub(crate) hitsides: HitSides,
+    pub(crate) skip: usize,
+    pub(crate) radius: f32,
     /// Disks parallel to the receiver whose plane is within this of it are its own surface;
     /// facing ones are in contact (the ray tracer's rules).
-    plane_eps: f32,
+    pub(crate) plane_eps: f32,
     /// Whether a facing disk in contact counts (its front faces the receiver).
     pub(crate) contact: bool,
 }
@@ -320,14 +320,7 @@ impl Octree {
             let h = q.n.dot(v);
             let nn = q.n.dot(dk.normal);
             if h.abs() <= q.plane_eps && nn.abs() >= COPLANAR_COS {
-                // Own surface (parallel) or contact (facing, not behind the receiver, and
-                // over it): as in the ray-traced reference.
-                if nn < 0.0 && h >= -q.eps && q.contact {
-                    let lateral = v - h * q.n;
-                    if lateral.length_squared() <= dk.radius * dk.radius {
-                        sink.contact(q, slot, s.falloff_weight(v.length()));
-                    }
-                }
+                coplanar(q, s, slot, dk, v, h, nn, sink);
                 continue;
             }
             if h + dk.radius * (1.0 - nn * nn).max(0.0).sqrt() <= q.eps {
@@ -352,18 +345,58 @@ impl Octree {
             if q.limited && d - dk.radius > s.maxdist {
                 continue;
             }
-            let weight = s.falloff_weight(d);
             let omega = dk.area * nd.abs() / (d2 * d);
-            if omega > NEAR_SOLID_ANGLE || d < dk.radius + q.radius {
-                sink.near(q, slot, dk, v, weight);
-            } else if omega > 0.0 {
-                counters[1] += 1;
-                // Spread over half the covering disk (when larger) at the same mass.
-                let foot = (DISK_FOOTPRINT * std::f32::consts::PI * dk.radius * dk.radius / dk.area * omega)
-                    .max(omega);
-                sink.add(q, Src::Disk(slot as u32), v / d, d, foot, weight * (omega / foot));
-            }
+            emit_disk(q, s, slot, dk, v, d, omega, counters, sink);
         }
+    }
+}
+
+/// The disk in `slot` (offset `v`, height `h` and normal cosine `nn` at `q`) lies in the
+/// receiver's plane: its own surface (parallel) or in contact (facing, not behind the
+/// receiver, and over it), as in the ray-traced reference.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn coplanar<S: Sink>(
+    q: &Query,
+    s: &OcclusionSettings,
+    slot: usize,
+    dk: &LeafDisk,
+    v: Vec3,
+    h: f32,
+    nn: f32,
+    sink: &mut S,
+) {
+    if nn < 0.0 && h >= -q.eps && q.contact {
+        let lateral = v - h * q.n;
+        if lateral.length_squared() <= dk.radius * dk.radius {
+            sink.contact(q, slot, s.falloff_weight(v.length()));
+        }
+    }
+}
+
+/// Hands the disk in `slot` (offset `v`, distance `d`, solid angle `omega` at `q`) to `sink`:
+/// exactly when near, else spread over half its covering disk (when larger) at the same mass.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn emit_disk<S: Sink>(
+    q: &Query,
+    s: &OcclusionSettings,
+    slot: usize,
+    dk: &LeafDisk,
+    v: Vec3,
+    d: f32,
+    omega: f32,
+    counters: &mut [u64; 2],
+    sink: &mut S,
+) {
+    let weight = s.falloff_weight(d);
+    if omega > NEAR_SOLID_ANGLE || d < dk.radius + q.radius {
+        sink.near(q, slot, dk, v, weight);
+    } else if omega > 0.0 {
+        counters[1] += 1;
+        let foot =
+            (DISK_FOOTPRINT * std::f32::consts::PI * dk.radius * dk.radius / dk.area * omega).max(omega);
+        sink.add(q, Src::Disk(slot as u32), v / d, d, foot, weight * (omega / foot));
     }
 }
 
