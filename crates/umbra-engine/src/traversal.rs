@@ -17,7 +17,8 @@
 //! ([`crate::occlusion`]); colour bleeding also carries the source's colour
 //! ([`crate::bleeding`]). The sink learns which node or disk contributed (`Src`), so the
 //! traversal is written once. Every receiver is computed on its own, so batch results do not
-//! depend on the thread count.
+//! depend on the thread count. Occlusion batches run this traversal for eight neighbouring
+//! receivers at once in SIMD lanes ([`crate::packet`]), with the same results bit for bit.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
