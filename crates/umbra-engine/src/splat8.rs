@@ -148,11 +148,15 @@ const PRIMARY: f32 = -1.0;
 struct Blocks {
     face: [f32; 8],
     m: [f32; 8],
-    valid: u32,
+    /// Lanes written as a block (valid, at most two pixels wide).
+    block: u32,
+    /// Lanes valid but wider (the scalar path).
+    wide: u32,
     inside: u32,
-    h: [f32; 8],
-    kx: [f32; 8],
-    ky: [f32; 8],
+    /// Index of each block's first pixel.
+    base: [f32; 8],
+    /// Tent weights of each block's columns (weighted; 0 outside the face for a clipped
+    /// square) and rows.
     wx: [[f32; 8]; 4],
     wy: [[f32; 8]; 4],
 }
@@ -170,47 +174,26 @@ impl Raster {
             return;
         }
         let b = blocks(self.tables(), lanes);
-        let t = self.tables();
-        let res = t.res as f32;
-        let stride = t.stride();
-        let border = BORDER as f32;
-        let side_row0 = t.side_row0 as f32;
-        let off: [usize; 5] = std::array::from_fn(|f| t.face_offset(f));
-        let mut scalar = 0u32;
+        let stride = self.tables().stride();
         let (cov, spill) = self.coverage_mut();
-        for i in 0..lanes.len {
-            if b.valid & (1 << i) == 0 {
-                continue;
-            }
-            if b.h[i] > 1.0 {
-                scalar |= 1 << i;
-                continue;
-            }
-            let face = b.face[i] as usize;
-            let row0 = if face == 0 { 0.0 } else { side_row0 };
-            let base = off[face] + (b.ky[i] - row0 + border) as usize * stride + (b.kx[i] + border) as usize;
-            let mut row = [b.wx[0][i], b.wx[1][i], b.wx[2][i], b.wx[3][i]];
-            let mut col = [b.wy[0][i], b.wy[1][i], b.wy[2][i], b.wy[3][i]];
-            if b.inside & (1 << i) != 0 {
-                // The filter's spill into the border is folded at resolve.
-                *spill = true;
-            } else {
-                // Clipped to the face; the other faces get their part.
-                for k in 0..4 {
-                    let (c, r) = (b.kx[i] + k as f32, b.ky[i] + k as f32);
-                    if c < 0.0 || c >= res {
-                        row[k] = 0.0;
-                    }
-                    if r < row0 || r >= res {
-                        col[k] = 0.0;
-                    }
-                }
-                if lanes.face[i] == PRIMARY {
-                    push_others(lanes, i, face, b.m[i], next);
-                }
-            }
-            add_block4(&mut cov[base..base + 3 * stride + 4], stride, row, col);
+        if b.block & b.inside != 0 {
+            // The filter's spill into the border is folded at resolve.
+            *spill = true;
         }
+        let mut todo = b.block;
+        while todo != 0 {
+            let i = todo.trailing_zeros() as usize;
+            todo &= todo - 1;
+            let base = b.base[i] as usize;
+            let row = [b.wx[0][i], b.wx[1][i], b.wx[2][i], b.wx[3][i]];
+            let col = [b.wy[0][i], b.wy[1][i], b.wy[2][i], b.wy[3][i]];
+            add_block4(&mut cov[base..base + 3 * stride + 4], stride, row, col);
+            if b.inside & (1 << i) == 0 && lanes.face[i] == PRIMARY {
+                // Clipped to the face; the other faces get their part.
+                push_others(lanes, i, b.face[i] as usize, b.m[i], next);
+            }
+        }
+        let mut scalar = b.wide;
         // Squares larger than two pixels.
         while scalar != 0 {
             let i = scalar.trailing_zeros() as usize;
@@ -298,17 +281,34 @@ fn blocks(t: &RasterTables, lanes: &Lanes) -> Blocks {
         let c = f32x8::splat(k as f32 + 0.5);
         let px = cx - kx - c;
         let py = cy - ky - c;
-        wx[k] = (wgt * (tent_cdf8(px + h) - tent_cdf8(px - h))).to_array();
-        wy[k] = (tent_cdf8(py + h) - tent_cdf8(py - h)).to_array();
+        let wxk = wgt * (tent_cdf8(px + h) - tent_cdf8(px - h));
+        let wyk = tent_cdf8(py + h) - tent_cdf8(py - h);
+        // A clipped square writes nothing outside its face.
+        let kk = f32x8::splat(k as f32);
+        let (col, row) = (kx + kk, ky + kk);
+        let out_x = (col.simd_lt(f32x8::ZERO) | col.simd_ge(resv)) & !inside;
+        let out_y = (row.simd_lt(row0) | row.simd_ge(resv)) & !inside;
+        wx[k] = out_x.select(f32x8::ZERO, wxk).to_array();
+        wy[k] = out_y.select(f32x8::ZERO, wyk).to_array();
     }
+    // Face offsets and the block's first pixel, exact in f32 (well below 2^24).
+    let off = |f: usize| f32x8::splat(t.face_offset(f) as f32);
+    let offs = on_top.select(
+        off(0),
+        on(1.0).select(off(1), on(2.0).select(off(2), on(3.0).select(off(3), off(4)))),
+    );
+    let stride = f32x8::splat(t.stride() as f32);
+    let base = offs + (ky - row0 + border) * stride + (kx + border);
+    let small = h.simd_le(f32x8::ONE);
+    // Only the queued lanes (the others hold stale squares).
+    let valid = valid.to_bitmask() & ((1u32 << lanes.len) - 1);
     Blocks {
         face: face.to_array(),
         m: m.to_array(),
-        valid: valid.to_bitmask(),
+        block: valid & small.to_bitmask(),
+        wide: valid & !small.to_bitmask(),
         inside: inside.to_bitmask(),
-        h: h.to_array(),
-        kx: kx.to_array(),
-        ky: ky.to_array(),
+        base: base.to_array(),
         wx,
         wy,
     }
