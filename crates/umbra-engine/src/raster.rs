@@ -26,7 +26,7 @@
 //! square crossing a face edge is also rasterised on the neighbouring face(s) from the same
 //! direction and solid angle, each part clipped to its face. A square inside a face writes its
 //! filter's spill beyond the edge into the face's one-pixel border, which is folded onto the
-//! neighbouring face's pixel of the same direction at resolve ([`Raster::fold_borders`]): by
+//! neighbouring face's pixel of the same direction at resolve (`Raster::fold_borders`): by
 //! the tent's symmetry across the edge that is what the neighbour's edge pixel would have
 //! received, and most squares near an edge are rasterised once. Occlusion queues its squares
 //! and rasterises them eight at a time in SIMD lanes (`splat8`). **Near disks** are rasterised exactly: every pixel inside the disk's bounding cone

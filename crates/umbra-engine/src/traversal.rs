@@ -18,7 +18,7 @@
 //! ([`crate::bleeding`]). The sink learns which node or disk contributed (`Src`), so the
 //! traversal is written once. Every receiver is computed on its own, so batch results do not
 //! depend on the thread count. Occlusion batches run this traversal for eight neighbouring
-//! receivers at once in SIMD lanes ([`crate::packet`]), with the same results bit for bit.
+//! receivers at once in SIMD lanes (`packet.rs`), with the same results bit for bit.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
