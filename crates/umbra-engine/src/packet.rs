@@ -329,6 +329,17 @@ mod tests {
             },
             OcclusionSettings {
                 clamp: true,
+                rasterresolution: 2,
+                ..base
+            },
+            OcclusionSettings {
+                clamp: true,
+                rasterresolution: 5,
+                envdirs: true,
+                ..base
+            },
+            OcclusionSettings {
+                clamp: true,
                 maxdist: 1.5,
                 falloff: 1.0,
                 falloffmode: FalloffMode::Power,
