@@ -7,15 +7,17 @@
 //! units) of an axis gets `T(x + h − k − ½) − T(x − h − k − ½)`, `x` the square's centre and
 //! `h` its half side in pixels, `T` the tent's integral
 //! `T(u) = ½(1 + v)²` for `v = clamp(u, −1, 1) < 0` and `1 − ½(1 − v)²` else. A square with
-//! `h ≤ 1` touches at most four pixels an axis, from `k₀ = ⌊x − h − ½⌋`; when those 4×4 lie
-//! within the face and its one-pixel border, this module writes them (the border's share is
-//! folded onto the neighbouring face at resolve, [`Raster::fold_borders`]). Everything else
-//! (larger squares, squares reaching farther beyond an edge) goes to the scalar
-//! [`Raster::splat`], which rasterises them on every face they cross.
+//! `h ≤ 1` touches at most four pixels an axis, from `k₀ = ⌊x − h − ½⌋`, and is written as a
+//! 4×4 block. A square inside its face writes the block whole: the filter's spill lands in the
+//! face's one-pixel border and is folded onto the neighbouring face at resolve
+//! (`Raster::fold_borders`). A square crossing an edge is clipped to each face it reaches, as
+//! the scalar [`Raster::splat`] does: its block (moved to lie within the face and its border)
+//! gets no weight outside the face, and its parts on the other faces (those with a component
+//! above 0.2·m) wait in a second queue, rasterised eight at a time in the same way. Squares
+//! wider than two pixels go to the scalar path.
 //!
-//! The directions, faces, positions and the 2×4 tent weights of eight squares are computed in
-//! the lanes of `f32x8` without branches; only the writes are per square. The weights are the
-//! same numbers the scalar path computes for the same square (up to rounding).
+//! The faces, positions, clipping, block origins and the 2×4 tent weights of eight squares are
+//! computed in the lanes of `f32x8` without branches; only the writes are per square.
 
 use glam::Vec3;
 use wide::f32x8;
