@@ -23,18 +23,23 @@
 //!   dω/π`, the map pre-filtered to each pixel's solid angle, looked up in the pixel's
 //!   world-space direction (recomputed per receiver: the raster is in the receiver's frame).
 //!
-//! Every receiver is computed on its own, so batches do not depend on the thread count.
+//! Every receiver is computed on its own, so batches do not depend on the thread count; batches
+//! run eight neighbouring receivers at once through the packet traversal (`packet.rs`),
+//! with the single-receiver results bit for bit.
 
 use glam::Vec3;
 
 use crate::envmap::EnvironmentMap;
 use crate::occlusion::Sum;
 use crate::octree::{LeafDisk, Octree};
+use crate::packet::LANES;
 use crate::radiosity::RadiosityTree;
 use crate::raster::{Front, Mix, Raster};
 use crate::raytrace_bleeding::BleedingResult;
 use crate::settings::OcclusionSettings;
-use crate::traversal::{batch, prepare_raster, Item, ItemKind, Query, Scratch, Sink, Src};
+use crate::traversal::{
+    batch_packets, lane_rasters, prepare_raster, Item, ItemKind, Query, Scratch, Sink, Src,
+};
 use crate::types::Receiver;
 
 /// The colour of a contribution towards the receiver.
@@ -186,13 +191,7 @@ impl Octree {
             } else {
                 self.traverse(&q, s, stack, counters, &mut BleedRast { raster, rad });
             }
-            let (occlusion, e) = raster.resolve(s.envdirs);
-            BleedingResult {
-                irradiance: raster.resolve_color(),
-                occlusion,
-                envdir: if s.envdirs { q.world_dir(e) } else { q.n },
-                envcolor: env.map_or(Vec3::ZERO, |m| raster.resolve_env(q.t, q.b, q.n, m)),
-            }
+            resolve_raster(raster, &q, s, env)
         } else {
             let mut sink = BleedSum {
                 sum: Sum::new(),
@@ -200,15 +199,93 @@ impl Octree {
                 rad,
             };
             self.traverse(&q, s, &mut scratch.stack, &mut scratch.counters, &mut sink);
-            let occlusion = sink.sum.occ.min(1.0);
-            let bent = sink.sum.bent_normal(q.n);
-            BleedingResult {
-                irradiance: sink.irr,
-                occlusion,
-                envdir: if s.envdirs { bent } else { q.n },
-                envcolor: env.map_or(Vec3::ZERO, |m| (1.0 - occlusion) * m.irradiance(bent)),
-            }
+            resolve_sum(&sink, &q, s, env)
         }
+    }
+
+    /// [`Octree::bleeding`] at up to [`LANES`] neighbouring receivers at once, through the
+    /// packet traversal (`packet.rs`): each result is `bleeding`'s at that receiver.
+    fn bleeding_packet(
+        &self,
+        rs: &[Receiver],
+        s: &OcclusionSettings,
+        rad: &RadiosityTree,
+        env: Option<&EnvironmentMap>,
+        scratch: &mut Scratch,
+        out: &mut [BleedingResult],
+    ) {
+        let n = rs.len().min(LANES);
+        let qs: [Query; LANES] = std::array::from_fn(|l| self.query(&rs[l.min(n - 1)], s));
+        let Scratch {
+            packet_stack,
+            lanes,
+            lane_items,
+            counters,
+            ..
+        } = scratch;
+        if !s.clamp {
+            let mut sinks: [BleedSum; LANES] = std::array::from_fn(|_| BleedSum {
+                sum: Sum::new(),
+                irr: Vec3::ZERO,
+                rad,
+            });
+            self.traverse_packet(&qs[..n], s, packet_stack, counters, &mut sinks[..n]);
+            for ((sink, q), o) in sinks.iter().zip(&qs).zip(out.iter_mut()) {
+                *o = resolve_sum(sink, q, s, env);
+            }
+            return;
+        }
+        let rasters = lane_rasters(lanes, s.rasterresolution);
+        rasters.iter_mut().for_each(Raster::clear_color);
+        if s.sortbleeding {
+            lane_items.resize_with(LANES, Vec::new);
+            let items: &mut [Vec<Item>; LANES] = (&mut lane_items[..LANES]).try_into().unwrap();
+            items.iter_mut().for_each(Vec::clear);
+            let mut sinks = items.each_mut().map(|items| Collect { items, rad });
+            self.traverse_packet(&qs[..n], s, packet_stack, counters, &mut sinks[..n]);
+            for (it, r) in items.iter_mut().zip(rasters.iter_mut()).take(n) {
+                composite(it, r);
+            }
+        } else {
+            let mut sinks = rasters.each_mut().map(|raster| BleedRast { raster, rad });
+            self.traverse_packet(&qs[..n], s, packet_stack, counters, &mut sinks[..n]);
+        }
+        for ((r, q), o) in rasters.iter_mut().zip(&qs).zip(out.iter_mut()) {
+            *o = resolve_raster(r, q, s, env);
+        }
+    }
+}
+
+/// The results of a clamp-1 query from its raster.
+fn resolve_raster(
+    raster: &mut Raster,
+    q: &Query,
+    s: &OcclusionSettings,
+    env: Option<&EnvironmentMap>,
+) -> BleedingResult {
+    let (occlusion, e) = raster.resolve(s.envdirs);
+    BleedingResult {
+        irradiance: raster.resolve_color(),
+        occlusion,
+        envdir: if s.envdirs { q.world_dir(e) } else { q.n },
+        envcolor: env.map_or(Vec3::ZERO, |m| raster.resolve_env(q.t, q.b, q.n, m)),
+    }
+}
+
+/// The results of a clamp-0 query from its sums.
+fn resolve_sum(
+    sink: &BleedSum,
+    q: &Query,
+    s: &OcclusionSettings,
+    env: Option<&EnvironmentMap>,
+) -> BleedingResult {
+    let occlusion = sink.sum.occ.min(1.0);
+    let bent = sink.sum.bent_normal(q.n);
+    BleedingResult {
+        irradiance: sink.irr,
+        occlusion,
+        envdir: if s.envdirs { bent } else { q.n },
+        envcolor: env.map_or(Vec3::ZERO, |m| (1.0 - occlusion) * m.irradiance(bent)),
     }
 }
 
@@ -229,7 +306,12 @@ pub fn bleeding_batch(
         envdir: Vec3::ZERO,
         envcolor: Vec3::ZERO,
     };
-    batch(octree, receivers, s, progress, init, |r, scratch| {
-        octree.bleeding(r, s, rad, env, scratch)
+    assert_eq!(
+        rad.len(),
+        octree.nodes.len(),
+        "the radiosity was projected on another octree"
+    );
+    batch_packets(octree, receivers, s, progress, init, |rs, scratch, out| {
+        octree.bleeding_packet(rs, s, rad, env, scratch, out)
     })
 }

@@ -17,7 +17,7 @@ use crate::packet::LANES;
 use crate::raster::{tangent_frame, Raster};
 use crate::settings::OcclusionSettings;
 use crate::splat8::SplatQueue;
-use crate::traversal::{batch_packets, prepare_raster, Query, Sink, Src};
+use crate::traversal::{batch_packets, lane_rasters, prepare_raster, Query, Sink, Src};
 pub use crate::traversal::{Scratch, NEAR_SOLID_ANGLE};
 use crate::types::{OcclusionResult, Receiver};
 
@@ -192,13 +192,7 @@ impl Octree {
             ..
         } = scratch;
         if s.clamp {
-            if lanes.len() < LANES {
-                lanes.resize_with(LANES, || Raster::new(s.rasterresolution));
-            }
-            let rasters: &mut [Raster; LANES] = (&mut lanes[..LANES]).try_into().unwrap();
-            for r in rasters.iter_mut() {
-                prepare_raster(r, s.rasterresolution);
-            }
+            let rasters = lane_rasters(lanes, s.rasterresolution);
             let mut sinks = rasters.each_mut().map(|r| Rast(r, SplatQueue::default()));
             self.traverse_packet(&qs[..n], s, packet_stack, counters, &mut sinks[..n]);
             for ((sink, q), o) in sinks.iter_mut().zip(&qs).zip(out.iter_mut()) {

@@ -364,4 +364,47 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn bleeding_packets_give_the_single_receiver_results_bit_for_bit() {
+        // The Cornell box (its radiosity), with an environment map, under clamp 0, clamp 1 and
+        // sortbleeding.
+        let (g, b, _) = crate::testgeom::cornell(24);
+        let tree = Octree::build(&g.disks(), &OctreeSettings::default()).unwrap();
+        let rad = crate::RadiosityTree::new(&tree, &b).unwrap();
+        let (w, h) = (16, 8);
+        let rgb: Vec<f32> = (0..w * h * 3).map(|i| 0.2 + (i % 7) as f32 * 0.1).collect();
+        let env = crate::EnvironmentMap::from_latlong(w, h, &rgb).unwrap();
+        let receivers = g.self_receivers();
+        let base = OcclusionSettings::default();
+        let cases = [
+            OcclusionSettings {
+                clamp: false,
+                envdirs: true,
+                ..base
+            },
+            OcclusionSettings {
+                clamp: true,
+                envdirs: true,
+                ..base
+            },
+            OcclusionSettings {
+                clamp: true,
+                sortbleeding: true,
+                maxsolidangle: 0.1,
+                ..base
+            },
+        ];
+        for s in &cases {
+            let batch = crate::bleeding_batch(&tree, &rad, Some(&env), &receivers, s, &|_| {});
+            let mut scratch = Scratch::new(s);
+            for (r, x) in receivers.iter().zip(&batch) {
+                let one = tree.bleeding(r, s, &rad, Some(&env), &mut scratch);
+                assert_eq!(one.irradiance, x.irradiance, "{s:?}");
+                assert_eq!(one.occlusion.to_bits(), x.occlusion.to_bits(), "{s:?}");
+                assert_eq!(one.envdir, x.envdir, "{s:?}");
+                assert_eq!(one.envcolor, x.envcolor, "{s:?}");
+            }
+        }
+    }
 }

@@ -110,6 +110,8 @@ pub struct Scratch {
     /// use).
     pub(crate) packet_stack: Vec<(u32, u32)>,
     pub(crate) lanes: Vec<Raster>,
+    /// One contribution list a lane (`sortbleeding` in packets).
+    pub(crate) lane_items: Vec<Vec<Item>>,
     /// Nodes visited and contributions made by the queries so far (for profiling).
     pub counters: [u64; 2],
 }
@@ -123,9 +125,24 @@ impl Scratch {
             items: Vec::new(),
             packet_stack: Vec::new(),
             lanes: Vec::new(),
+            lane_items: Vec::new(),
             counters: [0; 2],
         }
     }
+}
+
+/// The [`LANES`](crate::packet::LANES) rasters of a packet (made on first use), each cleared
+/// at resolution `res`.
+pub(crate) fn lane_rasters(lanes: &mut Vec<Raster>, res: usize) -> &mut [Raster; crate::packet::LANES] {
+    use crate::packet::LANES;
+    if lanes.len() < LANES {
+        lanes.resize_with(LANES, || Raster::new(res));
+    }
+    let rasters: &mut [Raster; LANES] = (&mut lanes[..LANES]).try_into().unwrap();
+    for r in rasters.iter_mut() {
+        prepare_raster(r, res);
+    }
+    rasters
 }
 
 /// Makes `raster` a cleared raster of resolution `res`.
@@ -423,26 +440,6 @@ pub(crate) fn emit_node<S: Sink>(
     sink.add(q, Src::Node(i, a), w, d, foot, weight);
 }
 
-/// Runs `f` at every receiver in parallel (rayon): the receivers are processed in Morton order
-/// of their positions (for cache reuse between neighbours), in chunks of 256 with one
-/// [`Scratch`] a work item; the results come back in the receivers' order. `progress` is called
-/// after each chunk, from any thread, with the number of receivers done so far. Every receiver
-/// is computed on its own, so the results do not depend on the number of threads.
-pub(crate) fn batch<T: Copy + Send + Sync>(
-    octree: &Octree,
-    receivers: &[Receiver],
-    s: &OcclusionSettings,
-    progress: &(dyn Fn(usize) + Sync),
-    init: T,
-    f: impl Fn(&Receiver, &mut Scratch) -> T + Sync,
-) -> Vec<T> {
-    batch_packets(octree, receivers, s, progress, init, |rs, scratch, out| {
-        for (r, o) in rs.iter().zip(out) {
-            *o = f(r, scratch);
-        }
-    })
-}
-
 /// The results in Morton order `sorted` back in the receivers' order.
 fn unsort<T: Copy>(order: &[u32], sorted: &[T], init: T) -> Vec<T> {
     let mut out = vec![init; sorted.len()];
@@ -452,9 +449,13 @@ fn unsort<T: Copy>(order: &[u32], sorted: &[T], init: T) -> Vec<T> {
     out
 }
 
-/// [`batch`] by packets: `f` gets up to [`LANES`](crate::packet::LANES) receivers that are
-/// neighbours in Morton order (consecutive in a chunk of 256) and writes their results. The
-/// packets depend on the receivers only, so the results do not depend on the number of threads.
+/// Runs `f` over the receivers in parallel (rayon), by packets: the receivers are processed in
+/// Morton order of their positions (for cache reuse between neighbours), in chunks of 256 with
+/// one [`Scratch`] a work item, and `f` gets up to [`LANES`](crate::packet::LANES) receivers
+/// that are consecutive in a chunk and writes their results; the results come back in the
+/// receivers' order. `progress` is called after each chunk, from any thread, with the number
+/// of receivers done so far. The packets depend on the receivers only, so the results do not
+/// depend on the number of threads.
 pub(crate) fn batch_packets<T: Copy + Send + Sync>(
     octree: &Octree,
     receivers: &[Receiver],
