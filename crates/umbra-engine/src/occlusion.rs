@@ -183,8 +183,7 @@ impl Octree {
         scratch: &mut Scratch,
         out: &mut [OcclusionResult],
     ) {
-        let n = rs.len().min(LANES);
-        let qs: [Query; LANES] = std::array::from_fn(|l| self.query(&rs[l.min(n - 1)], s));
+        let (n, qs) = self.packet_queries(rs, s);
         let Scratch {
             packet_stack,
             lanes,

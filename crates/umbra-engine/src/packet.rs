@@ -22,6 +22,7 @@ use crate::octree::{Node, Octree};
 use crate::raytrace::NEIGHBOUR_COS;
 use crate::settings::{HitSides, OcclusionSettings};
 use crate::traversal::{coplanar, emit_disk, emit_node, Query, Sink, COPLANAR_COS};
+use crate::types::Receiver;
 use glam::Vec3;
 
 /// Receivers a packet.
@@ -58,6 +59,13 @@ struct Packet {
 }
 
 impl Octree {
+    /// The queries of a packet of up to [`LANES`] receivers `rs` (the lanes past them repeat
+    /// the last) and how many there are.
+    pub(crate) fn packet_queries(&self, rs: &[Receiver], s: &OcclusionSettings) -> (usize, [Query; LANES]) {
+        let n = rs.len().min(LANES);
+        (n, std::array::from_fn(|l| self.query(&rs[l.min(n - 1)], s)))
+    }
+
     /// Visits the nodes and disks that contribute at each of the queries `qs` (at most
     /// [`LANES`], all with settings `s`), handing each lane's to `sinks[lane]`, in the order
     /// [`Octree::traverse`] would.

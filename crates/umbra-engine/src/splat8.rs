@@ -50,7 +50,7 @@ impl SplatQueue {
     }
 
     fn write_primary(&mut self, raster: &mut Raster) {
-        raster.write_lanes(&self.primary, &mut self.crossing);
+        raster.write_lanes(&self.primary, Some(&mut self.crossing));
         self.primary.len = 0;
         while self.crossing.len >= 8 {
             self.write_crossing(raster);
@@ -65,24 +65,21 @@ impl SplatQueue {
             len: n,
             ..Default::default()
         };
-        for i in 0..n {
-            for a in 0..3 {
-                l.d[a][i] = c.d[a][i];
-            }
-            l.omega[i] = c.omega[i];
-            l.weight[i] = c.weight[i];
-            l.face[i] = c.face[i];
+        for a in 0..3 {
+            l.d[a].copy_from_slice(&c.d[a][..8]);
         }
-        raster.write_lanes(&l, &mut Lanes::<0>::default());
+        l.omega.copy_from_slice(&c.omega[..8]);
+        l.weight.copy_from_slice(&c.weight[..8]);
+        l.face.copy_from_slice(&c.face[..8]);
+        // These are on given faces: nothing crosses on from them.
+        raster.write_lanes::<0>(&l, None);
         // Move the rest to the front.
-        for i in n..c.len {
-            for a in 0..3 {
-                c.d[a][i - n] = c.d[a][i];
-            }
-            c.omega[i - n] = c.omega[i];
-            c.weight[i - n] = c.weight[i];
-            c.face[i - n] = c.face[i];
+        for a in 0..3 {
+            c.d[a].copy_within(n..c.len, 0);
         }
+        c.omega.copy_within(n..c.len, 0);
+        c.weight.copy_within(n..c.len, 0);
+        c.face.copy_within(n..c.len, 0);
         c.len -= n;
     }
 
@@ -165,8 +162,9 @@ struct Blocks {
 
 impl Raster {
     /// Writes the squares of `lanes`, as [`Raster::splat`] would one after the other; those
-    /// on [`PRIMARY`] faces that cross an edge go to `next` on the faces they cross.
-    fn write_lanes<const M: usize>(&mut self, lanes: &Lanes, next: &mut Lanes<M>) {
+    /// on [`PRIMARY`] faces that cross an edge go to `next` on the faces they cross (`None`
+    /// for lanes on given faces).
+    fn write_lanes<const M: usize>(&mut self, lanes: &Lanes, mut next: Option<&mut Lanes<M>>) {
         if self.tables().res < 4 {
             // No room for 4×4 blocks: the scalar path.
             for i in 0..lanes.len {
@@ -192,7 +190,9 @@ impl Raster {
             add_block4(&mut cov[base..base + 3 * stride + 4], stride, row, col);
             if b.inside & (1 << i) == 0 && lanes.face[i] == PRIMARY {
                 // Clipped to the face; the other faces get their part.
-                push_others(lanes, i, b.face[i] as usize, b.m[i], next);
+                if let Some(next) = next.as_deref_mut() {
+                    push_others(lanes, i, b.face[i] as usize, b.m[i], next);
+                }
             }
         }
         let mut scalar = b.wide;
