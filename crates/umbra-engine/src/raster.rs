@@ -1,7 +1,9 @@
 //! The cube raster of `clamp 1` in Christensen's point-based occlusion (Pixar Technical Memo
-//! #08-01, 2008, §4.2): occluders are rasterised into a small cube around the receiver, each
-//! pixel's coverage is clamped to 1, and
-//! `occ = Σ_pixels min(1, cov)·∫_pixel max(0, cos θ) dω / π`.
+//! #08-01, 2008, §4.2): occluders are rasterised into a small cube around the receiver, and
+//! each pixel's occlusion is clamped to the pixel: in the memo,
+//! `occ = Σ_pixels min(1, cov)·w`, `w = ∫_pixel max(0, cos θ) dω / π`. Here (see **Resolve**)
+//! a pixel counts whole where it is covered, and with the exact cosine weights of its
+//! contributions elsewhere.
 //!
 //! **Orientation.** The cube is aligned with the receiver's frame `(t, b, n)`, so only the
 //! hemicube above the tangent plane exists: the top face (`res²` pixels) and the upper halves of
@@ -29,9 +31,39 @@
 //! neighbouring face's pixel of the same direction at resolve (`Raster::fold_borders`): by
 //! the tent's symmetry across the edge that is what the neighbour's edge pixel would have
 //! received, and most squares near an edge are rasterised once. Occlusion queues its squares
-//! and rasterises them eight at a time in SIMD lanes (`splat8`). **Near disks** are rasterised exactly: every pixel inside the disk's bounding cone
-//! intersects its ray with the disk's plane and gets the coverage `clamp(½ + (r − dist)/f, 0, 1)`
-//! with `f` the pixel's footprint on the plane (an anti-aliased ray/disk test).
+//! and rasterises them eight at a time in SIMD lanes (`splat8`). **Near disks** are rasterised
+//! exactly: every pixel inside the disk's bounding cone intersects its ray with the disk's
+//! plane and gets the coverage `clamp(½ + (r − dist)/f, 0, 1)` with `f` the pixel's footprint
+//! on the plane (an anti-aliased ray/disk test).
+//!
+//! **Resolve.** Each pixel also accumulates the *mass* of its contributions: a square's share
+//! of coverage times `Ω·max(0, cos θ)/π` at the square's own direction (a unit of coverage on a
+//! face with axis component `m` subtends `ps²·m³` sr); an exact disk's or a contact's coverage
+//! times the pixel's weight `w`. Then
+//! `occ = Σ_full pixels w + Σ_other pixels mass`,
+//! a pixel being *full* when its coverage is at least 1, or when it and its four neighbours on
+//! its face are all at least [`FULL_COVERAGE`]. Two errors of `Σ min(1, cov)·w` go:
+//! - The filter moves coverage between pixels whose weights differ. Near the horizon the
+//!   weight of the bottom row is its mean cosine, so an occluder seen at 1° counted 7 times
+//!   its cosine-weighted solid angle at resolution 8, and at the face centres the pixels
+//!   around a square subtend less than its own face area (−4 %). Summed with their own
+//!   cosines, unclamped contributions give `Σ Ω·cos θ/π` exactly.
+//! - Behind a surface, squares that do not tile (an irregular lattice, clusters of the octree's
+//!   cut) sum to `1 ±` a ripple, and the clamp keeps the troughs: in the bundled bunny on its
+//!   plane (500k disks, raster 8, maxsolidangle 0.03) 30 % of the pixels that 4096 rays find
+//!   fully covered have coverage 0.9–1 and 3 % 0.8–0.9. The neighbours tell a trough behind a
+//!   surface from a pixel on a silhouette, which has an emptier neighbour.
+//!
+//! The filter's spill of mass below the horizon is moved up onto the bottom row.
+//!
+//! Against 4096 rays (`RES=8 RMSE=4096 cargo run --release -p umbra-engine --example
+//! mesh_profile -- MESH 500000 1 0.03 10000`: 500k disks, 10,000 receivers, maxsolidangle
+//! 0.03) the bunny's RMSE went from 0.0057 to 0.0034 at raster 8 and from 0.0066 to 0.0030
+//! at raster 12, the teapot's from 0.0091 to 0.0081 at raster 8 (its error is mostly at the
+//! rim, where the sliver triangles' covering disks are much larger than their areas). With
+//! [`FULL_COVERAGE`] 0.7 / 0.8 / 0.9 the bunny gives 0.0034 / 0.0034 / 0.0035 and the teapot
+//! 0.0079 / 0.0081 / 0.0083. The environment direction and the environment light count a
+//! pixel occluded by `min(1, occluded/w)`.
 
 use std::sync::{Arc, Mutex, OnceLock};
 
@@ -72,10 +104,20 @@ pub struct RasterTables {
     /// Border pixels whose coverage is moved onto a pixel of a neighbouring face at resolve:
     /// `(border, target)` (see [`fold_table`]).
     fold: Vec<(u32, u32)>,
+    /// The border row below the horizon of each side face, with the pixel of the bottom row
+    /// above each: the filter's spill of the mass there is moved up at resolve.
+    horizon: Vec<(u32, u32)>,
+    /// `ps²/π` (`ps` a pixel's side in face units): a unit of coverage of a square in the
+    /// direction `d` on a face with axis component `m` has the mass `d_z·m³·ps²/π`.
+    pub(crate) mass_unit: f32,
     /// Cosine of the largest angle between a pixel's centre and its corners.
     cos_pixel: f32,
     sin_pixel: f32,
 }
+
+/// A pixel whose coverage, and the coverage of each of its four neighbours on its face, is at
+/// least this is fully covered (see the module docs, **Resolve**).
+pub const FULL_COVERAGE: f32 = 0.8;
 
 /// Face 0 is the top (+n); 1..=4 are the side faces +t, −t, +b, −b.
 const SIDE_FACES: usize = 4;
@@ -133,6 +175,8 @@ impl RasterTables {
             ],
             width: Vec::with_capacity(n),
             fold: Vec::new(),
+            horizon: Vec::new(),
+            mass_unit: (4.0 / (res * res) as f64 / std::f64::consts::PI) as f32,
             cos_pixel: 1.0,
             sin_pixel: 0.0,
         };
@@ -193,6 +237,14 @@ impl RasterTables {
         t.weight.iter_mut().for_each(|w| *w *= s);
         t.wdir.iter_mut().for_each(|a| a.iter_mut().for_each(|w| *w *= s));
         t.fold = fold_table(&t);
+        let (r0, n) = (side_row0 as i64, res as i64);
+        for face in 1..=SIDE_FACES {
+            for i in -B..n + B {
+                let below = t.index(face, i, r0 - 1) as u32;
+                let above = t.index(face, i.clamp(0, n - 1), r0) as u32;
+                t.horizon.push((below, above));
+            }
+        }
         t.cos_pixel = min_cos as f32;
         t.sin_pixel = (1.0 - min_cos * min_cos).max(0.0).sqrt() as f32;
         t
@@ -312,13 +364,25 @@ pub(crate) trait PixelOp: Copy {
     /// front-to-back compositing of `sortbleeding` needs the contributions in order, so it
     /// rasterises again.
     const FOLD: bool = true;
-    /// Pixel `i` gets coverage `a`.
-    fn add(self, cov: &mut [f32], col: &mut [Vec3], i: usize, a: f32);
-    /// Pixels `base..base + w.len()` get coverage `scale·w[k]`.
+    /// Pixel `i` gets coverage `a`; returns the coverage added.
+    fn add(self, cov: &mut [f32], col: &mut [Vec3], i: usize, a: f32) -> f32;
+    /// Pixels `base..base + w.len()` get coverage `scale·w[k]`, and mass `k` a unit of
+    /// coverage added.
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn add_row(self, cov: &mut [f32], col: &mut [Vec3], base: usize, w: &[f32], scale: f32) {
-        for (k, w) in w.iter().enumerate() {
-            self.add(cov, col, base + k, scale * w);
+    fn add_row(
+        self,
+        cov: &mut [f32],
+        mass: &mut [f32],
+        col: &mut [Vec3],
+        base: usize,
+        w: &[f32],
+        scale: f32,
+        k: f32,
+    ) {
+        for (j, w) in w.iter().enumerate() {
+            let a = self.add(cov, col, base + j, scale * w);
+            mass[base + j] += a * k;
         }
     }
 }
@@ -329,14 +393,30 @@ pub(crate) struct Coverage;
 
 impl PixelOp for Coverage {
     #[inline(always)]
-    fn add(self, cov: &mut [f32], _col: &mut [Vec3], i: usize, a: f32) {
+    fn add(self, cov: &mut [f32], _col: &mut [Vec3], i: usize, a: f32) -> f32 {
         cov[i] += a;
+        a
     }
 
     #[inline(always)]
-    fn add_row(self, cov: &mut [f32], _col: &mut [Vec3], base: usize, w: &[f32], scale: f32) {
-        for (c, w) in cov[base..base + w.len()].iter_mut().zip(w) {
+    fn add_row(
+        self,
+        cov: &mut [f32],
+        mass: &mut [f32],
+        _col: &mut [Vec3],
+        base: usize,
+        w: &[f32],
+        scale: f32,
+        k: f32,
+    ) {
+        let n = w.len();
+        for ((c, m), w) in cov[base..base + n]
+            .iter_mut()
+            .zip(&mut mass[base..base + n])
+            .zip(w)
+        {
             *c += scale * w;
+            *m += scale * k * w;
         }
     }
 }
@@ -349,8 +429,9 @@ impl PixelOp for NoSpill {
     const FOLD: bool = false;
 
     #[inline(always)]
-    fn add(self, cov: &mut [f32], _col: &mut [Vec3], i: usize, a: f32) {
+    fn add(self, cov: &mut [f32], _col: &mut [Vec3], i: usize, a: f32) -> f32 {
         cov[i] += a;
+        a
     }
 }
 
@@ -361,9 +442,10 @@ pub(crate) struct Mix(pub Vec3);
 
 impl PixelOp for Mix {
     #[inline(always)]
-    fn add(self, cov: &mut [f32], col: &mut [Vec3], i: usize, a: f32) {
+    fn add(self, cov: &mut [f32], col: &mut [Vec3], i: usize, a: f32) -> f32 {
         cov[i] += a;
         col[i] += a * self.0;
+        a
     }
 }
 
@@ -379,10 +461,11 @@ impl PixelOp for Front {
     const FOLD: bool = false;
 
     #[inline(always)]
-    fn add(self, cov: &mut [f32], col: &mut [Vec3], i: usize, a: f32) {
+    fn add(self, cov: &mut [f32], col: &mut [Vec3], i: usize, a: f32) -> f32 {
         let take = a.min(1.0 - cov[i]).max(0.0);
         cov[i] += take;
         col[i] += take * self.0;
+        take
     }
 }
 
@@ -391,6 +474,9 @@ impl PixelOp for Front {
 pub struct Raster {
     tables: Arc<RasterTables>,
     cov: Vec<f32>,
+    /// The cosine-weighted solid angle `Σ share·Ω·max(0, cos θ)/π` of the contributions in
+    /// each pixel, each at its own direction (see [`Raster::resolve`]).
+    mass: Vec<f32>,
     /// Colour of each pixel (colour bleeding; cleared by [`Raster::clear_color`]).
     col: Vec<Vec3>,
     span: Vec<f32>,
@@ -408,6 +494,7 @@ impl Raster {
         Raster {
             tables,
             cov: vec![0.0; n],
+            mass: vec![0.0; n],
             col: vec![Vec3::ZERO; n],
             span,
             spill: false,
@@ -420,11 +507,11 @@ impl Raster {
         &self.tables
     }
 
-    /// The coverage buffer and the flag saying the borders may hold spill to fold (for
+    /// The coverage and mass buffers and the flag saying the borders may hold spill to fold (for
     /// writers that compute their pixels first).
     #[inline(always)]
-    pub(crate) fn coverage_mut(&mut self) -> (&mut [f32], &mut bool) {
-        (&mut self.cov, &mut self.spill)
+    pub(crate) fn coverage_mut(&mut self) -> (&mut [f32], &mut [f32], &mut bool) {
+        (&mut self.cov, &mut self.mass, &mut self.spill)
     }
 
     /// The coverage of each pixel (unclamped), in the layout of the tables (faces with a
@@ -437,6 +524,7 @@ impl Raster {
     #[inline]
     pub fn clear(&mut self) {
         self.cov.fill(0.0);
+        self.mass.fill(0.0);
         self.spill = false;
     }
 
@@ -462,12 +550,13 @@ impl Raster {
         // The real pixels only: the borders hold spill to fold.
         for (i, w) in self.tables.weight.iter().enumerate() {
             if *w > 0.0 {
-                op.add(&mut self.cov, &mut self.col, i, weight);
+                let a = op.add(&mut self.cov, &mut self.col, i, weight);
+                self.mass[i] += a * w;
             }
         }
     }
 
-    /// Moves the coverage (and colour) that the tent filter of squares inside a face spilled
+    /// Moves the coverage (and mass and colour) that the tent filter of squares inside a face spilled
     /// into its border onto the neighbouring faces' pixels holding the same directions
     /// ([`fold_table`]), and clears the borders (so a second call does nothing).
     pub(crate) fn fold_borders(&mut self) {
@@ -481,13 +570,23 @@ impl Raster {
             let c = self.cov[b];
             if c != 0.0 {
                 self.cov[t] += c;
+                let m = self.mass[b];
+                self.mass[t] += m;
                 let k = self.col[b];
                 self.col[t] += k;
             }
         }
         for &(b, _) in fold {
             self.cov[b as usize] = 0.0;
+            self.mass[b as usize] = 0.0;
             self.col[b as usize] = Vec3::ZERO;
+        }
+        // The mass the filter spilled below the horizon belongs to the bottom row (the
+        // coverage there is dropped: what lies below the horizon does not occlude).
+        for &(b, t) in &self.tables.horizon {
+            let (b, t) = (b as usize, t as usize);
+            self.mass[t] += self.mass[b];
+            self.mass[b] = 0.0;
         }
     }
 
@@ -564,11 +663,14 @@ impl Raster {
         let Raster {
             tables,
             cov,
+            mass,
             col,
             span,
             ..
         } = self;
         let t = &**tables;
+        // The mass of a unit of coverage: a pixel's face area ps² subtends ps²·m³ sr.
+        let k = d.z.max(0.0) * m * m * m * t.mass_unit;
         // 1/m and √(Ω·m) are independent (√(Ω/m³) = √(Ω·m)/m²), so they overlap.
         let inv = 1.0 / m;
         let root = (omega * m).sqrt();
@@ -606,7 +708,7 @@ impl Raster {
             }
             let base = off + (jc as usize + BORDER - 1 - row0) * stride + ic as usize + BORDER - 1;
             for (ky, wy) in wy.iter().enumerate() {
-                op.add_row(cov, col, base + ky * stride, &wx, *wy);
+                op.add_row(cov, mass, col, base + ky * stride, &wx, *wy, k);
             }
             return crossed && !P::FOLD;
         }
@@ -626,7 +728,7 @@ impl Raster {
             let c = iy as f32 + 0.5;
             let oy = tent_cdf(y + h - c) - tent_cdf(y - h - c);
             let base = off + (iy as usize + BORDER - row0) * stride + ix0 as usize + BORDER;
-            op.add_row(cov, col, base, &span[..w], oy);
+            op.add_row(cov, mass, col, base, &span[..w], oy, k);
         }
         crossed
     }
@@ -639,7 +741,14 @@ impl Raster {
 
     /// [`Raster::disk_exact`] writing through `op`.
     pub(crate) fn disk_exact_op<P: PixelOp>(&mut self, op: P, c: Vec3, m: Vec3, r: f32, weight: f32) {
-        let t = &*self.tables;
+        let Raster {
+            tables,
+            cov: covb,
+            mass,
+            col,
+            ..
+        } = self;
+        let t = &**tables;
         let d = c.length();
         if d <= 0.0 {
             return;
@@ -669,7 +778,8 @@ impl Raster {
             let dist = (u * th - c).length();
             let foot = (th * t.width[i] / den.abs()).min(r);
             let cov = (0.5 + (r - dist) / foot).clamp(0.0, 1.0);
-            op.add(&mut self.cov, &mut self.col, i, weight * cov);
+            let a = op.add(covb, col, i, weight * cov);
+            mass[i] += a * t.weight[i];
         };
         if cos_lim <= 0.0 {
             // A cone as wide as the hemisphere: every pixel.
@@ -729,21 +839,54 @@ impl Raster {
         }
     }
 
-    /// `(occlusion, Σ (1 − min(1, cov))·∫ cos ω dω / π)`: the clamped, cosine-weighted coverage and
-    /// the unnormalised mean unoccluded direction (receiver frame).
+    /// Whether real pixel `i` counts as fully covered: its coverage is at least 1, or it and
+    /// its four neighbours on its face are at least [`FULL_COVERAGE`] (border pixels do not
+    /// count against it).
+    #[inline(always)]
+    fn full(&self, i: usize) -> bool {
+        let c = self.cov[i];
+        if c >= 1.0 {
+            return true;
+        }
+        if c < FULL_COVERAGE {
+            return false;
+        }
+        let st = self.tables.stride();
+        let w = &self.tables.weight;
+        [i - 1, i + 1, i - st, i + st]
+            .into_iter()
+            .all(|j| w[j] <= 0.0 || self.cov[j] >= FULL_COVERAGE)
+    }
+
+    /// The occluded cosine-weighted solid angle of real pixel `i` (weight `w`): `w` when
+    /// [full](Raster::full), else the mass of its contributions.
+    #[inline(always)]
+    fn occluded(&self, i: usize, w: f32) -> f32 {
+        if self.full(i) {
+            w
+        } else {
+            self.mass[i]
+        }
+    }
+
+    /// `(occlusion, Σ (1 − o)·∫ cos ω dω / π)`: the occlusion `Σ_pixels` of the full pixels'
+    /// weights and the other pixels' masses, and the unnormalised mean unoccluded direction
+    /// (receiver frame), each pixel occluded by the share `o = min(1, occluded/weight)`.
     #[inline]
     pub fn resolve(&mut self, envdir: bool) -> (f32, Vec3) {
         self.fold_borders();
         let t = &*self.tables;
         let mut occ = 0.0f32;
-        for (c, w) in self.cov.iter().zip(&t.weight) {
-            occ += c.min(1.0) * w;
-        }
         let mut e = Vec3::ZERO;
-        if envdir {
-            let [wx, wy, wz] = &t.wdir;
-            for i in 0..self.cov.len() {
-                let f = 1.0 - self.cov[i].min(1.0);
+        let [wx, wy, wz] = &t.wdir;
+        for (i, &w) in t.weight.iter().enumerate() {
+            if w <= 0.0 {
+                continue;
+            }
+            let o = self.occluded(i, w);
+            occ += o;
+            if envdir {
+                let f = 1.0 - (o / w).min(1.0);
                 e += f * Vec3::new(wx[i], wy[i], wz[i]);
             }
         }
@@ -804,8 +947,11 @@ impl Raster {
         }
         let total = cache.total;
         let mut free = Vec3::ZERO;
-        for (c, e) in self.cov.iter().zip(&cache.e) {
-            free += (1.0 - c.min(1.0)) * *e;
+        for (i, &w) in t.weight.iter().enumerate() {
+            if w > 0.0 {
+                let o = (self.occluded(i, w) / w).min(1.0);
+                free += (1.0 - o) * self.env.e[i];
+            }
         }
         let share = Vec3::select(total.cmpgt(Vec3::ZERO), free / total, Vec3::ZERO);
         env.irradiance(n) * share
@@ -870,6 +1016,59 @@ mod tests {
             let m: f32 = r.coverage().iter().zip(&t.width).map(|(c, w)| c * w * w).sum();
             assert!((m - 0.01).abs() < 0.0015, "{d}: {m}");
         }
+    }
+
+    #[test]
+    fn squares_count_their_own_cosine() {
+        // An occluder of small solid angle Ω at elevation α adds Ω·sin α/π, near the horizon
+        // too (the bottom row's weight is its mean cosine: at resolution 8 one at 1° used to
+        // count 7 times too much), and at the face centres.
+        for res in [8, 12] {
+            let mut r = Raster::new(res);
+            for deg in [1.0f32, 3.0, 10.0, 30.0, 44.0, 60.0, 89.0] {
+                for az in [0.1f32, 0.7, 2.0] {
+                    let a = deg.to_radians();
+                    let d = Vec3::new(a.cos() * az.cos(), a.cos() * az.sin(), a.sin());
+                    r.clear();
+                    r.splat(d, 1e-3, 1.0);
+                    let (o, _) = r.resolve(false);
+                    let exact = 1e-3 * a.sin() / std::f32::consts::PI;
+                    assert!(
+                        (o / exact - 1.0).abs() < 0.03,
+                        "res {res}, {deg}°: {o} against {exact}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn covered_troughs_count_whole() {
+        // Coverage 0.85 everywhere (a surface whose squares leave troughs): every pixel and its
+        // neighbours are at least FULL_COVERAGE, so occ = Σ w = 1.
+        let mut r = Raster::new(8);
+        r.fill(0.85);
+        assert!((r.resolve(false).0 - 1.0).abs() < 1e-5);
+        // A pixel at 0.85 beside an empty one is on a silhouette: it counts its mass.
+        r.clear();
+        let t = r.tables.clone();
+        let i = t.index(0, 3, 3);
+        for j in [i, i - 1, i - t.stride(), i + t.stride()] {
+            r.cov[j] = 0.85;
+            r.mass[j] = 0.85 * t.weight[j];
+        }
+        let (o, _) = r.resolve(false);
+        let w: f32 = [i, i - 1, i - t.stride(), i + t.stride()]
+            .iter()
+            .map(|&j| t.weight[j])
+            .sum();
+        assert!((o - 0.85 * w).abs() < 1e-6, "{o} against {}", 0.85 * w);
+        // With its fourth neighbour covered too, the pixel is full.
+        r.cov[i + 1] = 0.9;
+        r.mass[i + 1] = 0.9 * t.weight[i + 1];
+        let (o, _) = r.resolve(false);
+        let expect = 0.85 * (w - t.weight[i]) + t.weight[i] + 0.9 * t.weight[i + 1];
+        assert!((o - expect).abs() < 1e-6, "{o} against {expect}");
     }
 
     #[test]

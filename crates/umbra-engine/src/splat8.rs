@@ -154,6 +154,8 @@ struct Blocks {
     inside: u32,
     /// Index of each block's first pixel.
     base: [f32; 8],
+    /// The mass of a unit of coverage (`max(0, d_z)·m³·ps²/π`).
+    mass: [f32; 8],
     /// Tent weights of each block's columns (weighted; 0 outside the face for a clipped
     /// square) and rows.
     wx: [[f32; 8]; 4],
@@ -175,7 +177,7 @@ impl Raster {
         }
         let b = blocks(self.tables(), lanes);
         let stride = self.tables().stride();
-        let (cov, spill) = self.coverage_mut();
+        let (cov, mass, spill) = self.coverage_mut();
         if b.block & b.inside != 0 {
             // The filter's spill into the border is folded at resolve.
             *spill = true;
@@ -187,7 +189,14 @@ impl Raster {
             let base = b.base[i] as usize;
             let row = [b.wx[0][i], b.wx[1][i], b.wx[2][i], b.wx[3][i]];
             let col = [b.wy[0][i], b.wy[1][i], b.wy[2][i], b.wy[3][i]];
-            add_block4(&mut cov[base..base + 3 * stride + 4], stride, row, col);
+            add_block4(
+                &mut cov[base..base + 3 * stride + 4],
+                &mut mass[base..base + 3 * stride + 4],
+                stride,
+                row,
+                col,
+                b.mass[i],
+            );
             if b.inside & (1 << i) == 0 && lanes.face[i] == PRIMARY {
                 // Clipped to the face; the other faces get their part.
                 if let Some(next) = next.as_deref_mut() {
@@ -304,9 +313,11 @@ fn blocks(t: &RasterTables, lanes: &Lanes) -> Blocks {
     let small = h.simd_le(f32x8::ONE);
     // Only the queued lanes (the others hold stale squares).
     let valid = valid.to_bitmask() & ((1u32 << lanes.len) - 1);
+    let mass = z.max(f32x8::ZERO) * m * m * m * f32x8::splat(t.mass_unit);
     Blocks {
         face: face.to_array(),
         m: m.to_array(),
+        mass: mass.to_array(),
         block: valid & small.to_bitmask(),
         wide: valid & !small.to_bitmask(),
         inside: inside.to_bitmask(),
@@ -316,13 +327,17 @@ fn blocks(t: &RasterTables, lanes: &Lanes) -> Blocks {
     }
 }
 
-/// Adds coverage `row[c]·col[r]` to the 4×4 pixels at the start of `cov` (rows `stride` apart).
+/// Adds coverage `row[c]·col[r]` to the 4×4 pixels at the start of `cov` (rows `stride` apart),
+/// and `k` times as much to `mass`.
 #[inline(always)]
-fn add_block4(cov: &mut [f32], stride: usize, row: [f32; 4], col: [f32; 4]) {
+fn add_block4(cov: &mut [f32], mass: &mut [f32], stride: usize, row: [f32; 4], col: [f32; 4], k: f32) {
+    let krow = row.map(|r| r * k);
     for (r, w) in col.iter().enumerate() {
         let px = &mut cov[r * stride..r * stride + 4];
+        let pm = &mut mass[r * stride..r * stride + 4];
         for c in 0..4 {
             px[c] += w * row[c];
+            pm[c] += w * krow[c];
         }
     }
 }
