@@ -13,6 +13,7 @@ pub mod cloud;
 pub mod error;
 pub mod io;
 pub mod mesh;
+pub mod mesh_disks;
 pub mod normal;
 pub mod ply;
 mod ply_format;

@@ -1,20 +1,17 @@
 //! Triangle meshes (Wavefront OBJ via `tobj`, PLY with `element face`, ASCII OFF) and their
 //! conversion to clouds of disks.
 //!
-//! [`mesh_to_cloud`] makes one disk per triangle at its centroid, with the triangle's geometric
-//! normal and area (`_area` channel; the radius covers the triangle, the largest distance from
-//! its centroid to a corner, so that the disks overlap like baked micropolygons); with a spacing, each triangle is first
-//! split by uniform barycentric subdivision into k² equal sub-triangles,
-//! `k = ⌈longest edge / spacing⌉`, so the disks are at most about `spacing` across. Normals
-//! follow the winding: counter-clockwise is the front, `n = (b−a)×(c−a)` normalised.
-//! Degenerate (zero-area) triangles are skipped and counted.
+//! The conversion to disks is in [`crate::mesh_disks`] ([`mesh_to_cloud`]); its functions are
+//! re-exported here.
 
-use crate::cloud::{ChannelType, PointCloud};
+use crate::cloud::ChannelType;
 use crate::error::{Location, PointCloudError};
 use crate::ply::ply_has_faces;
 use crate::ply_format::{read_header, PropKind, RecordReader};
 use crate::source::Source;
 use std::path::Path;
+
+pub use crate::mesh_disks::{mesh_to_cloud, mesh_to_cloud_with_stats, MeshCloudStats};
 
 /// A triangle mesh: vertex positions and triangles of vertex indices (counter-clockwise =
 /// front).
@@ -26,11 +23,11 @@ pub struct Mesh {
     pub triangles: Vec<[u32; 3]>,
 }
 
-fn sub(a: [f32; 3], b: [f32; 3]) -> [f64; 3] {
+pub(crate) fn sub(a: [f32; 3], b: [f32; 3]) -> [f64; 3] {
     [(a[0] - b[0]) as f64, (a[1] - b[1]) as f64, (a[2] - b[2]) as f64]
 }
 
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -38,7 +35,7 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     ]
 }
 
-fn len(a: [f64; 3]) -> f64 {
+pub(crate) fn len(a: [f64; 3]) -> f64 {
     (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
 }
 
@@ -166,102 +163,6 @@ pub fn add_ground_plane(mesh: &mut Mesh, margin: f32) {
 /// The total area of a mesh's triangles.
 pub fn mesh_area(mesh: &Mesh) -> f64 {
     mesh.area()
-}
-
-/// What [`mesh_to_cloud_with_stats`] did.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct MeshCloudStats {
-    /// Triangles in the mesh.
-    pub triangles: usize,
-    /// Degenerate (zero-area or non-finite, or with indices out of range) triangles skipped.
-    pub degenerate: usize,
-    /// Disks made.
-    pub disks: usize,
-}
-
-/// The most subdivisions along a triangle edge.
-const MAX_K: usize = 4096;
-
-/// Disks from a mesh: one per triangle, or about `spacing` across (see the module docs).
-pub fn mesh_to_cloud(mesh: &Mesh, spacing: Option<f32>) -> PointCloud {
-    mesh_to_cloud_with_stats(mesh, spacing).0
-}
-
-/// [`mesh_to_cloud`], also counting the degenerate triangles skipped. A spacing that is not
-/// positive and finite means one disk per triangle.
-pub fn mesh_to_cloud_with_stats(mesh: &Mesh, spacing: Option<f32>) -> (PointCloud, MeshCloudStats) {
-    let spacing = spacing.filter(|s| s.is_finite() && *s > 0.0).map(|s| s as f64);
-    let mut stats = MeshCloudStats {
-        triangles: mesh.triangles.len(),
-        ..Default::default()
-    };
-    // Pass 1: each triangle's subdivision, to reserve exactly.
-    let ks: Vec<usize> = (0..mesh.triangles.len())
-        .map(|t| {
-            let Some([a, b, c]) = mesh.checked_corners(t) else {
-                return 0;
-            };
-            let (e1, e2, e3) = (sub(b, a), sub(c, a), sub(c, b));
-            let area = 0.5 * len(cross(e1, e2));
-            if !(area > 0.0 && area.is_finite()) {
-                return 0;
-            }
-            match spacing {
-                None => 1,
-                Some(s) => {
-                    let longest = len(e1).max(len(e2)).max(len(e3));
-                    ((longest / s).ceil() as usize).clamp(1, MAX_K)
-                }
-            }
-        })
-        .collect();
-    let total: usize = ks.iter().map(|k| k * k).sum();
-    let mut cloud = PointCloud::with_channels([("_area", ChannelType::Float)]);
-    cloud.reserve(total);
-    for (t, &k) in ks.iter().enumerate() {
-        if k == 0 {
-            stats.degenerate += 1;
-            continue;
-        }
-        let Some([a, b, c]) = mesh.checked_corners(t) else {
-            continue;
-        };
-        let (e1, e2) = (sub(b, a), sub(c, a));
-        let nv = cross(e1, e2);
-        let l = len(nv);
-        let n = [(nv[0] / l) as f32, (nv[1] / l) as f32, (nv[2] / l) as f32];
-        let area = 0.5 * l / (k * k) as f64;
-        // The radius covers the (sub-)triangle: the largest distance from its centroid to a
-        // corner. Disks of that radius overlap and leave no gaps, as PRMan's baked micropolygon
-        // disks do, so a ray tracer of the disks sees the surface; `_area` keeps the true area.
-        let g = [
-            (a[0] + b[0] + c[0]) / 3.0,
-            (a[1] + b[1] + c[1]) / 3.0,
-            (a[2] + b[2] + c[2]) / 3.0,
-        ];
-        let cover = [a, b, c].iter().map(|v| len(sub(*v, g))).fold(0.0f64, f64::max);
-        let r = (cover / k as f64) as f32;
-        let kf = 3.0 * k as f64;
-        let mut put = |u: f64, v: f64| {
-            let (u, v) = (u / kf, v / kf);
-            let p = [
-                (a[0] as f64 + u * e1[0] + v * e2[0]) as f32,
-                (a[1] as f64 + u * e1[1] + v * e2[1]) as f32,
-                (a[2] as f64 + u * e1[2] + v * e2[2]) as f32,
-            ];
-            cloud.push(p, n, r, &[area as f32]);
-        };
-        for i in 0..k {
-            for j in 0..k - i {
-                put((3 * i + 1) as f64, (3 * j + 1) as f64);
-                if j + 1 < k - i {
-                    put((3 * i + 2) as f64, (3 * j + 2) as f64);
-                }
-            }
-        }
-    }
-    stats.disks = cloud.len();
-    (cloud, stats)
 }
 
 fn lower_name(path: &Path) -> String {
