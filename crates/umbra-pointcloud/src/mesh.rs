@@ -4,7 +4,6 @@
 //! The conversion to disks is in [`crate::mesh_disks`] ([`mesh_to_cloud`]); its functions are
 //! re-exported here.
 
-use crate::cloud::ChannelType;
 use crate::error::{Location, PointCloudError};
 use crate::ply::ply_has_faces;
 use crate::ply_format::{read_header, PropKind, RecordReader};

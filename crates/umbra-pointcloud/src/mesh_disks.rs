@@ -21,12 +21,15 @@
 //! disks were 0.0101 RMS from the ray-traced triangles, and are 0.0064 from them with compact
 //! pieces, and the point-based RMSE against the ray-traced disks falls from 0.0080 to 0.0044
 //! (maxsolidangle 0.03, rasterresolution 12; `umbra-engine`'s example `mesh_profile`,
-//! `MESHREF=1` for the triangles). So a triangle whose longest edge `L` is more than [`SLENDER`] times
-//! its height `h` onto it is cut along that height into two right triangles, and each of
+//! `MESHREF=1` for the triangles). So a triangle longer than the spacing whose longest
+//! edge `L` is more than [`SLENDER`] times its height `h` onto it is cut along that height into two right triangles, and each of
 //! those whose long leg `q` is more than [`STRIP`] times its short leg `p` into
 //! `n = ⌈q / max(STRIP·p, MIN_STRIP·s)⌉` strips parallel to the short leg, each strip a trapezoid cut along
 //! its shorter diagonal (the strip at the tip a small triangle). The pieces are then about
-//! `p` across, so a disk reaches no further than the strip's own width past it.
+//! `p` across, so a disk reaches no further than the strip's own width past it. Triangles
+//! within the spacing stay one disk each, so a fine mesh keeps its count (the Stanford
+//! dragon's 871,414 triangles: 1.29 M disks with its ground plane, against 2.07 M if those
+//! were cut too).
 
 use crate::cloud::{ChannelType, PointCloud};
 use crate::mesh::Mesh;
@@ -192,7 +195,9 @@ pub fn mesh_to_cloud_with_stats(mesh: &Mesh, spacing: Option<f32>) -> (PointClou
         pieces.clear();
         match spacing {
             None => pieces.push(tri),
-            Some(s) => compact_pieces(tri, s * MIN_STRIP, &mut pieces),
+            // A triangle within the spacing stays one disk, as in the plain subdivision.
+            Some(s) if longest_edge(&tri) > s => compact_pieces(tri, s * MIN_STRIP, &mut pieces),
+            Some(_) => pieces.push(tri),
         }
         for piece in &pieces {
             let k = spacing.map_or(1, |s| ((longest_edge(piece) / s).ceil() as usize).clamp(1, MAX_K));
