@@ -68,6 +68,8 @@ pub struct ReportOptions {
     pub rays: Vec<u32>,
     /// maxsolidangle values of the point-based method (each with clamp 0 and 1).
     pub maxsolidangles: Vec<f32>,
+    /// Timings of each method, the shortest kept (see [`crate::sweep::Sweep::repeats`]).
+    pub repeats: u32,
     /// The dragon's mesh file.
     pub dragon_file: PathBuf,
     /// A missing dragon is an error (else the report says so and goes on).
@@ -88,6 +90,7 @@ impl Default for ReportOptions {
             reference: 16_384,
             rays: vec![4, 16, 64, 256, 1024],
             maxsolidangles: vec![0.01, 0.03, 0.1, 0.3],
+            repeats: 1,
             dragon_file: default_dragon_file(),
             require_dragon: false,
             view: Some(ViewSettings {

@@ -276,7 +276,7 @@ fn method_notes(doc: &mut Doc) {
         "Receivers are disk centres spread evenly over each cloud (every k-th disk), each skipping its own disk; every input, and every sample pattern, is deterministic.".into(),
         "The reference is the ray tracer (stratified cosine-weighted rays against the same disks) at many rays, with seeds independent of the measured ray-traced runs, so its noise adds to every RMSE in quadrature; the estimate of that noise is given per scene.".into(),
         "RMSE, maximum absolute error and bias (mean of result − reference) over all receivers; for colour bleeding over all three channels of the irradiance, divided by the reference's mean.".into(),
-        "Times are wall-clock, of the query alone on all worker threads (the octree, the radiosity projection and the BVH are built once per scene and timed separately); receivers/s is receivers / time.".into(),
+        "Times are wall-clock, of the query alone on all worker threads (the octree, the radiosity projection and the BVH are built once per scene and timed separately); receivers/s is receivers / time. With -repeats n every method is timed n times, in rounds over all the methods, and keeps its shortest time.".into(),
         "Peak memory is the process's peak resident set while the run went (Linux VmHWM, reset before each run), which holds the scene's disks, octree and BVH; results.csv also gives the part above what was resident when the run started (new_bytes: the run's own results and scratch, mostly memory the allocator already had).".into(),
         "Speed-up at equal RMSE: the point-based method's receivers/s over the ray tracer's at the same RMSE, interpolated linearly in log(RMSE)–log(receivers/s) between the two ray counts around it; * marks a ratio where the ray-traced curve had to be extended beyond its measured ends.".into(),
     ]));
@@ -307,6 +307,10 @@ pub fn document(data: &ReportData, plots: &[(SceneName, String)]) -> Doc {
             o.reference,
             o.rays.iter().map(|r| r.to_string()).collect::<Vec<_>>().join(", "),
             o.maxsolidangles.iter().map(|r| r.to_string()).collect::<Vec<_>>().join(", "),
+        ),
+        format!(
+            "Each method timed {} (the shortest kept)",
+            if o.repeats > 1 { format!("{} times", o.repeats) } else { "once".into() }
         ),
         format!("The whole run took {:.0} s", data.seconds),
     ];

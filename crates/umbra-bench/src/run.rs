@@ -88,6 +88,7 @@ pub fn measure(o: &ReportOptions, log: &dyn Fn(&str)) -> Result<ReportData> {
         rays: o.rays.clone(),
         maxsolidangles: o.maxsolidangles.clone(),
         reference: o.reference,
+        repeats: o.repeats,
     };
     let mut results = Vec::new();
     for name in names {

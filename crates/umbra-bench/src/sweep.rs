@@ -69,6 +69,25 @@ impl Curve {
 }
 
 impl Method {
+    /// The settings of a point-based method (the defaults for the ray tracer).
+    pub fn settings(&self) -> OcclusionSettings {
+        match *self {
+            Method::RayTraced { .. } => OcclusionSettings::default(),
+            Method::PointBased {
+                clamp,
+                sortbleeding,
+                maxsolidangle,
+                rasterresolution,
+            } => OcclusionSettings {
+                clamp,
+                sortbleeding,
+                maxsolidangle,
+                rasterresolution,
+                ..Default::default()
+            },
+        }
+    }
+
     pub fn curve(&self) -> Curve {
         match *self {
             Method::RayTraced { .. } => Curve::RayTraced,
@@ -171,6 +190,10 @@ pub struct Sweep {
     pub maxsolidangles: Vec<f32>,
     /// Rays of the reference.
     pub reference: u32,
+    /// Each measured method is timed this many times, in rounds over all methods, and keeps
+    /// its shortest time: a shared machine's slow spells only ever add time, and rounds spread
+    /// them over the methods alike rather than onto whichever ran then (1: once).
+    pub repeats: u32,
 }
 
 /// Times `f`, with its memory.
@@ -270,19 +293,8 @@ fn run<T>(
                 let (v, secs, memory) = measure(|| (q.trace)(recv, rays));
                 (v, secs, memory, None)
             }
-            Method::PointBased {
-                clamp,
-                sortbleeding,
-                maxsolidangle,
-                rasterresolution,
-            } => {
-                let s = OcclusionSettings {
-                    clamp,
-                    sortbleeding,
-                    maxsolidangle,
-                    rasterresolution,
-                    ..Default::default()
-                };
+            Method::PointBased { .. } => {
+                let s = method.settings();
                 let occ = q.occlusion.map(|f| seconds(|| f(&s)).1);
                 let (v, secs, memory) = measure(|| (q.point)(&s));
                 (v, secs, memory, occ)
@@ -295,6 +307,26 @@ fn run<T>(
             memory,
             occlusion_seconds,
         });
+    }
+    for round in 2..=sweep.repeats {
+        for m in measurements.iter_mut() {
+            log(&format!(
+                "{name}: {}, timing {round} of {}",
+                m.method.label(),
+                sweep.repeats
+            ));
+            let secs = match m.method {
+                Method::RayTraced { rays } => seconds(|| (q.trace)(recv, rays)).1,
+                Method::PointBased { .. } => {
+                    let s = m.method.settings();
+                    if let (Some(f), Some(t)) = (q.occlusion, m.occlusion_seconds.as_mut()) {
+                        *t = t.min(seconds(|| f(&s)).1);
+                    }
+                    seconds(|| (q.point)(&s)).1
+                }
+            };
+            m.seconds = m.seconds.min(secs);
+        }
     }
     SceneResult {
         name: name.to_string(),

@@ -208,3 +208,29 @@ fn a_required_dragon_that_is_missing_is_an_error() {
     );
     assert!(!dir.path().join("report").exists(), "nothing is written");
 }
+
+#[test]
+fn repeated_timings_keep_the_results() {
+    // -repeats times every method again in rounds and keeps its shortest time: the errors,
+    // computed once, are those of a single timing (every input is deterministic), and every
+    // method is still timed.
+    let dir = tempfile::tempdir().unwrap();
+    let base = ReportOptions {
+        output: dir.path().join("report"),
+        scenes: vec![SceneName::Bunny, SceneName::Cornell],
+        view: None,
+        dragon_file: dir.path().join("no-dragon.ply.gz"),
+        ..ReportOptions::tiny()
+    };
+    let once = measure(&base, &|_| {}).unwrap();
+    let thrice = measure(&ReportOptions { repeats: 3, ..base }, &|_| {}).unwrap();
+    assert_eq!(once.scenes.len(), 2);
+    for ((_, a), (_, b)) in once.scenes.iter().zip(&thrice.scenes) {
+        assert_eq!(a.measurements.len(), b.measurements.len());
+        for (x, y) in a.measurements.iter().zip(&b.measurements) {
+            assert_eq!((x.method, x.errors), (y.method, y.errors));
+            assert!(y.seconds > 0.0 && y.seconds.is_finite());
+            assert_eq!(x.occlusion_seconds.is_some(), y.occlusion_seconds.is_some());
+        }
+    }
+}

@@ -139,7 +139,7 @@ fn right_triangle_strips(f: P3, u: P3, v: P3, min_strip: f64, out: &mut Vec<[P3;
     } else {
         (v, f, u, lv, lu)
     };
-    if !(short > 0.0) {
+    if short.is_nan() || short <= 0.0 {
         return; // a zero-area half (the foot on a corner)
     }
     let n = ((long / (STRIP * short).max(min_strip)).ceil() as usize).clamp(1, MAX_STRIPS);
@@ -213,7 +213,7 @@ fn push_subdivided(cloud: &mut PointCloud, t: &[P3; 3], n: [f32; 3], k: usize) {
     let [a, b, c] = *t;
     let (e1, e2) = (sub(b, a), sub(c, a));
     let area = area(t) / (k * k) as f64;
-    if !(area > 0.0) {
+    if area.is_nan() || area <= 0.0 {
         return;
     }
     // The radius covers the sub-triangle: the largest distance from its centroid to a corner.

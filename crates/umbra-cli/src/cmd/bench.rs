@@ -16,11 +16,12 @@ use umbra_bench::sweep::{self, Sweep};
 use umbra_bench::{scenes, ReportOptions, SceneName};
 
 const USAGE: &str = "usage: umbra bench report [options] | umbra bench occlusion [bunny] [teapot] [-points n] \
-                     [-receivers n] [-reference rays] | umbra bench colorbleeding [-receivers n] [-reference rays] \
+                     [-receivers n] [-reference rays] [-repeats n] | umbra bench colorbleeding [-receivers n] \
+                     [-reference rays] [-repeats n] \
                      | umbra bench bake [FILE.rib] [-runs n]";
 
 const REPORT_USAGE: &str = "usage: umbra bench report [bunny] [teapot] [dragon] [cornell] [view] [-output dir] [-points n] \
-                            [-receivers n] [-reference rays] [-rays n,n,...] [-maxsolidangles m,m,...] [-dragon] \
+                            [-receivers n] [-reference rays] [-rays n,n,...] [-maxsolidangles m,m,...] [-repeats n] [-dragon] \
                             [-dragonfile FILE] [-res W H] [-samples n] [-noview] [-tiny]";
 
 pub fn run(args: &[String]) -> Result<()> {
@@ -108,6 +109,7 @@ pub fn parse_report(args: &[String]) -> Result<ReportOptions> {
             "-reference" => o.reference = a.number(arg)?,
             "-rays" => o.rays = a.list(arg)?,
             "-maxsolidangles" => o.maxsolidangles = a.list(arg)?,
+            "-repeats" => o.repeats = a.number(arg)?,
             "-dragon" => o.require_dragon = true,
             "-dragonfile" => o.dragon_file = PathBuf::from(a.value(arg)?),
             "-noview" => o.view = None,
@@ -165,9 +167,13 @@ fn report(args: &[String]) -> Result<()> {
     Ok(())
 }
 
-/// `umbra bench occlusion [bunny] [teapot] [-points n] [-receivers n] [-reference rays]`.
+const OCCLUSION_USAGE: &str =
+    "usage: umbra bench occlusion [bunny] [teapot] [-points n] [-receivers n] [-reference rays] [-repeats n]";
+
+/// `umbra bench occlusion [bunny] [teapot] [-points n] [-receivers n] [-reference rays]
+/// [-repeats n]`: each method timed `-repeats` times (default 3), the shortest kept.
 fn occlusion(args: &[String]) -> Result<()> {
-    let (mut points, mut n_recv, mut reference) = (500_000usize, 100_000usize, 4096u32);
+    let (mut points, mut n_recv, mut reference, mut repeats) = (500_000usize, 100_000usize, 4096u32, 3u32);
     let mut names = Vec::new();
     let mut a = Args::new(args);
     while let Some(arg) = a.next() {
@@ -175,10 +181,9 @@ fn occlusion(args: &[String]) -> Result<()> {
             "-points" => points = a.number(arg)?,
             "-receivers" => n_recv = a.number(arg)?,
             "-reference" => reference = a.number(arg)?,
+            "-repeats" => repeats = a.number(arg)?,
             "bunny" | "teapot" => names.push(arg),
-            _ => bail!(
-                "usage: umbra bench occlusion [bunny] [teapot] [-points n] [-receivers n] [-reference rays]"
-            ),
+            _ => bail!("{OCCLUSION_USAGE}"),
         }
     }
     if names.is_empty() {
@@ -188,10 +193,13 @@ fn occlusion(args: &[String]) -> Result<()> {
         rays: vec![64, 256, 1024],
         maxsolidangles: vec![0.01, 0.03, 0.1],
         reference,
+        repeats: repeats.max(1),
     };
     println!(
-        "umbra bench occlusion: {} threads, ~{points} disks, {n_recv} receivers, reference {reference} rays",
-        rayon::current_num_threads()
+        "umbra bench occlusion: {} threads, ~{points} disks, {n_recv} receivers, reference {reference} rays, \
+         each method timed {} times (the shortest kept)",
+        rayon::current_num_threads(),
+        sweep.repeats
     );
     for name in names {
         let cloud = scenes::mesh_on_plane(&scenes::bundled_mesh(name)?, points)?;
@@ -205,15 +213,17 @@ fn occlusion(args: &[String]) -> Result<()> {
     Ok(())
 }
 
-/// `umbra bench colorbleeding [-receivers n] [-reference rays]`: on the seed's Cornell bake.
+/// `umbra bench colorbleeding [-receivers n] [-reference rays] [-repeats n]`: on the seed's
+/// Cornell bake.
 fn colorbleeding(args: &[String]) -> Result<()> {
-    let (mut n_recv, mut reference) = (10_000usize, 4096u32);
+    let (mut n_recv, mut reference, mut repeats) = (10_000usize, 4096u32, 1u32);
     let mut a = Args::new(args);
     while let Some(arg) = a.next() {
         match arg {
             "-receivers" => n_recv = a.number(arg)?,
             "-reference" => reference = a.number(arg)?,
-            _ => bail!("usage: umbra bench colorbleeding [-receivers n] [-reference rays]"),
+            "-repeats" => repeats = a.number(arg)?,
+            _ => bail!("usage: umbra bench colorbleeding [-receivers n] [-reference rays] [-repeats n]"),
         }
     }
     let (cloud, radiosity) = scenes::cornell_bake(None)?;
@@ -224,6 +234,7 @@ fn colorbleeding(args: &[String]) -> Result<()> {
         rays: vec![64, 256, 1024],
         maxsolidangles: vec![0.05, 0.02],
         reference,
+        repeats: repeats.max(1),
     };
     println!(
         "umbra bench colorbleeding: {} threads; Cornell bake: {} disks, {} receivers, reference {reference} rays",
