@@ -39,9 +39,9 @@ pub enum Method {
     },
 }
 
-/// The coarser clamp-1 raster the occlusion sweep also measures: on the bundled meshes it is
-/// more accurate than the default 12 at the same speed (the blur of its pixels hides the gaps
-/// between the cluster squares).
+/// The coarser clamp-1 raster the occlusion sweep also measures: faster at the same
+/// maxsolidangle, and on the bundled meshes the more accurate at 0.1 (the default 12 is the more
+/// accurate at 0.01–0.03).
 pub const COARSE_RASTER: usize = 8;
 
 /// A family of methods drawn as one curve.

@@ -60,7 +60,9 @@
 //! mesh_profile -- MESH 500000 1 0.03 10000`: 500k disks, 10,000 receivers, maxsolidangle
 //! 0.03) the bunny's RMSE went from 0.0057 to 0.0034 at raster 8 and from 0.0066 to 0.0030
 //! at raster 12, the teapot's from 0.0091 to 0.0081 at raster 8 (its error is mostly at the
-//! rim, where the sliver triangles' covering disks are much larger than their areas). With
+//! rim, where the sliver triangles' covering disks were much larger than their areas; since
+//! `umbra_pointcloud::mesh_disks` cuts slivers into compact pieces it is 0.0044 at raster
+//! 12). With
 //! [`FULL_COVERAGE`] 0.7 / 0.8 / 0.9 the bunny gives 0.0034 / 0.0034 / 0.0035 and the teapot
 //! 0.0079 / 0.0081 / 0.0083. The environment direction and the environment light count a
 //! pixel occluded by `min(1, occluded/w)`.
