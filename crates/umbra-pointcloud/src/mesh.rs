@@ -22,7 +22,7 @@ pub struct Mesh {
     pub triangles: Vec<[u32; 3]>,
 }
 
-pub(crate) fn sub(a: [f32; 3], b: [f32; 3]) -> [f64; 3] {
+fn sub(a: [f32; 3], b: [f32; 3]) -> [f64; 3] {
     [(a[0] - b[0]) as f64, (a[1] - b[1]) as f64, (a[2] - b[2]) as f64]
 }
 

@@ -32,7 +32,7 @@
 //! were cut too).
 
 use crate::cloud::{ChannelType, PointCloud};
-use crate::mesh::Mesh;
+use crate::mesh::{cross, len, Mesh};
 
 /// What [`mesh_to_cloud_with_stats`] did.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -72,18 +72,6 @@ fn sub(a: P3, b: P3) -> P3 {
 
 fn dot(a: P3, b: P3) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn len(a: P3) -> f64 {
-    dot(a, a).sqrt()
-}
-
-fn cross(a: P3, b: P3) -> P3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 /// `a + t·(b − a)`.
