@@ -70,7 +70,7 @@ impl Curve {
 
 impl Method {
     /// The settings of a point-based method (the defaults for the ray tracer).
-    pub fn settings(&self) -> OcclusionSettings {
+    fn settings(&self) -> OcclusionSettings {
         match *self {
             Method::RayTraced { .. } => OcclusionSettings::default(),
             Method::PointBased {
@@ -284,22 +284,25 @@ fn run<T>(
     log(&format!("{name}: reference, {} rays", sweep.reference));
     let ref_recv = reseeded(recv);
     let (reference, reference_seconds, ref_memory) = measure(|| (q.trace)(&ref_recv, sweep.reference));
+    // One timed run of a method: its results, seconds, memory, and for colour bleeding the
+    // seconds of occlusion with the same settings.
+    let timed = |method: Method| match method {
+        Method::RayTraced { rays } => {
+            let (v, secs, memory) = measure(|| (q.trace)(recv, rays));
+            (v, secs, memory, None)
+        }
+        Method::PointBased { .. } => {
+            let s = method.settings();
+            let occ = q.occlusion.map(|f| seconds(|| f(&s)).1);
+            let (v, secs, memory) = measure(|| (q.point)(&s));
+            (v, secs, memory, occ)
+        }
+    };
     let mut measurements = Vec::new();
     let rays = sweep.rays.iter().map(|&rays| Method::RayTraced { rays });
     for method in rays.chain(methods.iter().copied()) {
         log(&format!("{name}: {}", method.label()));
-        let (v, secs, memory, occlusion_seconds) = match method {
-            Method::RayTraced { rays } => {
-                let (v, secs, memory) = measure(|| (q.trace)(recv, rays));
-                (v, secs, memory, None)
-            }
-            Method::PointBased { .. } => {
-                let s = method.settings();
-                let occ = q.occlusion.map(|f| seconds(|| f(&s)).1);
-                let (v, secs, memory) = measure(|| (q.point)(&s));
-                (v, secs, memory, occ)
-            }
-        };
+        let (v, secs, memory, occlusion_seconds) = timed(method);
         measurements.push(Measurement {
             method,
             seconds: secs,
@@ -308,6 +311,7 @@ fn run<T>(
             occlusion_seconds,
         });
     }
+    // Further rounds only time (the results are deterministic; memory stays the first run's).
     for round in 2..=sweep.repeats {
         for m in measurements.iter_mut() {
             log(&format!(
@@ -315,17 +319,9 @@ fn run<T>(
                 m.method.label(),
                 sweep.repeats
             ));
-            let secs = match m.method {
-                Method::RayTraced { rays } => seconds(|| (q.trace)(recv, rays)).1,
-                Method::PointBased { .. } => {
-                    let s = m.method.settings();
-                    if let (Some(f), Some(t)) = (q.occlusion, m.occlusion_seconds.as_mut()) {
-                        *t = t.min(seconds(|| f(&s)).1);
-                    }
-                    seconds(|| (q.point)(&s)).1
-                }
-            };
+            let (_, secs, _, occ) = timed(m.method);
             m.seconds = m.seconds.min(secs);
+            m.occlusion_seconds = m.occlusion_seconds.zip(occ).map(|(a, b)| a.min(b));
         }
     }
     SceneResult {
