@@ -16,6 +16,7 @@
 
 pub mod data;
 pub mod doc;
+pub mod embree;
 pub mod falsecolor;
 pub mod machine;
 pub mod numbers;
@@ -23,6 +24,8 @@ pub mod options;
 pub mod plot;
 pub mod report;
 pub mod run;
+pub mod scanned;
+pub mod scanned_run;
 pub mod scenes;
 pub mod stats;
 pub mod sweep;

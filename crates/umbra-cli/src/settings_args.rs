@@ -34,7 +34,12 @@ pub fn with_settings(mut cmd: Command, queries: &[Query], except: &[&str]) -> Co
 /// The defaults of `query` with every setting that `m` gives set through the door; an error
 /// names the option and the value.
 pub fn settings(m: &ArgMatches, query: Query) -> Result<OcclusionSettings> {
-    let mut out = query.defaults();
+    settings_on(m, query.defaults())
+}
+
+/// `base` with every setting that `m` gives set through the door.
+pub fn settings_on(m: &ArgMatches, base: OcclusionSettings) -> Result<OcclusionSettings> {
+    let mut out = base;
     for s in OcclusionSettings::SETTINGS {
         if let Some(v) = m.try_get_one::<String>(s.name).ok().flatten() {
             out.set(s.name, SettingValue::Text(v))

@@ -46,8 +46,8 @@ use crate::types::Receiver;
 #[inline(always)]
 fn color(rad: &RadiosityTree, q: &Query, src: Src, w: Vec3) -> Vec3 {
     match src {
-        Src::Node(i, a) => rad.node_color(i as usize, w, q, a),
-        Src::Disk(slot) => rad.disk(slot as usize),
+        Src::Node { i, a, .. } => rad.node_color(i as usize, w, q, a),
+        Src::Disk { slot, .. } => rad.disk(slot as usize),
     }
 }
 

@@ -25,21 +25,25 @@ impl LobeSides<f32> {
     #[inline(always)]
     pub fn splat<L: Lane>(&self) -> LobeSides<L> {
         LobeSides {
-            even: L::splat(self.even),
-            odd: L::splat(self.odd),
-            pos: L::splat(self.pos),
-            neg: L::splat(self.neg),
+            front: L::splat(self.front),
+            back: L::splat(self.back),
+            larger: L::splat(self.larger),
         }
     }
 }
 
-/// The projected area of `lobe` in the unit direction `w`, combined by `sides`.
+/// The projected area of `lobe` in the unit direction `w`, combined by `sides`: the area of the
+/// disks facing the receiver `a(−w) = e − o + max(0, −m·w)`, of those facing away
+/// `a(w) = e + o + max(0, m·w)`, or the larger of the two.
 #[inline(always)]
-pub(crate) fn projected_area<L: Lane>(lobe: &ClusterLobe, sides: &LobeSides<L>, w: V3<L>) -> L {
+pub(crate) fn projected_area<L: Lane>(lobe: &ClusterLobe, sides: &LobeSides<L>, w: V3<L>) -> (L, L) {
     let (e, o) = lobe.residual.even_odd_lanes(w);
     let mw = dot(splat3(lobe.vec_area), w);
     let zero = L::splat(0.0);
-    sides.even * e + sides.odd * o + sides.pos * mw.max(zero) + sides.neg * (-mw).max(zero)
+    let facing = e - o + (-mw).max(zero);
+    let away = e + o + mw.max(zero);
+    let a = sides.front * facing + sides.back * away + sides.larger * facing.max(away);
+    (a, away - facing)
 }
 
 /// The receiver constants of the tests, one receiver a lane.
@@ -170,6 +174,9 @@ pub(crate) struct NodeSolidAngle<L, W = V3<L>> {
     pub a: L,
     /// `max(0, a)/d²`.
     pub omega: L,
+    /// The area facing away less the area facing the receiver (positive: the cluster shows
+    /// the receiver mostly its back).
+    pub side: L,
 }
 
 /// The solid angle of `node` seen from the receiver along `view`.
@@ -182,22 +189,37 @@ pub(crate) fn node_solid_angle<L: Lane>(
     let d = view.d2.sqrt();
     let inv = L::splat(1.0) / d;
     let w = scale(view.v, inv);
-    let a = projected_area(&node.lobe, &ql.sides, w);
+    let (a, side) = projected_area(&node.lobe, &ql.sides, w);
     let omega = a.max(L::splat(0.0)) * (inv * inv);
-    NodeSolidAngle { d, inv, w, a, omega }
+    NodeSolidAngle {
+        d,
+        inv,
+        w,
+        a,
+        omega,
+        side,
+    }
 }
 
 impl NodeSolidAngle<f32> {
     /// With its direction as a `Vec3`.
     #[inline(always)]
     pub fn one(&self) -> NodeSolidAngle<f32, Vec3> {
-        let NodeSolidAngle { d, inv, w, a, omega } = *self;
+        let NodeSolidAngle {
+            d,
+            inv,
+            w,
+            a,
+            omega,
+            side,
+        } = *self;
         NodeSolidAngle {
             d,
             inv,
             w: Vec3::from_array(w),
             a,
             omega,
+            side,
         }
     }
 }
@@ -212,6 +234,7 @@ impl NodeSolidAngle<f32x8> {
             w: self.w.map(f32x8::to_array),
             a: self.a.to_array(),
             omega: self.omega.to_array(),
+            side: self.side.to_array(),
         }
     }
 }
@@ -226,6 +249,7 @@ impl NodeSolidAngle<[f32; LANES], [[f32; LANES]; 3]> {
             w: Vec3::new(self.w[0][l], self.w[1][l], self.w[2][l]),
             a: self.a[l],
             omega: self.omega[l],
+            side: self.side[l],
         }
     }
 }
@@ -284,11 +308,19 @@ pub(crate) fn disk_view<L: Lane>(
     let d = d2.sqrt();
     let away =
         nd.gt(zero) & pl.nn.gt(L::splat(NEIGHBOUR_COS)) & d2.lt(lim * lim) & nd.le(d * pl.sin + ql.plane_eps);
-    let mut keep = !away;
+    // Seen from behind with its centre below the tangent plane: a neighbour on a surface
+    // curving away whose disk reaches over the plane (not an occluder, whatever its size).
+    let behind_below = nd.gt(zero) & pl.h.lt(if behind_rule() { zero } else { L::splat(-1e30) });
+    let mut keep = !(away | behind_below);
     if limited {
         keep = keep & !(d - r).gt(ql.maxdist);
     }
     (DiskView { d2, d }, keep)
+}
+
+fn behind_rule() -> bool {
+    static S: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *S.get_or_init(|| std::env::var("UMBRA_NO_BEHIND").is_err())
 }
 
 /// The disk's solid angle `A·|m·ω|/d²` (`nd = m·v`).

@@ -16,8 +16,8 @@ use crate::lanes::LANES;
 use crate::octree::{LeafDisk, Octree};
 use crate::raster::splat8::SplatQueue;
 use crate::raster::{tangent_frame, Raster};
-use crate::settings::OcclusionSettings;
-use crate::traversal::{batch_packets, lane_rasters, prepare_raster, Query, Sink, Src};
+use crate::settings::{HitSides, OcclusionSettings};
+use crate::traversal::{batch_packets, exact_radius, lane_rasters, prepare_raster, Query, Sink, Src};
 pub use crate::traversal::{Counters, Scratch, NEAR_SOLID_ANGLE};
 use crate::types::{OcclusionResult, Receiver};
 
@@ -124,21 +124,46 @@ impl Sink for Sum {
 }
 
 /// The clamp-1 sink: squares queued for the eight-wide splat, near disks and contacts
-/// rasterised at once.
+/// rasterised at once. With `-sides both`, the squares of what shows the receiver its back go
+/// to a raster of their own, merged pixel by pixel at the end ([`Rast::resolve`]).
 struct Rast<'a> {
     raster: &'a mut Raster,
     queue: SplatQueue,
+    back: Option<(&'a mut Raster, SplatQueue)>,
+}
+
+impl<'a> Rast<'a> {
+    fn new(raster: &'a mut Raster, back: Option<&'a mut Raster>) -> Rast<'a> {
+        Rast {
+            raster,
+            queue: SplatQueue::default(),
+            back: back.map(|b| (b, SplatQueue::default())),
+        }
+    }
+
+    /// Rasterises what is queued and resolves.
+    fn resolve(&mut self, envdirs: bool) -> (f32, Vec3) {
+        self.queue.flush(self.raster);
+        if let Some((b, queue)) = &mut self.back {
+            queue.flush(b);
+            self.raster.merge_back(b);
+        }
+        self.raster.resolve(envdirs)
+    }
 }
 
 impl Sink for Rast<'_> {
     #[inline(always)]
-    fn add(&mut self, q: &Query, _src: Src, w: Vec3, _d: f32, omega: f32, weight: f32) {
-        self.queue.push(self.raster, q.local(w), omega, weight);
+    fn add(&mut self, q: &Query, src: Src, w: Vec3, _d: f32, omega: f32, weight: f32) {
+        match &mut self.back {
+            Some((b, queue)) if src.back() => queue.push(b, q.local(w), omega, weight),
+            _ => self.queue.push(self.raster, q.local(w), omega, weight),
+        }
     }
 
     fn near(&mut self, q: &Query, _slot: usize, disk: &LeafDisk, v: Vec3, weight: f32) {
         self.raster
-            .disk_exact(q.local(v), q.local(disk.normal), disk.radius, weight);
+            .disk_exact(q.local(v), q.local(disk.normal), exact_radius(disk), weight);
     }
 
     fn contact(&mut self, _q: &Query, _slot: usize, weight: f32) {
@@ -154,18 +179,18 @@ impl Octree {
             let Scratch {
                 stack,
                 raster,
+                back,
                 counters,
                 ..
             } = scratch;
             prepare_raster(raster, s.rasterresolution);
-            let mut sink = Rast {
-                raster,
-                queue: SplatQueue::default(),
-            };
+            let two_sided = s.hitsides == HitSides::Both;
+            if two_sided {
+                prepare_raster(back, s.rasterresolution);
+            }
+            let mut sink = Rast::new(raster, two_sided.then_some(back));
             self.traverse(&q, s, stack, counters, &mut sink);
-            sink.queue.flush(sink.raster);
-            let raster = sink.raster;
-            let (occ, e) = raster.resolve(s.envdirs);
+            let (occ, e) = sink.resolve(s.envdirs);
             let envdir = if s.envdirs { q.world_dir(e) } else { q.n };
             OcclusionResult {
                 occlusion: occ,
@@ -196,19 +221,26 @@ impl Octree {
         let Scratch {
             packet_stack,
             lanes,
+            back_lanes,
             counters,
             ..
         } = scratch;
         if s.clamp {
             let rasters = lane_rasters(lanes, s.rasterresolution);
-            let mut sinks = rasters.each_mut().map(|raster| Rast {
-                raster,
-                queue: SplatQueue::default(),
-            });
+            let mut sinks = if s.hitsides == HitSides::Both {
+                let backs = lane_rasters(back_lanes, s.rasterresolution);
+                let mut backs = backs.each_mut().map(Some);
+                let mut k = 0;
+                rasters.each_mut().map(|raster| {
+                    k += 1;
+                    Rast::new(raster, backs[k - 1].take())
+                })
+            } else {
+                rasters.each_mut().map(|raster| Rast::new(raster, None))
+            };
             self.traverse_packet(&qs[..n], s, packet_stack, counters, &mut sinks[..n]);
             for ((sink, q), o) in sinks.iter_mut().zip(&qs).zip(out.iter_mut()) {
-                sink.queue.flush(sink.raster);
-                let (occ, e) = sink.raster.resolve(s.envdirs);
+                let (occ, e) = sink.resolve(s.envdirs);
                 *o = OcclusionResult {
                     occlusion: occ,
                     envdir: if s.envdirs { q.world_dir(e) } else { q.n },

@@ -19,14 +19,16 @@ use crate::types::Receiver;
 pub const CLUSTER_EXTENT: f32 = 2.0;
 
 /// How a cluster's lobes combine into the projected area that the receiver sees (hitsides):
-/// `even·e + odd·o + pos·max(0, m·ω) + neg·max(0, −m·ω)`, with `e`, `o` the even and odd parts
-/// of the residual and `m` the vector area.
+/// `front·a(−ω) + back·a(ω) + larger·max(a(−ω), a(ω))` with `ω` the direction from the
+/// receiver to the cluster: the disks facing the receiver, those facing away, or (`both`) the
+/// larger of the two. A closed shell shows the receiver as much area facing it as facing away,
+/// and a flat sheet all of its area on one side, so the larger side is the area of the
+/// silhouette for both, where the sum would count a closed shell twice.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct LobeSides<L> {
-    pub even: L,
-    pub odd: L,
-    pub pos: L,
-    pub neg: L,
+    pub front: L,
+    pub back: L,
+    pub larger: L,
 }
 
 /// Receiver-dependent constants of one query.
@@ -84,11 +86,11 @@ impl Octree {
         let (t, b) = tangent_frame(n);
         // The same jitter as the ray-traced reference (a PCG stream seeded by `seed`).
         let p = r.position + s.bias * n + samplebase_offset(n, r.radius, s.samplebase, r.seed);
-        // a(−ω) for front, a(ω) for back, a(ω) + a(−ω) for both (ω: receiver → node).
-        let (even, odd, pos, neg) = match s.hitsides {
-            HitSides::Front => (1.0, -1.0, 0.0, 1.0),
-            HitSides::Back => (1.0, 1.0, 1.0, 0.0),
-            HitSides::Both => (2.0, 0.0, 1.0, 1.0),
+        let sides = match s.hitsides {
+            HitSides::Front => LobeSides { front: 1.0, back: 0.0, larger: 0.0 },
+            HitSides::Back => LobeSides { front: 0.0, back: 1.0, larger: 0.0 },
+            HitSides::Both if std::env::var("UMBRA_BOTH_SUM").is_ok() => LobeSides { front: 1.0, back: 1.0, larger: 0.0 },
+            HitSides::Both => LobeSides { front: 0.0, back: 0.0, larger: 1.0 },
         };
         let eps = EPS_REL * p.abs().max_element().max(MIN_MAGNITUDE);
         Query {
@@ -106,7 +108,7 @@ impl Octree {
             maxdist2: s.maxdist * s.maxdist,
             maxsa: s.maxsolidangle,
             max_size: s.maxsolidangle * CLUSTER_EXTENT,
-            sides: LobeSides { even, odd, pos, neg },
+            sides,
             hitsides: s.hitsides,
             skip: self.slot_of(r.skip).map_or(usize::MAX, |x| x as usize),
             radius: r.radius.max(0.0),

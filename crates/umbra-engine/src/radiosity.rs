@@ -106,7 +106,7 @@ impl RadiosityTree {
         let inv = 1.0 / a;
         let mut c = [0.0f32; 3];
         for (ck, lobe) in c.iter_mut().zip(&np.lobes) {
-            *ck = projected_area(lobe, &q.sides, w.to_array()) * inv;
+            *ck = projected_area(lobe, &q.sides, w.to_array()).0 * inv;
         }
         Vec3::from_array(c).clamp(Vec3::ZERO, np.max)
     }

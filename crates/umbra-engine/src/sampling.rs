@@ -248,7 +248,7 @@ const RAY_STREAM: u32 = 0x0ccf_0001;
 /// `f32::INFINITY`, with no threshold that turns large finite values into "unlimited"); NaN is
 /// no limit, as in the point-based traversal, and a negative limit reaches nothing (0).
 #[inline]
-pub(crate) fn ray_limit(maxdist: f32) -> f32 {
+pub fn ray_limit(maxdist: f32) -> f32 {
     if maxdist.is_nan() {
         f32::INFINITY
     } else {
@@ -260,7 +260,7 @@ pub(crate) fn ray_limit(maxdist: f32) -> f32 {
 /// cosine-weighted directions from the receiver's pattern; `trace(d, tmax, closest)` gives the
 /// hit distance along the unit `d` before `tmax` (`None`: a miss; with `closest == false` any
 /// hit will do and its distance is not used).
-pub(crate) fn estimate_occlusion(
+pub fn estimate_occlusion(
     r: &Receiver,
     s: &OcclusionSettings,
     rays: u32,

@@ -64,6 +64,34 @@ pub const CLUSTER_FOOTPRINT: f32 = 0.75;
 /// example with `RMSE=4096`).
 pub const DISK_FOOTPRINT: f32 = 0.5;
 
+/// Near disks are rasterised exactly at a radius of at least `NEAR_RADIUS_SCALE · √(A/π)`
+/// (`A` the disk's area): a surface's disks must cover it seen from close by, whatever radius
+/// convention made them.
+pub fn near_radius_scale() -> f32 {
+    static S: std::sync::OnceLock<f32> = std::sync::OnceLock::new();
+    *S.get_or_init(|| {
+        std::env::var("UMBRA_NEAR_SCALE")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(std::f32::consts::SQRT_2)
+    })
+}
+
+/// The radius at which `dk` is rasterised exactly (see [`near_radius_scale`]).
+#[inline(always)]
+pub(crate) fn exact_radius(dk: &LeafDisk) -> f32 {
+    let r = near_radius_scale() * (dk.area * std::f32::consts::FRAC_1_PI).sqrt();
+    if std::env::var("UMBRA_NEAR_MAX").is_ok() {
+        dk.radius.max(r)
+    } else {
+        r
+    }
+}
+
+/// A facing disk in the receiver's plane whose centre lies within this fraction of its radius
+/// of the receiver is the other side of the receiver's own sheet.
+pub const TWIN_FRACTION: f32 = 1e-3;
+
 /// Receivers per parallel work item in the batch queries.
 const CHUNK: usize = 256;
 
@@ -97,6 +125,10 @@ pub(crate) enum ItemKind {
 pub struct Scratch {
     pub(crate) stack: Vec<u32>,
     pub(crate) raster: Raster,
+    /// The raster of what shows the receiver its back, with `-sides both` (see
+    /// [`crate::occlusion`]), and one a lane for packets.
+    pub(crate) back: Raster,
+    pub(crate) back_lanes: Vec<Raster>,
     pub(crate) items: Vec<Item>,
     /// The packet traversal's stack (node, lane mask) and one raster a lane (made on first
     /// use).
@@ -125,6 +157,8 @@ impl Scratch {
         Scratch {
             stack: Vec::with_capacity(256),
             raster: Raster::new(settings.rasterresolution),
+            back: Raster::new(settings.rasterresolution),
+            back_lanes: Vec::new(),
             items: Vec::new(),
             packet_stack: Vec::new(),
             lanes: Vec::new(),
@@ -154,13 +188,24 @@ pub(crate) fn prepare_raster(raster: &mut Raster, res: usize) {
     raster.clear();
 }
 
-/// Which source made a contribution.
+/// Which source made a contribution, and whether it shows the receiver its back (`back`:
+/// a disk facing away, or with `-sides both` a cluster whose area facing away is the larger).
 #[derive(Debug, Clone, Copy)]
 pub(crate) enum Src {
     /// Node `i` used whole, seen with projected area `a` (> 0).
-    Node(u32, f32),
+    Node { i: u32, a: f32, back: bool },
     /// The disk in leaf-order slot `i`.
-    Disk(u32),
+    Disk { slot: u32, back: bool },
+}
+
+impl Src {
+    /// Whether the source shows the receiver its back.
+    #[inline(always)]
+    pub fn back(self) -> bool {
+        match self {
+            Src::Node { back, .. } | Src::Disk { back, .. } => back,
+        }
+    }
 }
 
 /// Where contributions go: a sum (clamp 0), the raster (clamp 1), or a list (sortbleeding).
@@ -292,7 +337,12 @@ pub(crate) fn coplanar<S: Sink>(
 ) {
     if nn < 0.0 && h >= -q.eps && q.contact {
         let lateral = at.v - h * q.n;
-        if lateral.length_squared() <= at.dk.radius * at.dk.radius {
+        let l2 = lateral.length_squared();
+        // The same centre: the other side of a two-sided sheet (a mesh's back-to-back
+        // triangles), not a surface resting on the receiver's.
+        let twin = l2 <= (TWIN_FRACTION * at.dk.radius).powi(2) && h <= q.plane_eps;
+        let r = at.dk.radius.max(exact_radius(at.dk));
+        if !twin && l2 <= r * r {
             sink.contact(q, at.slot, s.falloff_weight(at.v.length()));
         }
     }
@@ -320,7 +370,10 @@ pub(crate) fn emit_disk<S: Sink>(
             (DISK_FOOTPRINT * std::f32::consts::PI * dk.radius * dk.radius / dk.area * omega).max(omega);
         sink.add(
             q,
-            Src::Disk(at.slot as u32),
+            Src::Disk {
+                slot: at.slot as u32,
+                back: dk.normal.dot(at.v) > 0.0,
+            },
             at.v / d,
             d,
             foot,
@@ -342,7 +395,12 @@ pub(crate) fn emit_node<S: Sink>(
 ) {
     let foot = (CLUSTER_FOOTPRINT * node.radius2 * (sa.inv * sa.inv)).max(sa.omega);
     let weight = s.falloff_weight(sa.d) * (sa.omega / foot);
-    sink.add(q, Src::Node(i, sa.a), sa.w, sa.d, foot, weight);
+    let src = Src::Node {
+        i,
+        a: sa.a,
+        back: sa.side > 0.0,
+    };
+    sink.add(q, src, sa.w, sa.d, foot, weight);
 }
 
 /// The results in Morton order `sorted` back in the receivers' order.

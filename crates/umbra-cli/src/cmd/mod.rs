@@ -2,6 +2,7 @@
 //! what clap matched.
 
 pub mod bench;
+pub mod bench_scanned;
 pub mod colorbleeding;
 pub mod demo;
 pub mod ptconvert;

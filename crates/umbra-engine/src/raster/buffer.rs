@@ -17,6 +17,11 @@ pub struct Raster {
     pub(super) mass: Vec<f32>,
     /// Colour of each pixel (colour bleeding; cleared by [`Raster::clear_color`]).
     pub(super) col: Vec<Vec3>,
+    /// The coverage of the near disks of occlusion, combined by union (the largest), merged
+    /// into the coverage and mass at resolve.
+    pub(super) near: Vec<f32>,
+    /// Whether `near` holds anything since the clear.
+    pub(super) has_near: bool,
     pub(super) span: Vec<f32>,
     /// Whether the borders may hold spill to fold ([`PixelOp::FOLD`] splats since the clear).
     pub(super) spill: bool,
@@ -34,6 +39,8 @@ impl Raster {
             cov: vec![0.0; n],
             mass: vec![0.0; n],
             col: vec![Vec3::ZERO; n],
+            near: vec![0.0; n],
+            has_near: false,
             span,
             spill: false,
             env: EnvCache::default(),
@@ -63,7 +70,51 @@ impl Raster {
     pub fn clear(&mut self) {
         self.cov.fill(0.0);
         self.mass.fill(0.0);
+        if self.has_near {
+            self.near.fill(0.0);
+            self.has_near = false;
+        }
         self.spill = false;
+    }
+
+    /// Merges `back` (the raster of the sources that show the receiver their back) into this
+    /// one (the sources facing it), pixel by pixel the larger coverage and the larger mass: a
+    /// closed surface shows every direction its front and its back once each, and a pixel it
+    /// covers is covered once.
+    pub(crate) fn merge_back(&mut self, back: &mut Raster) {
+        self.fold_borders();
+        back.fold_borders();
+        for (((c, m), bc), bm) in self
+            .cov
+            .iter_mut()
+            .zip(&mut self.mass)
+            .zip(&back.cov)
+            .zip(&back.mass)
+        {
+            *c = c.max(*bc);
+            *m = m.max(*bm);
+        }
+    }
+
+    /// Merges the near disks' coverage into the coverage and mass (so a second call does
+    /// nothing).
+    #[inline]
+    pub(crate) fn merge_near(&mut self) {
+        if !self.has_near {
+            return;
+        }
+        self.has_near = false;
+        for (((c, m), n), w) in self
+            .cov
+            .iter_mut()
+            .zip(&mut self.mass)
+            .zip(&mut self.near)
+            .zip(&self.tables.weight)
+        {
+            *c += *n;
+            *m += *n * w;
+            *n = 0.0;
+        }
     }
 
     /// Clears the colours (the coverage is cleared by [`Raster::clear`]).

@@ -28,8 +28,13 @@ impl Raster {
             cov: covb,
             mass,
             col,
+            near,
+            has_near,
             ..
         } = self;
+        if P::UNION_NEAR {
+            *has_near = true;
+        }
         let t = &**tables;
         let d = c.length();
         if d <= 0.0 {
@@ -60,8 +65,12 @@ impl Raster {
             let dist = (u * th - c).length();
             let foot = (th * t.width[i] / den.abs()).min(r);
             let cov = (0.5 + (r - dist) / foot).clamp(0.0, 1.0);
-            let a = op.add(covb, col, i, weight * cov);
-            mass[i] += a * t.weight[i];
+            if P::UNION_NEAR {
+                near[i] = near[i].max(weight * cov);
+            } else {
+                let a = op.add(covb, col, i, weight * cov);
+                mass[i] += a * t.weight[i];
+            }
         };
         if cos_lim <= 0.0 {
             // A cone as wide as the hemisphere: every pixel.

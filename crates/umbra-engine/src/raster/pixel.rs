@@ -21,6 +21,10 @@ pub(crate) trait PixelOp: Copy {
     /// front-to-back compositing of `sortbleeding` needs the contributions in order, so it
     /// rasterises again.
     const FOLD: bool = true;
+    /// Whether near disks combine by union (occlusion's coverage: the disks of one surface
+    /// overlap, and a pixel is covered once however many cover it) rather than through
+    /// [`PixelOp::add`].
+    const UNION_NEAR: bool = false;
     /// Pixel `i` gets coverage `a`; returns the coverage added.
     fn add(self, cov: &mut [f32], col: &mut [Vec3], i: usize, a: f32) -> f32;
     /// Writes `row`: its pixels get coverage `scale·w[j]`, and mass `k` a unit of coverage
@@ -40,6 +44,8 @@ pub(crate) trait PixelOp: Copy {
 pub(crate) struct Coverage;
 
 impl PixelOp for Coverage {
+    const UNION_NEAR: bool = true;
+
     #[inline(always)]
     fn add(self, cov: &mut [f32], _col: &mut [Vec3], i: usize, a: f32) -> f32 {
         cov[i] += a;

@@ -48,6 +48,7 @@ impl Raster {
     #[inline]
     pub fn resolve(&mut self, envdir: bool) -> (f32, Vec3) {
         self.fold_borders();
+        self.merge_near();
         let t = &*self.tables;
         let mut occ = 0.0f32;
         let mut e = Vec3::ZERO;
@@ -72,6 +73,7 @@ impl Raster {
     #[inline]
     pub fn resolve_color(&mut self) -> Vec3 {
         self.fold_borders();
+        self.merge_near();
         let t = &*self.tables;
         let mut irr = Vec3::ZERO;
         for ((c, cov), w) in self.col.iter().zip(&self.cov).zip(&t.weight) {
@@ -90,6 +92,7 @@ impl Raster {
     /// small bright lights err by ±5 %) and 0 with everything occluded.
     pub fn resolve_env(&mut self, t_axis: Vec3, b_axis: Vec3, n: Vec3, env: &EnvironmentMap) -> Vec3 {
         self.fold_borders();
+        self.merge_near();
         let t = &*self.tables;
         let cache = &mut self.env;
         if cache.map != env.id() {

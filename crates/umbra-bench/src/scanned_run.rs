@@ -1,0 +1,367 @@
+//! The scanned-mesh measurement ([`crate::scanned`]): umbra's point-based occlusion on one disk
+//! a triangle, against ray tracing the triangles with Embree (the baseline users pick) and with
+//! umbra's own triangle tracer (obvhs), at equal error.
+//!
+//! Per scene: the reference is two-sided ray tracing of the triangles at [`ScannedOptions::reference`]
+//! stratified rays (Embree when this build has it, else umbra's triangle tracer with `-sides
+//! both`, and the table says which), with its own seeds; each tracer is run at each ray count of
+//! [`ScannedOptions::rays`], and umbra at clamp 1 and the asked maxsolidangle for the four
+//! combinations of radius convention × `-sides front|both`. Every run is timed on the current
+//! rayon pool without reading the mesh or building the BVH or octree (timed apart); the ratio at
+//! equal RMSE interpolates the tracer's curve log-log at umbra's RMSE
+//! ([`crate::stats::rate_at_error`]). Errors are also given per receiver class.
+
+use crate::embree;
+use crate::scanned::{Class, Radii, ScannedScene};
+use crate::stats::{rate_at_error, CurvePoint, Errors, Interpolated};
+use anyhow::{Context, Result};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use umbra_engine::{
+    occlusion_batch, raytrace_batch, HitSides, MeshBvh, OcclusionSettings, OcclusionTracer, Octree,
+    OctreeSettings, Receiver,
+};
+
+/// What the scanned-mesh measurement runs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScannedOptions {
+    /// Scene name and mesh file.
+    pub meshes: Vec<(String, PathBuf)>,
+    /// Receivers per scene.
+    pub receivers: usize,
+    /// Rays of the reference.
+    pub reference: u32,
+    /// Ray counts of the measured tracers (square numbers: stratified).
+    pub rays: Vec<u32>,
+    /// The point-based settings (clamp, maxsolidangle, …; `hitsides` is swept).
+    pub settings: OcclusionSettings,
+    /// Runs of each timing, the fastest kept.
+    pub repeats: u32,
+    /// Where references are kept between runs (`None`: computed each time).
+    pub cache: Option<PathBuf>,
+}
+
+impl Default for ScannedOptions {
+    fn default() -> Self {
+        ScannedOptions {
+            meshes: Vec::new(),
+            receivers: 20_000,
+            reference: 4096,
+            rays: vec![16, 36, 64, 100, 144, 256, 400, 576, 1024],
+            settings: OcclusionSettings {
+                clamp: true,
+                maxsolidangle: 0.03,
+                ..OcclusionSettings::default()
+            },
+            repeats: 1,
+            cache: None,
+        }
+    }
+}
+
+/// One tracer's run at one ray count.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TracerRow {
+    pub rays: u32,
+    pub errors: Errors,
+    /// Receivers per second.
+    pub rate: f64,
+}
+
+/// One point-based combination.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointRow {
+    pub radii: Radii,
+    pub sides: HitSides,
+    pub errors: Errors,
+    /// Errors per [`Class`] (in [`Class::ALL`]'s order).
+    pub classes: [Errors; 4],
+    pub rate: f64,
+    /// Octree build, seconds.
+    pub build: f64,
+    /// The rate over Embree's and obvhs's at equal RMSE.
+    pub vs_embree: Option<Interpolated>,
+    pub vs_obvhs: Option<Interpolated>,
+}
+
+/// One scene's measurements.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScannedResult {
+    pub name: String,
+    pub object_triangles: usize,
+    pub ground_triangles: usize,
+    pub classes: [usize; 4],
+    /// Who made the reference.
+    pub reference_by: &'static str,
+    /// BVH builds, seconds.
+    pub embree_build: Option<f64>,
+    pub obvhs_build: f64,
+    pub embree: Vec<TracerRow>,
+    pub obvhs: Vec<TracerRow>,
+    pub points: Vec<PointRow>,
+}
+
+/// The fastest of `repeats` runs of `f`: its result and receivers/s for `n` receivers.
+fn timed<T>(repeats: u32, n: usize, mut f: impl FnMut() -> T) -> (T, f64) {
+    let mut best = f64::INFINITY;
+    let mut out = None;
+    for _ in 0..repeats.max(1) {
+        let t = Instant::now();
+        let r = f();
+        best = best.min(t.elapsed().as_secs_f64());
+        out = Some(r);
+    }
+    (out.expect("one run"), n as f64 / best.max(1e-9))
+}
+
+fn occlusions(r: &[umbra_engine::OcclusionResult]) -> Vec<f32> {
+    r.iter().map(|o| o.occlusion).collect()
+}
+
+/// The receivers with the reference's own seeds.
+fn reseed(rs: &[Receiver]) -> Vec<Receiver> {
+    rs.iter()
+        .map(|r| Receiver {
+            seed: r.seed ^ 0x2545_f491,
+            ..*r
+        })
+        .collect()
+}
+
+/// The reference of `scene` by `tracer`, from `cache` when it holds it.
+fn reference(
+    scene: &ScannedScene,
+    tracer: &dyn OcclusionTracer,
+    by: &str,
+    s: &OcclusionSettings,
+    o: &ScannedOptions,
+) -> Result<Vec<f32>> {
+    let file = o.cache.as_ref().map(|d| {
+        d.join(format!(
+            "{}-{}-{}-{}-{by}.f32",
+            scene.name,
+            scene.mesh.triangles.len(),
+            scene.receivers.len(),
+            o.reference
+        ))
+    });
+    if let Some(f) = &file {
+        if let Ok(b) = std::fs::read(f) {
+            if b.len() == 4 * scene.receivers.len() {
+                return Ok(b.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect());
+            }
+        }
+    }
+    let r = occlusions(&raytrace_batch(tracer, &reseed(&scene.receivers), s, o.reference, &|_| {}));
+    if let Some(f) = &file {
+        std::fs::create_dir_all(f.parent().unwrap_or(Path::new(".")))?;
+        let tmp = f.with_extension("tmp");
+        std::fs::write(&tmp, r.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>())
+            .with_context(|| format!("writing {}", tmp.display()))?;
+        std::fs::rename(&tmp, f)?;
+    }
+    Ok(r)
+}
+
+/// A tracer's curve over `o.rays`.
+fn curve(scene: &ScannedScene, tracer: &dyn OcclusionTracer, s: &OcclusionSettings, refr: &[f32], o: &ScannedOptions) -> Vec<TracerRow> {
+    o.rays
+        .iter()
+        .map(|&rays| {
+            let (r, rate) = timed(o.repeats, scene.receivers.len(), || {
+                raytrace_batch(tracer, &scene.receivers, s, rays, &|_| {})
+            });
+            TracerRow {
+                rays,
+                errors: Errors::between(&occlusions(&r), refr),
+                rate,
+            }
+        })
+        .collect()
+}
+
+fn points_of(c: &[TracerRow]) -> Vec<CurvePoint> {
+    c.iter()
+        .map(|r| CurvePoint {
+            rmse: r.errors.rmse,
+            rate: r.rate,
+        })
+        .collect()
+}
+
+/// Measures one scene.
+pub fn run_scene(scene: &ScannedScene, o: &ScannedOptions) -> Result<ScannedResult> {
+    let two_sided = OcclusionSettings {
+        hitsides: HitSides::Both,
+        ..OcclusionSettings::default()
+    };
+    let m = &scene.mesh;
+    let t = Instant::now();
+    let obvhs = MeshBvh::build(&m.positions, &m.triangles)?;
+    let obvhs_build = t.elapsed().as_secs_f64();
+    #[cfg(feature = "embree")]
+    let (emb, embree_build) = {
+        let t = Instant::now();
+        let e = embree::EmbreeScene::build(&m.positions, &m.triangles)?;
+        (Some(e), Some(t.elapsed().as_secs_f64()))
+    };
+    #[cfg(not(feature = "embree"))]
+    let (emb, embree_build): (Option<MeshBvh>, Option<f64>) = (None, None);
+    let (refr, reference_by) = match &emb {
+        Some(e) => (reference(scene, e, "embree", &two_sided, o)?, "Embree"),
+        None => (reference(scene, &obvhs, "obvhs", &two_sided, o)?, "umbra's triangle tracer (obvhs)"),
+    };
+    let embree_rows = match &emb {
+        Some(e) => curve(scene, e, &two_sided, &refr, o),
+        None => Vec::new(),
+    };
+    let obvhs_rows = curve(scene, &obvhs, &two_sided, &refr, o);
+    let mut points = Vec::new();
+    for radii in Radii::ALL {
+        let t = Instant::now();
+        let tree = Octree::build(&scene.disks(radii), &OctreeSettings::default())?;
+        let build = t.elapsed().as_secs_f64();
+        let rs = scene.receivers(radii);
+        for sides in [HitSides::Front, HitSides::Both] {
+            let s = OcclusionSettings {
+                hitsides: sides,
+                ..o.settings
+            };
+            let (r, rate) = timed(o.repeats, rs.len(), || occlusion_batch(&tree, &rs, &s, &|_| {}));
+            let occ = occlusions(&r);
+            let classes = Class::ALL.map(|c| {
+                Errors::from_differences(
+                    occ.iter()
+                        .zip(&refr)
+                        .zip(&scene.classes)
+                        .filter(|(_, k)| **k == c)
+                        .map(|((a, b), _)| (*a - *b) as f64),
+                )
+            });
+            let errors = Errors::between(&occ, &refr);
+            if let Ok(d) = std::env::var("UMBRA_DUMP") {
+                let mut t = String::new();
+                for (k, r) in rs.iter().enumerate() {
+                    let _ = writeln!(t, "{} {:?} {} {} {} {} {} {} {} {}", k, scene.classes[k], r.position.x, r.position.y, r.position.z, r.normal.x, r.normal.y, r.normal.z, refr[k], occ[k]);
+                }
+                let _ = std::fs::write(format!("{d}-{}-{}-{}.txt", scene.name, radii.name(), sides.name()), t);
+            }
+            let ratio = |c: &[TracerRow]| {
+                rate_at_error(&points_of(c), errors.rmse).map(|i| Interpolated {
+                    value: rate / i.value,
+                    ..i
+                })
+            };
+            points.push(PointRow {
+                radii,
+                sides,
+                errors,
+                classes,
+                rate,
+                build,
+                vs_embree: ratio(&embree_rows),
+                vs_obvhs: ratio(&obvhs_rows),
+            });
+        }
+    }
+    Ok(ScannedResult {
+        name: scene.name.clone(),
+        object_triangles: scene.object_triangles,
+        ground_triangles: m.triangles.len() - scene.object_triangles,
+        classes: scene.class_counts(),
+        reference_by,
+        embree_build,
+        obvhs_build,
+        embree: embree_rows,
+        obvhs: obvhs_rows,
+        points,
+    })
+}
+
+/// Measures every scene of `o`, printing each as it is done through `report`.
+pub fn run_scanned(o: &ScannedOptions, report: &mut dyn FnMut(&ScannedResult)) -> Result<Vec<ScannedResult>> {
+    let mut out = Vec::new();
+    for (name, file) in &o.meshes {
+        let scene = ScannedScene::load(file, name, o.receivers).with_context(|| format!("reading {}", file.display()))?;
+        let r = run_scene(&scene, o)?;
+        report(&r);
+        out.push(r);
+    }
+    Ok(out)
+}
+
+fn ratio_text(r: Option<Interpolated>) -> String {
+    match r {
+        Some(i) => crate::numbers::ratio(i.value, i.extrapolated),
+        None => "–".into(),
+    }
+}
+
+/// One scene as a Markdown table.
+pub fn markdown(r: &ScannedResult, o: &ScannedOptions) -> String {
+    let mut s = String::new();
+    let th = crate::numbers::thousands;
+    let c = r.classes;
+    let _ = writeln!(
+        s,
+        "### {}\n\n{} object triangles on {} ground triangles; {} receivers (ground {}, contact {}, near ground {}, rest {}); \
+         reference: {} at {} rays, two-sided. Builds: {}obvhs {:.2} s.\n",
+        r.name,
+        th(r.object_triangles as f64),
+        th(r.ground_triangles as f64),
+        th(c.iter().sum::<usize>() as f64),
+        c[0],
+        c[1],
+        c[2],
+        c[3],
+        r.reference_by,
+        o.reference,
+        r.embree_build.map_or(String::new(), |b| format!("Embree {b:.2} s, ")),
+        r.obvhs_build
+    );
+    let _ = writeln!(s, "| tracer | rays | RMSE | bias | receivers/s |\n|---|---:|---:|---:|---:|");
+    for (who, rows) in [("Embree", &r.embree), ("obvhs", &r.obvhs)] {
+        for t in rows.iter() {
+            let _ = writeln!(
+                s,
+                "| {who} | {} | {:.4} | {:+.4} | {} |",
+                t.rays,
+                t.errors.rmse,
+                t.errors.bias,
+                th(t.rate)
+            );
+        }
+    }
+    if r.embree.is_empty() {
+        let _ = writeln!(s, "\nNo Embree rows: {}.", embree::HOW_TO_GET);
+    }
+    let _ = writeln!(
+        s,
+        "\n| radii | sides | RMSE | bias | ground | contact | near ground | rest | receivers/s | octree | × Embree | × obvhs |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+    );
+    for p in &r.points {
+        let cls = p
+            .classes
+            .iter()
+            .map(|e| format!("{:.4} ({:+.4})", e.rmse, e.bias))
+            .collect::<Vec<_>>();
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.4} | {:+.4} | {} | {} | {} | {} | {} | {:.2} s | {} | {} |",
+            p.radii.name(),
+            p.sides.name(),
+            p.errors.rmse,
+            p.errors.bias,
+            cls[0],
+            cls[1],
+            cls[2],
+            cls[3],
+            th(p.rate),
+            p.build,
+            ratio_text(p.vs_embree),
+            ratio_text(p.vs_obvhs)
+        );
+    }
+    s
+}
