@@ -291,8 +291,11 @@ pub(crate) struct DiskView<L> {
 }
 
 /// The disk's distance (`nd = m·v`), and whether it counts: it is not a neighbour on the
-/// receiver's own surface curving away, seen from behind ([`NEIGHBOUR_COS`]), and (when
-/// `limited`) it reaches within `maxdist`.
+/// receiver's own surface curving away seen from behind (overlapping the receiver's disk and
+/// tilted by less than [`NEIGHBOUR_COS`], or with its centre below the tangent plane: on a
+/// convex surface a disk's plane lies above the surface, so a neighbour's disk reaches over the
+/// receiver's tangent plane however far it is, and only its back shows), and (when `limited`)
+/// it reaches within `maxdist`.
 #[inline(always)]
 pub(crate) fn disk_view<L: Lane>(
     ql: &QueryLanes<L>,
@@ -310,17 +313,12 @@ pub(crate) fn disk_view<L: Lane>(
         nd.gt(zero) & pl.nn.gt(L::splat(NEIGHBOUR_COS)) & d2.lt(lim * lim) & nd.le(d * pl.sin + ql.plane_eps);
     // Seen from behind with its centre below the tangent plane: a neighbour on a surface
     // curving away whose disk reaches over the plane (not an occluder, whatever its size).
-    let behind_below = nd.gt(zero) & pl.h.lt(if behind_rule() { zero } else { L::splat(-1e30) });
+    let behind_below = nd.gt(zero) & pl.h.lt(zero);
     let mut keep = !(away | behind_below);
     if limited {
         keep = keep & !(d - r).gt(ql.maxdist);
     }
     (DiskView { d2, d }, keep)
-}
-
-fn behind_rule() -> bool {
-    static S: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *S.get_or_init(|| std::env::var("UMBRA_NO_BEHIND").is_err())
 }
 
 /// The disk's solid angle `A·|m·ω|/d²` (`nd = m·v`).

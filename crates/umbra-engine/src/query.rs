@@ -87,10 +87,21 @@ impl Octree {
         // The same jitter as the ray-traced reference (a PCG stream seeded by `seed`).
         let p = r.position + s.bias * n + samplebase_offset(n, r.radius, s.samplebase, r.seed);
         let sides = match s.hitsides {
-            HitSides::Front => LobeSides { front: 1.0, back: 0.0, larger: 0.0 },
-            HitSides::Back => LobeSides { front: 0.0, back: 1.0, larger: 0.0 },
-            HitSides::Both if std::env::var("UMBRA_BOTH_SUM").is_ok() => LobeSides { front: 1.0, back: 1.0, larger: 0.0 },
-            HitSides::Both => LobeSides { front: 0.0, back: 0.0, larger: 1.0 },
+            HitSides::Front => LobeSides {
+                front: 1.0,
+                back: 0.0,
+                larger: 0.0,
+            },
+            HitSides::Back => LobeSides {
+                front: 0.0,
+                back: 1.0,
+                larger: 0.0,
+            },
+            HitSides::Both => LobeSides {
+                front: 0.0,
+                back: 0.0,
+                larger: 1.0,
+            },
         };
         let eps = EPS_REL * p.abs().max_element().max(MIN_MAGNITUDE);
         Query {

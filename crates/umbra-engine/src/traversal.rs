@@ -64,28 +64,19 @@ pub const CLUSTER_FOOTPRINT: f32 = 0.75;
 /// example with `RMSE=4096`).
 pub const DISK_FOOTPRINT: f32 = 0.5;
 
-/// Near disks are rasterised exactly at a radius of at least `NEAR_RADIUS_SCALE · √(A/π)`
-/// (`A` the disk's area): a surface's disks must cover it seen from close by, whatever radius
-/// convention made them.
-pub fn near_radius_scale() -> f32 {
-    static S: std::sync::OnceLock<f32> = std::sync::OnceLock::new();
-    *S.get_or_init(|| {
-        std::env::var("UMBRA_NEAR_SCALE")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(std::f32::consts::SQRT_2)
-    })
-}
+/// Near disks are rasterised exactly as disks of radius `NEAR_RADIUS_SCALE · √(A/π)` (`A` the
+/// disk's area), whatever radius the cloud gives them, and combined by union: the area is the
+/// measure of the surface, the radius a convention of whoever wrote the cloud (area-equivalent
+/// disks leave gaps of 10–20 % between them, disks covering a triangle overlap by 2–5 times
+/// and reach beyond its edges). Seen from close by, the disks of a surface must cover it, as
+/// the surface does; √2 closes the gaps of area-equivalent disks on irregular meshes (Aqsis's
+/// point-based occlusion enlarges its near disks by the same factor, for the same reason).
+pub const NEAR_RADIUS_SCALE: f32 = std::f32::consts::SQRT_2;
 
-/// The radius at which `dk` is rasterised exactly (see [`near_radius_scale`]).
+/// The radius at which `dk` is rasterised exactly (see [`NEAR_RADIUS_SCALE`]).
 #[inline(always)]
 pub(crate) fn exact_radius(dk: &LeafDisk) -> f32 {
-    let r = near_radius_scale() * (dk.area * std::f32::consts::FRAC_1_PI).sqrt();
-    if std::env::var("UMBRA_NEAR_MAX").is_ok() {
-        dk.radius.max(r)
-    } else {
-        r
-    }
+    NEAR_RADIUS_SCALE * (dk.area * std::f32::consts::FRAC_1_PI).sqrt()
 }
 
 /// A facing disk in the receiver's plane whose centre lies within this fraction of its radius
