@@ -167,6 +167,7 @@ mod imp {
                 radius: 0.0,
                 skip: Receiver::NO_SKIP,
                 seed: 3,
+                flipped: false,
             };
             let s = OcclusionSettings::default();
             let a = e.raytrace_occlusion(&r, &s, 4096).occlusion;

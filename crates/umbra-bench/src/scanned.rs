@@ -174,6 +174,7 @@ impl ScannedScene {
                 radius: area_radii[t],
                 skip: t as u32,
                 seed: k as u32,
+                flipped: false,
             });
             classes.push(class);
         }

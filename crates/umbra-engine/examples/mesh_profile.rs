@@ -53,6 +53,7 @@ fn main() {
             radius: cloud.radii[i],
             skip: i as u32,
             seed: i as u32,
+            flipped: false,
         })
         .collect();
     let step = (all.len() / nrec).max(1);

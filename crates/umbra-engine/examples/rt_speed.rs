@@ -90,6 +90,7 @@ fn main() {
                 radius: (a[i] / PI).sqrt(),
                 skip: i as u32,
                 seed: i as u32,
+                flipped: false,
             });
         }
     }

@@ -86,7 +86,6 @@ impl Octree {
         sinks: &mut [S],
     ) {
         let n = qs.len().min(LANES);
-        let q0 = &qs[0];
         // The distance tests run for every lane when any lane's maxdist may cut (they cut
         // nothing for the others).
         let limited = qs[..n].iter().any(|q| q.limited);
@@ -96,7 +95,11 @@ impl Octree {
             limited,
         };
         let ql = &pk.ql;
-        let contact = q0.contact;
+        // The lanes whose receivers take facing disks in their plane for contacts.
+        let contact = qs[..n]
+            .iter()
+            .enumerate()
+            .fold(0u32, |m, (l, q)| m | (u32::from(q.contact) << l));
         let nodes = &self.nodes[..];
         stack.clear();
         stack.push((0, (1u32 << n) - 1));
@@ -106,8 +109,8 @@ impl Octree {
             // Entirely below the tangent plane, unless it may hold disks in contact.
             let plane = node_plane(ql, node);
             let mut keep = plane.top.simd_gt(ql.eps).to_bitmask();
-            if contact && keep & mask != mask {
-                keep |= node_lying(ql, node, plane.top).to_bitmask();
+            if contact != 0 && keep & mask != mask {
+                keep |= node_lying(ql, node, plane.top).to_bitmask() & contact;
             }
             let mut active = mask & keep;
             if active == 0 {

@@ -57,7 +57,8 @@ pub(crate) struct Query {
     /// Disks parallel to the receiver whose plane is within this of it are its own surface;
     /// facing ones are in contact (the ray tracer's rules).
     pub(crate) plane_eps: f32,
-    /// Whether a facing disk in contact counts (its front faces the receiver).
+    /// Whether a facing disk in contact counts (its front faces the receiver, and the receiver
+    /// is not a surface seen from its back, whose own disks face it in its plane).
     pub(crate) contact: bool,
 }
 
@@ -124,7 +125,7 @@ impl Octree {
             skip: self.slot_of(r.skip).map_or(usize::MAX, |x| x as usize),
             radius: r.radius.max(0.0),
             plane_eps: eps + COPLANAR_RADIUS_FRACTION * r.radius.max(0.0),
-            contact: s.hitsides.accepts(-1.0),
+            contact: s.hitsides.accepts(-1.0) && !r.flipped,
         }
     }
 }

@@ -150,6 +150,7 @@ mod tests {
             radius: 0.01,
             skip: Receiver::NO_SKIP,
             seed: 7,
+            flipped: false,
         }
     }
 

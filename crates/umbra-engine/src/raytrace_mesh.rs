@@ -235,6 +235,7 @@ mod tests {
             radius: 0.01,
             skip: u32::MAX,
             seed,
+            flipped: false,
         }
     }
 

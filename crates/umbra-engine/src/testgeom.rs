@@ -64,6 +64,7 @@ impl Geometry {
                 radius: self.disks().radius(i),
                 skip: i as u32,
                 seed: i as u32,
+                flipped: false,
             })
             .collect()
     }

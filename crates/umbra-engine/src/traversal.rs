@@ -534,6 +534,7 @@ mod tests {
             radius: 1e-3 * k,
             skip: Receiver::NO_SKIP,
             seed: 7,
+            flipped: false,
         };
         let want = |d: f32| {
             let rho2 = (d * d - 1.0).clamp(0.0, 1.0);

@@ -105,6 +105,10 @@ pub struct Receiver {
     pub skip: u32,
     /// Seed for deterministic per-receiver jitter (usually the point index).
     pub seed: u32,
+    /// Whether `normal` is the surface's normal turned round (a two-sided surface seen from
+    /// its back, shaded with RSL's `faceforward`): the receiver's own disks then face away from
+    /// `normal`, and no disk in its plane is taken for a surface in contact with it.
+    pub flipped: bool,
 }
 
 impl Receiver {

@@ -20,6 +20,7 @@ fn receiver(p: Vec3, n: Vec3) -> Receiver {
         radius: 0.0,
         skip: Receiver::NO_SKIP,
         seed: 3,
+        flipped: false,
     }
 }
 

@@ -34,6 +34,7 @@ fn env_at(t: &Octree, rad: &RadiosityTree, env: &EnvironmentMap, n: Vec3, clamp:
         radius: 0.01,
         skip: Receiver::NO_SKIP,
         seed: 0,
+        flipped: false,
     };
     t.bleeding(&r, &s, rad, Some(env), &mut Scratch::new(&s))
 }

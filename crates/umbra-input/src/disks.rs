@@ -122,6 +122,7 @@ pub fn receivers(cloud: &PointCloud, what: &str, skip_self: bool) -> Result<Vec<
                 radius: cloud.radii[i],
                 skip: if skip_self { i as u32 } else { Receiver::NO_SKIP },
                 seed: i as u32,
+                flipped: false,
             })
         })
         .collect()

@@ -302,6 +302,7 @@ impl Frame<'_> {
             radius: v.radius,
             skip: Receiver::NO_SKIP,
             seed: pt.seed,
+            flipped: ns.dot(nn) < 0.0,
         };
         let mut out = Shaded {
             oi: os,

@@ -55,6 +55,7 @@ fn receiver(p: Vec3, n: Vec3, seed: u32) -> Receiver {
         radius: 0.01,
         skip: Receiver::NO_SKIP,
         seed,
+        flipped: false,
     }
 }
 
@@ -181,6 +182,7 @@ fn flat_plane_of_disks_does_not_occlude_itself() {
                 radius: 0.04,
                 skip: i as u32,
                 seed: k,
+                flipped: false,
             };
             let between = Receiver {
                 position: c + t * (0.013 * k as f32 - 0.2) + b * (0.021 * k as f32 - 0.2),
@@ -217,6 +219,7 @@ fn plane_with_quantised_normals_does_not_occlude_itself() {
             radius: 0.0375,
             skip: i as u32,
             seed: k,
+            flipped: false,
         };
         let o = bvh
             .raytrace_occlusion(&rc, &sides(HitSides::Both), 1024)
@@ -545,6 +548,7 @@ fn samplebase_and_bias_move_the_origin() {
         radius: 0.5,
         skip: Receiver::NO_SKIP,
         seed: 17,
+        flipped: false,
     };
     let s = OcclusionSettings {
         bias: 0.25,

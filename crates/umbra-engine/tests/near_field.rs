@@ -1,0 +1,166 @@
+//! The near field of point-based occlusion against closed forms: surfaces in contact, a point
+//! just above another surface, a surface seen from its back, and `-sides both` on a closed
+//! shell. The disks have the area-equivalent radius `√(A/π)` (no radius given), which leaves
+//! gaps between neighbours: the near field must not show them.
+
+use glam::Vec3;
+use umbra_engine::testgeom::{plane, rectangle, sphere, Geometry};
+use umbra_engine::{HitSides, OcclusionSettings, Octree, OctreeSettings, Receiver, Scratch};
+
+fn build(g: &Geometry) -> Octree {
+    Octree::build(&g.disks(), &OctreeSettings::default()).unwrap()
+}
+
+fn receiver(p: Vec3, n: Vec3, flipped: bool) -> Receiver {
+    Receiver {
+        position: p,
+        normal: n.normalize(),
+        radius: 0.0,
+        skip: Receiver::NO_SKIP,
+        seed: 3,
+        flipped,
+    }
+}
+
+/// clamp 1 at maxsolidangle 0.03, as the benchmarks measure.
+fn settings(sides: HitSides) -> OcclusionSettings {
+    OcclusionSettings {
+        clamp: true,
+        maxsolidangle: 0.03,
+        hitsides: sides,
+        ..Default::default()
+    }
+}
+
+fn occ(t: &Octree, r: &Receiver, s: &OcclusionSettings) -> f32 {
+    t.occlusion(r, s, &mut Scratch::new(s)).occlusion
+}
+
+/// Points of a `k × k` lattice over `[−a, a]²` at height `z`, off the disks' lattice.
+fn lattice(a: f32, k: usize, z: f32) -> Vec<Vec3> {
+    let mut v = Vec::new();
+    for j in 0..k {
+        for i in 0..k {
+            let f = |i: usize| -a + 2.0 * a * (i as f32 + 0.37) / k as f32;
+            v.push(Vec3::new(f(i), f(j), z));
+        }
+    }
+    v
+}
+
+#[test]
+fn a_flat_box_face_resting_on_a_plane_is_fully_occluded() {
+    // A 1 × 1 box face (disks facing −z) lying on a 4 × 4 ground (disks facing +z), both at
+    // z = 0, on lattices that do not line up: a receiver on either face, facing the other,
+    // sees the other surface over its whole hemisphere but a sliver at the horizon beyond the
+    // box's edge: occlusion 1 − O(h/R) ≥ 0.97 here.
+    let mut g = plane(0.0, 2.0, 80);
+    let face = rectangle(Vec3::new(0.51, -0.49, 0.0), Vec3::new(-1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), 23, 23);
+    assert!(face.normals[0].z < -0.99);
+    g.append(&face);
+    let t = build(&g);
+    for sides in [HitSides::Front, HitSides::Both] {
+        let s = settings(sides);
+        for p in lattice(0.3, 5, 0.0) {
+            let down = occ(&t, &receiver(p, -Vec3::Z, false), &s);
+            assert!(down >= 0.97, "{sides:?}: the box face at {p} gets {down}");
+            // The ground under the box: the box face rests on it, facing it.
+            let up = occ(&t, &receiver(p, Vec3::Z, false), &s);
+            assert!(up >= 0.97, "{sides:?}: the ground under the box at {p} gets {up}");
+        }
+    }
+}
+
+#[test]
+fn a_surface_seen_from_its_back_is_not_occluded_by_itself() {
+    // A render shades a two-sided surface seen from its back with its normal turned towards
+    // the camera: its own disks then face away from that normal, in its plane. They are its
+    // own surface, not a surface in contact: nothing occludes the receiver.
+    let t = build(&plane(0.0, 2.0, 60));
+    for sides in [HitSides::Front, HitSides::Both] {
+        let s = settings(sides);
+        for p in lattice(1.0, 4, 0.0) {
+            let o = occ(&t, &receiver(p, -Vec3::Z, true), &s);
+            assert!(o < 0.01, "{sides:?}: seen from its back at {p}: {o}");
+            // Without the flag the same disks are a surface resting on it.
+            let touching = occ(&t, &receiver(p, -Vec3::Z, false), &s);
+            assert!(touching > 0.97, "{sides:?}: {touching}");
+        }
+    }
+}
+
+/// The form factor from a point at height `h` on the wall `x = 0` (normal +x) to the ground
+/// rectangle `[0, X] × [−Y, Y]` at `z = 0`:
+/// `F = (1/π) ∫₀^X ∫_{−Y}^{Y} x·h / (x² + y² + h²)² dy dx`, the inner integral in closed form
+/// `2·(Y/(2a²(a² + Y²)) + atan(Y/a)/(2a³))` with `a² = x² + h²`, the outer by the trapezoidal
+/// rule on a grid geometric in `x + h`.
+fn wall_to_ground(h: f64, x_max: f64, y: f64) -> f64 {
+    let inner = |x: f64| {
+        let a2 = x * x + h * h;
+        let a = a2.sqrt();
+        x * h * (y / (a2 * (a2 + y * y)) + (y / a).atan() / (a2 * a))
+    };
+    let n = 20_000;
+    let (lo, hi) = (h.ln(), (x_max + h).ln());
+    let mut s = 0.0;
+    let mut prev = (0.0, inner(0.0));
+    for k in 1..=n {
+        let x = (lo + (hi - lo) * k as f64 / n as f64).exp() - h;
+        let f = inner(x);
+        s += 0.5 * (f + prev.1) * (x - prev.0);
+        prev = (x, f);
+    }
+    s / std::f64::consts::PI
+}
+
+#[test]
+fn a_point_on_a_wall_just_above_the_ground_gets_the_form_factor() {
+    // A wall x = 0 (disks facing +x) standing on a ground z = 0 (disks facing +z) in front of
+    // it; a receiver on the wall at height h, facing +x, sees the ground: from a tenth of a
+    // ground disk's radius up to many radii, where the nearest ground disks are seen edge-on
+    // and closer than their own radius.
+    let cell = 0.05f32;
+    let mut g = rectangle(Vec3::new(0.0, -3.0, 0.0), Vec3::new(3.0, 0.0, 0.0), Vec3::new(0.0, 6.0, 0.0), 60, 120);
+    let wall = rectangle(Vec3::new(0.0, -3.0, 0.0), Vec3::new(0.0, 6.0, 0.0), Vec3::new(0.0, 0.0, 3.0), 120, 60);
+    assert!(wall.normals[0].x > 0.99);
+    g.append(&wall);
+    let t = build(&g);
+    let r = cell / std::f32::consts::PI.sqrt();
+    for sides in [HitSides::Front, HitSides::Both] {
+        let s = settings(sides);
+        for k in [0.1f32, 0.3, 1.0, 2.0, 5.0, 10.0] {
+            let h = k * r;
+            let want = wall_to_ground(h as f64, 3.0, 3.0) as f32;
+            // Along the wall, between its disks' rows and columns.
+            let got = [0.013f32, 0.021, 0.037]
+                .map(|y| occ(&t, &receiver(Vec3::new(0.0, y, h), Vec3::X, false), &s));
+            let mean = got.iter().sum::<f32>() / 3.0;
+            assert!(
+                (mean - want).abs() < 0.02,
+                "{sides:?}: h = {k}·r: {got:?} against {want}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_closed_sphere_occludes_the_ground_alike_with_front_and_both() {
+    // A unit sphere resting on the ground: from a ground point at distance ρ from the contact
+    // point, the sphere lies wholly above the horizon and occludes (R/d)²·cos θ = R³/d³ with
+    // d² = ρ² + R². Seen with `-sides both`, its far side (which faces away) hides behind its
+    // near side: the same occlusion as `front`. (Summing both sides, as the lobes of a cluster
+    // did, gave 43 % too much at ρ = 1.2; each side's cluster approximation now errs by under
+    // 0.01, and the two by under 0.01 from each other.)
+    let mut g = sphere(Vec3::Z, 1.0, 6000, false);
+    g.append(&plane(0.0, 4.0, 120));
+    let t = build(&g);
+    for rho in [1.2f32, 1.6, 2.2, 3.0] {
+        let p = Vec3::new(rho * 0.6, rho * 0.8, 0.0);
+        let want = (1.0 + rho * rho).powf(-1.5);
+        let front = occ(&t, &receiver(p, Vec3::Z, false), &settings(HitSides::Front));
+        let both = occ(&t, &receiver(p, Vec3::Z, false), &settings(HitSides::Both));
+        assert!((front - want).abs() < 0.01, "front at ρ = {rho}: {front} against {want}");
+        assert!((both - want).abs() < 0.01, "both at ρ = {rho}: {both} against {want}");
+        assert!((both - front).abs() < 0.01, "both at ρ = {rho}: {both}, front {front}");
+    }
+}
