@@ -316,6 +316,20 @@ impl PointCloud {
         true
     }
 
+    /// A new cloud of the points `range` (their channels and the header data too).
+    pub fn select(&self, range: std::ops::Range<usize>) -> PointCloud {
+        let f = self.floats_per_point;
+        PointCloud {
+            positions: self.positions[range.clone()].to_vec(),
+            normals: self.normals[range.clone()].to_vec(),
+            radii: self.radii[range.clone()].to_vec(),
+            channels: self.channels.clone(),
+            floats_per_point: f,
+            data: self.data[range.start * f..range.end * f].to_vec(),
+            meta: self.meta.clone(),
+        }
+    }
+
     /// Axis-aligned bounds of the positions: (min, max). Zero for an empty cloud.
     pub fn bounds(&self) -> ([f32; 3], [f32; 3]) {
         if self.is_empty() {

@@ -85,7 +85,9 @@ fn read_i32(src: &mut Source, what: &str) -> Result<i32, PointCloudError> {
 
 /// The parsed header.
 struct Header {
+    version: i32,
     count: u64,
+    bounds: [f32; 6],
     cloud: PointCloud,
     /// Offset of the first point.
     data_start: u64,
@@ -114,7 +116,7 @@ fn read_header(src: &mut Source) -> Result<Header, PointCloudError> {
         return Err(src.err(Location::Byte(8), format!("invalid point count {n}")));
     }
     let count = n as u64;
-    let _bbox: [f32; 6] = read_f32s(src, "header (bounding box)")?;
+    let bounds: [f32; 6] = read_f32s(src, "header (bounding box)")?;
     let mut meta = PtcMeta::default();
     if version >= 1 {
         meta.v1_header = read_f32s(src, "header (version 1 fields)")?;
@@ -176,10 +178,72 @@ fn read_header(src: &mut Source) -> Result<Header, PointCloudError> {
     let mut cloud = PointCloud::with_channels(specs);
     cloud.meta = meta;
     Ok(Header {
+        version,
         count,
+        bounds,
         cloud,
         data_start: src.pos,
     })
+}
+
+/// Where things are in a plain `.ptc` file, from its header alone (no point is read).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PtcLayout {
+    /// The file's version (0, 1 or 2).
+    pub version: i32,
+    /// The header's point count.
+    pub count: u64,
+    /// The header's bounding box: min x, y, z, max x, y, z.
+    pub bounds: [f32; 6],
+    /// The channels (an empty cloud with them and the header's [`PtcMeta`]).
+    pub cloud: PointCloud,
+    /// Offset of the first point (the header's length).
+    pub data_start: u64,
+    /// Bytes per point.
+    pub record_bytes: u64,
+    /// The file's length.
+    pub file_bytes: u64,
+}
+
+impl PtcLayout {
+    /// Offset just after the last point (where bytes that readers ignore may follow).
+    pub fn data_end(&self) -> u64 {
+        self.data_start + self.count * self.record_bytes
+    }
+}
+
+/// Reads the header of a plain (not gzip) `.ptc` file and checks that the file holds all the
+/// points it promises.
+pub fn read_ptc_layout(path: impl AsRef<Path>) -> Result<PtcLayout, PointCloudError> {
+    let mut src = Source::open(path.as_ref())?;
+    let Some(file_bytes) = src.len.filter(|_| src.gzip.is_none()) else {
+        return Err(src.err(
+            Location::File,
+            "a gzip-compressed file where a plain .ptc file is needed",
+        ));
+    };
+    let h = read_header(&mut src)?;
+    let record_bytes = (FIXED_POINT_BYTES + 4 * h.cloud.floats_per_point()) as u64;
+    let layout = PtcLayout {
+        version: h.version,
+        count: h.count,
+        bounds: h.bounds,
+        cloud: h.cloud,
+        data_start: h.data_start,
+        record_bytes,
+        file_bytes,
+    };
+    if layout.data_end() > file_bytes {
+        return Err(src.err(
+            Location::Byte(8),
+            format!(
+                "truncated: header promises {} points ({} bytes after the header) but the file has {file_bytes} bytes",
+                layout.count,
+                layout.count * record_bytes
+            ),
+        ));
+    }
+    Ok(layout)
 }
 
 fn read_ptc_source(src: &mut Source, opts: &ReadOptions) -> Result<(PointCloud, ReadStats), PointCloudError> {
@@ -187,6 +251,7 @@ fn read_ptc_source(src: &mut Source, opts: &ReadOptions) -> Result<(PointCloud, 
         count,
         mut cloud,
         data_start,
+        ..
     } = read_header(src)?;
     let fpp = cloud.floats_per_point();
     let rs = FIXED_POINT_BYTES + 4 * fpp;

@@ -6,7 +6,7 @@
 //! `_environmentdir`, with an environment map `_environmentcolor`.
 
 use super::ptfilter_args::PtfilterArgs;
-use super::ptfilter_io::{positions, set_occlusion, set_vec3, Done, Positions};
+use super::ptfilter_io::{positions, set_occlusion, set_vec3, write_output, Done, Positions};
 use crate::progress;
 use anyhow::Result;
 use glam::Vec3;
@@ -91,6 +91,7 @@ pub fn run(a: &PtfilterArgs) -> Result<()> {
     let Positions {
         cloud: mut positions,
         receivers: recv,
+        shard,
     } = positions(a, sources, src_name)?;
 
     let label = match method {
@@ -121,7 +122,7 @@ pub fn run(a: &PtfilterArgs) -> Result<()> {
             res.iter().map(|r| r.envcolor),
         );
     }
-    umbra_pointcloud::write_cloud(&a.output, &positions)?;
+    write_output(a, &positions, &shard)?;
     Done {
         what: "colour bleeding",
         receivers: recv.len(),

@@ -4,7 +4,7 @@
 //! `-filter colorbleeding` is [`super::colorbleeding`].
 
 use super::ptfilter_args::{self, Filter, PtfilterArgs};
-use super::ptfilter_io::{positions, set_occlusion, Done, Positions};
+use super::ptfilter_io::{positions, set_occlusion, write_output, Done, Positions};
 use crate::progress;
 use anyhow::{Context, Result};
 use clap::{ArgMatches, Command};
@@ -36,6 +36,7 @@ fn filter(a: &PtfilterArgs) -> Result<()> {
     let Positions {
         cloud: mut positions,
         receivers: recv,
+        shard,
     } = positions(a, sources, src_name)?;
     let t_read = t0.elapsed();
 
@@ -70,7 +71,7 @@ fn filter(a: &PtfilterArgs) -> Result<()> {
         .envdirs
         .then(|| results.iter().map(|r| r.envdir).collect());
     set_occlusion(&mut positions, &occlusion, envdirs);
-    umbra_pointcloud::write_cloud(&a.output, &positions)?;
+    write_output(a, &positions, &shard)?;
     Done {
         what: "occlusion",
         receivers: recv.len(),

@@ -16,6 +16,7 @@ use crate::settings_args::{settings, with_settings};
 use anyhow::{anyhow, bail, Result};
 use clap::{Arg, ArgAction, ArgMatches, Command};
 use umbra_engine::OcclusionSettings;
+use umbra_pointcloud::ShardSpec;
 
 pub use umbra_input::Query as Filter;
 
@@ -36,6 +37,8 @@ pub struct PtfilterArgs {
     pub progress: bool,
     /// `-raytrace n`: the exact reference with n rays per receiver instead of the point-based method.
     pub raytrace: Option<u32>,
+    /// `-shard k/n`: only slice k of n of the receivers, written as a shard for `ptmerge`.
+    pub shard: Option<ShardSpec>,
 }
 
 impl Default for PtfilterArgs {
@@ -52,7 +55,36 @@ impl Default for PtfilterArgs {
             threads: 0,
             progress: true,
             raytrace: None,
+            shard: None,
         }
+    }
+}
+
+impl PtfilterArgs {
+    /// Every setting that changes the output, by name, as text: what a shard records so that
+    /// `ptmerge` joins only shards of one computation (`-threads` and `-progress` change nothing).
+    pub fn output_settings(&self) -> Vec<(String, String)> {
+        let mut out = vec![
+            (
+                "program".to_string(),
+                format!("umbra {}", env!("CARGO_PKG_VERSION")),
+            ),
+            ("filter".to_string(), self.filter.name().to_string()),
+        ];
+        for s in OcclusionSettings::SETTINGS {
+            let v = self.settings.value_text(s.name).unwrap_or_default();
+            out.push((s.name.to_string(), v));
+        }
+        out.push(("bounces".to_string(), self.bounces.to_string()));
+        let rays = self.raytrace.map_or("0".to_string(), |r| r.to_string());
+        out.push(("raytrace".to_string(), rays));
+        let positions = if self.positions.is_empty() || self.positions == self.sources {
+            "sources"
+        } else {
+            "files"
+        };
+        out.push(("positions".to_string(), positions.to_string()));
+        out
     }
 }
 
@@ -103,6 +135,11 @@ pub fn command() -> Command {
             "raytrace",
             "n",
             "exact reference: n stratified cosine-weighted rays per receiver",
+        ))
+        .arg(opt(
+            "shard",
+            "k/n",
+            "only slice k (from 0) of n of the receivers, written as a shard that `umbra ptmerge` joins",
         ))
 }
 
@@ -168,6 +205,12 @@ pub fn from_matches(m: &ArgMatches) -> Result<PtfilterArgs> {
     if sources.is_empty() {
         bail!("missing source files");
     }
+    let shard = text(m, "shard")
+        .map(|v| ShardSpec::parse(v).map_err(|e| anyhow!("option -shard: {e}")))
+        .transpose()?;
+    if shard.is_some() {
+        umbra_pointcloud::shard::check_shard_name(&output)?;
+    }
     let owned = |v: Vec<&str>| v.into_iter().map(String::from).collect();
     Ok(PtfilterArgs {
         filter,
@@ -180,6 +223,7 @@ pub fn from_matches(m: &ArgMatches) -> Result<PtfilterArgs> {
         threads: number(m, "threads")?.unwrap_or(d.threads),
         progress: flag(m, "progress")?.unwrap_or(d.progress),
         raytrace,
+        shard,
     })
 }
 

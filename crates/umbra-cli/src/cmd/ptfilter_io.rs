@@ -1,16 +1,21 @@
 //! What both `ptfilter` filters read and write: the receivers (the `-positions` files or the
-//! sources themselves), the channels added to the output cloud, and the line printed at the end.
+//! sources themselves; with `-shard k/n` only slice k of n of them, in their order), the
+//! channels added to the output cloud, the output (a whole cloud, or a shard with its
+//! provenance for `ptmerge`), and the line printed at the end.
 
 use super::ptfilter_args::PtfilterArgs;
 use anyhow::Result;
 use glam::Vec3;
 use umbra_engine::Receiver;
-use umbra_pointcloud::{ChannelType, PointCloud};
+use umbra_pointcloud::{ChannelType, InputFile, PointCloud, Provenance};
 
-/// The receivers and the cloud they come from (which the output cloud adds channels to).
+/// The receivers and the cloud they come from (which the output cloud adds channels to); with
+/// `-shard k/n` only the slice's.
 pub struct Positions {
     pub cloud: PointCloud,
     pub receivers: Vec<Receiver>,
+    /// With `-shard`: what the shard is made from (its slice of how many receivers).
+    pub shard: Option<Provenance>,
 }
 
 /// The receivers: the `-positions` files, or the sources themselves (each receiver then
@@ -26,7 +31,45 @@ pub fn positions(a: &PtfilterArgs, sources: PointCloud, src_name: String) -> Res
         )
     };
     let receivers = umbra_input::receivers(&cloud, &name, same)?;
-    Ok(Positions { cloud, receivers })
+    let Some(spec) = a.shard else {
+        return Ok(Positions {
+            cloud,
+            receivers,
+            shard: None,
+        });
+    };
+    let mut inputs = Vec::new();
+    for s in &a.sources {
+        inputs.push(InputFile::of("source", s)?);
+    }
+    for p in a.positions.iter().filter(|_| !same) {
+        inputs.push(InputFile::of("positions", p)?);
+    }
+    if let Some(e) = &a.environmentmap {
+        inputs.push(InputFile::of("environmentmap", e)?);
+    }
+    let shard = Provenance {
+        shard: spec,
+        total: receivers.len() as u64,
+        inputs,
+        settings: a.output_settings(),
+    };
+    let r = shard.range();
+    let r = r.start as usize..r.end as usize;
+    Ok(Positions {
+        cloud: cloud.select(r.clone()),
+        receivers: receivers[r].to_vec(),
+        shard: Some(shard),
+    })
+}
+
+/// Writes the output: the whole cloud, or the shard with its record.
+pub fn write_output(a: &PtfilterArgs, cloud: &PointCloud, shard: &Option<Provenance>) -> Result<()> {
+    match shard {
+        None => umbra_pointcloud::write_cloud(&a.output, cloud)?,
+        Some(p) => umbra_pointcloud::write_shard(&a.output, cloud, p)?,
+    }
+    Ok(())
 }
 
 /// Adds `_occlusion` (one value per point), and `_environmentdir` when `envdirs` is given.
