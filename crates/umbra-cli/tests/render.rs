@@ -201,3 +201,51 @@ fn cornell_bake_then_colour_bleeding() {
     eprintln!("cornell colour bleeding: mean {mean:.3}, standard deviation {sd:.3}");
     assert!(mean > 0.02 && sd > 0.01, "mean {mean}, standard deviation {sd}");
 }
+
+#[test]
+fn frame_renders_only_the_frames_asked_for() {
+    // Three frames, each baking its own cloud: -frame picks them by FrameBegin number.
+    let dir = tempfile::tempdir().unwrap();
+    let frame = |n: i32| {
+        format!(
+            "FrameBegin {n}\nFormat 8 8 1\nWorldBegin\nSurface \"bake_areas\" \"filename\" \"f{n}.ptc\"\n\
+             Polygon \"P\" [-1 0 1 1 0 1 1 0 -1 -1 0 -1]\nWorldEnd\nFrameEnd\n"
+        )
+    };
+    std::fs::write(dir.path().join("three.rib"), [1, 2, 3].map(frame).concat()).unwrap();
+    let baked = |names: &[&str]| {
+        let have: Vec<bool> = ["f1.ptc", "f2.ptc", "f3.ptc"]
+            .iter()
+            .map(|f| dir.path().join(f).exists())
+            .collect();
+        let want: Vec<bool> = ["f1.ptc", "f2.ptc", "f3.ptc"]
+            .iter()
+            .map(|f| names.contains(f))
+            .collect();
+        assert_eq!(have, want);
+    };
+    let o = umbra(
+        &["render", "-progress", "0", "-frame", "2", "three.rib"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    baked(&["f2.ptc"]);
+    let o = umbra(
+        &["render", "-progress", "0", "-frame", "1,3", "three.rib"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    baked(&["f1.ptc", "f2.ptc", "f3.ptc"]);
+    let o = umbra(
+        &["render", "-progress", "0", "-frame", "4-9", "three.rib"],
+        dir.path(),
+    );
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        e.contains("three.rib: no frame 4-9 (it has frames 1, 2, 3)"),
+        "{e}"
+    );
+    let o = umbra(&["render", "-frame", "2-1", "three.rib"], dir.path());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("-frame"));
+}

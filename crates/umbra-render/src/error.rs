@@ -22,6 +22,9 @@ pub enum RenderError {
     /// A shader cannot run (its point cloud is missing, or it is not available yet).
     #[error("{0}")]
     Shader(String),
+    /// The frames asked for are not in the file.
+    #[error("{0}")]
+    Frames(String),
     /// A resource limit was exceeded.
     #[error("{0}")]
     Limit(String),

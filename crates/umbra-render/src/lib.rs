@@ -33,6 +33,7 @@ pub mod diagnostics;
 pub mod dice;
 pub mod display;
 pub mod error;
+pub mod frames;
 pub mod gather;
 pub mod geometry;
 pub mod hash;
@@ -48,6 +49,7 @@ pub mod state;
 pub mod trace;
 
 pub use error::RenderError;
+pub use frames::FrameSet;
 pub use render::{render_file, render_scene, BakeOutput, FrameReport, RenderReport, RenderSettings};
 pub use scene::Scene;
 pub use state::SceneBuilder;

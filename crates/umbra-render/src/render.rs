@@ -30,6 +30,7 @@ use crate::beauty::{render_image, GridRef, ImageInputs, ImageReport};
 use crate::diagnostics::Diagnostics;
 use crate::dice::{DiceContext, Grid};
 use crate::error::RenderError;
+use crate::frames::FrameSet;
 use crate::geometry::Piece;
 use crate::inputs::{load_point_inputs, load_textures, Textures};
 use crate::lights::LightInst;
@@ -59,6 +60,8 @@ pub struct RenderSettings {
     pub resolution: Option<(u32, u32)>,
     /// Progress reports.
     pub progress: Option<Progress>,
+    /// Only the frames whose `FrameBegin` numbers are in the set (`None`: every frame).
+    pub frames: Option<FrameSet>,
 }
 
 impl std::fmt::Debug for RenderSettings {
@@ -68,6 +71,7 @@ impl std::fmt::Debug for RenderSettings {
             .field("max_micropolygons", &self.max_micropolygons)
             .field("resolution", &self.resolution)
             .field("progress", &self.progress.is_some())
+            .field("frames", &self.frames)
             .finish()
     }
 }
@@ -79,6 +83,7 @@ impl Default for RenderSettings {
             max_micropolygons: 100_000_000,
             resolution: None,
             progress: None,
+            frames: None,
         }
     }
 }
@@ -135,7 +140,29 @@ pub fn render_file(path: impl AsRef<Path>, settings: &RenderSettings) -> Result<
         frames: Vec::new(),
     };
     let mut diag = Diagnostics::default();
-    for scene in &scenes {
+    let chosen = |s: &&Scene| match (&settings.frames, s.frame) {
+        (None, _) => true,
+        (Some(set), Some(n)) => set.contains(n),
+        (Some(_), None) => false,
+    };
+    if let Some(set) = &settings.frames {
+        if !scenes.iter().any(|s| chosen(&s)) {
+            let have: Vec<String> = scenes
+                .iter()
+                .filter_map(|s| s.frame)
+                .map(|n| n.to_string())
+                .collect();
+            let have = match have.is_empty() {
+                true => "no FrameBegin".to_string(),
+                false => format!("frames {}", have.join(", ")),
+            };
+            return Err(RenderError::Frames(format!(
+                "{}: no frame {set} (it has {have})",
+                path.as_ref().display()
+            )));
+        }
+    }
+    for scene in scenes.iter().filter(chosen) {
         let fr = render_scene(scene, settings, &mut diag)?;
         report.frames.push(fr);
     }

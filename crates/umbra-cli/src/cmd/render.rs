@@ -5,12 +5,14 @@
 //! diagnostics are printed as `file:line:col: error|warning: message`; any parse error makes
 //! the exit status 1 (after the frames have run, as RenderMan carries on past a bad request).
 //! Each frame's time is printed. A progress bar shows on a terminal unless `-progress 0`.
+//! `-frame 3`, `-frame 1-10` or `-frame 1-3,7` renders only those `FrameBegin` numbers (one
+//! frame per task of a job array on a farm).
 
 use std::sync::{Arc, Mutex};
 
 use anyhow::{bail, Result};
 use clap::{Arg, ArgMatches, Command};
-use umbra_render::{render_file, RenderSettings};
+use umbra_render::{render_file, FrameSet, RenderSettings};
 
 use crate::args::{self, flag, numbers, opt, texts};
 use crate::progress;
@@ -18,7 +20,7 @@ use crate::progress;
 pub fn command() -> Command {
     args::command(
         "render",
-        "umbra render [-progress 0|1] [-res WIDTH HEIGHT] FILE.rib...",
+        "umbra render [-progress 0|1] [-res WIDTH HEIGHT] [-frame N|A-B,...] FILE.rib...",
         "render RIB frames (bake passes and images)",
     )
     .arg(opt("progress", "0|1", "progress bar on a terminal (default 1)"))
@@ -29,6 +31,11 @@ pub fn command() -> Command {
             .value_names(["WIDTH", "HEIGHT"])
             .help("image resolution instead of the RIB's Format"),
     )
+    .arg(opt(
+        "frame",
+        "N|A-B,...",
+        "only the frames with these FrameBegin numbers (default: every frame)",
+    ))
     .arg(args::positional("files", "FILE.rib"))
 }
 
@@ -38,6 +45,9 @@ pub fn run(m: &ArgMatches) -> Result<()> {
         bail!("{}", args::usage_line(&command()));
     }
     let mut settings = RenderSettings::default();
+    if let Some(f) = args::text(m, "frame") {
+        settings.frames = Some(FrameSet::parse(f).map_err(|e| anyhow::anyhow!("option -frame: {e}"))?);
+    }
     let show_progress = flag(m, "progress")?.unwrap_or(true);
     if let Some(res) = numbers::<u32>(m, "res")? {
         let &[w, h] = res.as_slice() else {
