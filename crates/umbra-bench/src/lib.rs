@@ -23,6 +23,7 @@ pub mod options;
 pub mod plot;
 pub mod report;
 pub mod run;
+pub mod scale;
 pub mod scenes;
 pub mod stats;
 pub mod sweep;

@@ -4,7 +4,7 @@
 //! settings are never joined.
 //!
 //! Slice `k` of `n` (k from 0) of `total` points is the half-open range
-//! `[⌊total·k/n⌋, ⌊total·(k+1)/n⌋)` ([`slice`]): equal slices to within one point, in order,
+//! `[⌊total·k/n⌋, ⌊total·(k+1)/n⌋)` ([`slice()`]): equal slices to within one point, in order,
 //! covering every point once.
 //!
 //! A shard file is a plain version-0 `.ptc` file of its slice of points, followed after its

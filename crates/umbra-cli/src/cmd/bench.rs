@@ -6,6 +6,7 @@
 //!   on a ground plane, printed as the report's tables.
 //! - `umbra bench colorbleeding`: the same for colour bleeding on the seed's Cornell bake.
 //! - `umbra bench bake`: the bake pass end to end, points/s.
+//! - `umbra bench scale`: cost and memory for clouds of millions of disks (`bench_scale`).
 
 use crate::args::{self, list, number, numbers, opt, switch, text, texts};
 use crate::settings_args::{settings, with_settings};
@@ -239,6 +240,7 @@ pub fn command() -> Command {
         occlusion_command(),
         colorbleeding_command(),
         bake_command(),
+        super::bench_scale::command(),
     ];
     let synopsis: Vec<String> = subs.iter().flat_map(args::synopsis).collect();
     args::command(
@@ -254,6 +256,7 @@ pub fn run(m: &ArgMatches) -> Result<()> {
         Some(("report", m)) => report(m),
         Some(("occlusion", m)) => occlusion(m),
         Some(("bake", m)) => bake(m),
+        Some(("scale", m)) => super::bench_scale::run(m),
         Some(("colorbleeding", m)) => colorbleeding(m),
         _ => bail!("{}", args::usage_line(&command())),
     }

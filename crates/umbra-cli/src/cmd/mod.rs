@@ -2,6 +2,7 @@
 //! what clap matched.
 
 pub mod bench;
+pub mod bench_scale;
 pub mod colorbleeding;
 pub mod demo;
 pub mod ptconvert;
