@@ -5,7 +5,8 @@
 #
 # writes PREFIX.K.ptc (a shard, for ptmerge.sbatch). Re-running one failed task K is
 #   sbatch --array=K ptfilter-shard.sbatch N PREFIX (the same options)
-# The environment variable UMBRA names the umbra program (default: umbra on the PATH).
+# The environment variable UMBRA names the umbra program (default: umbra on the PATH). Each task
+# uses the CPUs Slurm gives it (SLURM_CPUS_PER_TASK: sbatch --cpus-per-task=8 for 8 threads).
 #SBATCH --job-name=ptfilter-shard
 #SBATCH --ntasks=1
 #SBATCH --cpus-per-task=1

@@ -42,7 +42,7 @@ fn every_command_prints_its_usage_for_help_and_dash_help() {
     usage(&umbra(&["-help"]), "commands:");
     usage(&umbra(&["help"]), "commands:");
     usage(&umbra(&["help", "bench", "report"]), "umbra bench report");
-    let commands: [(&[&str], &str); 11] = [
+    let commands: [(&[&str], &str); 13] = [
         (&["demo"], "umbra demo"),
         (&["render"], "-res WIDTH HEIGHT"),
         (&["ptfilter"], "-maxsolidangle m"),
@@ -54,6 +54,8 @@ fn every_command_prints_its_usage_for_help_and_dash_help() {
         (&["bench", "occlusion"], "-rasterresolution r"),
         (&["bench", "colorbleeding"], "-sides front|back|both"),
         (&["bench", "bake"], "-runs n"),
+        (&["bench", "scale"], "-sizes m,m,..."),
+        (&["ptmerge"], "umbra ptmerge SHARD... -output FILE.ptc"),
     ];
     for (cmd, what) in commands {
         for help in ["--help", "-help", "-h"] {
