@@ -145,6 +145,6 @@ mod tests {
         assert_eq!(c.positions[2], [1.0, 0.0, 0.0]);
         assert_eq!(c.positions[4], [0.0, 0.0, 1.0]);
         assert_eq!(c.positions[6], [1.0, 0.0, 1.0]);
-        assert_eq!(c.bounds(), ([0.0, 0.0, 0.0], [1.0, 2.0, 1.0]));
+        assert_eq!(c.bounds(), ([0.0, 0.0, 0.0], [2.0, 2.0, 2.0]));
     }
 }

@@ -61,7 +61,7 @@ fn a_job_array_of_shards_and_its_merge_give_the_single_run() {
     let o = Command::new(UMBRA)
         .arg("ptconvert")
         .arg(bunny)
-        .args(["-groundplane", "-spacing", "0.2", "bunny.ptc"])
+        .args(["-groundplane", "-spacing", "0.14", "bunny.ptc"])
         .current_dir(&dir)
         .output()
         .unwrap();
@@ -124,7 +124,12 @@ fn a_job_array_of_shards_and_its_merge_give_the_single_run() {
         "task 2 did not start"
     );
     std::thread::sleep(std::time::Duration::from_millis(300));
-    let o = c.run("scancel", &["--signal=KILL", &task]);
+    assert!(
+        !dir.join("part.2.ptc").exists(),
+        "task 2 ended before it could be killed"
+    );
+    // --full: the signal goes to the batch step, which is ptfilter itself (the script execs it).
+    let o = c.run("scancel", &["--full", "--signal=KILL", &task]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(c.wait_idle(90.0), "the other tasks did not finish");
     let state = c.state(&task);
