@@ -24,6 +24,7 @@ pub mod options;
 pub mod plot;
 pub mod report;
 pub mod run;
+pub mod scale;
 pub mod scanned;
 pub mod scanned_run;
 pub mod scenes;

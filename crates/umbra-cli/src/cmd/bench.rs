@@ -6,6 +6,9 @@
 //!   on a ground plane, printed as the report's tables.
 //! - `umbra bench colorbleeding`: the same for colour bleeding on the seed's Cornell bake.
 //! - `umbra bench bake`: the bake pass end to end, points/s.
+//! - `umbra bench scanned`: point-based occlusion on scanned meshes, one disk a triangle,
+//!   against Embree and umbra's triangle tracer (`bench_scanned`).
+//! - `umbra bench scale`: cost and memory for clouds of millions of disks (`bench_scale`).
 
 use crate::args::{self, list, number, numbers, opt, switch, text, texts};
 use crate::settings_args::{settings, with_settings};
@@ -240,6 +243,7 @@ pub fn command() -> Command {
         colorbleeding_command(),
         bake_command(),
         super::bench_scanned::command(),
+        super::bench_scale::command(),
     ];
     let synopsis: Vec<String> = subs.iter().flat_map(args::synopsis).collect();
     args::command(
@@ -255,6 +259,7 @@ pub fn run(m: &ArgMatches) -> Result<()> {
         Some(("report", m)) => report(m),
         Some(("occlusion", m)) => occlusion(m),
         Some(("bake", m)) => bake(m),
+        Some(("scale", m)) => super::bench_scale::run(m),
         Some(("colorbleeding", m)) => colorbleeding(m),
         Some(("scanned", m)) => super::bench_scanned::run(m),
         _ => bail!("{}", args::usage_line(&command())),

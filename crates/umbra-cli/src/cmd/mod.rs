@@ -2,6 +2,7 @@
 //! what clap matched.
 
 pub mod bench;
+pub mod bench_scale;
 pub mod bench_scanned;
 pub mod colorbleeding;
 pub mod demo;
@@ -10,6 +11,7 @@ pub mod ptfilter;
 pub mod ptfilter_args;
 pub mod ptfilter_io;
 pub mod ptinfo;
+pub mod ptmerge;
 pub mod render;
 
 use crate::args;
@@ -28,6 +30,7 @@ pub fn command() -> Command {
     .subcommand(ptinfo::command())
     .subcommand(ptconvert::command())
     .subcommand(ptfilter::command())
+    .subcommand(ptmerge::command())
     .subcommand(render::command())
     .subcommand(bench::command())
     .subcommand(
@@ -52,6 +55,7 @@ pub fn run(argv: &[String]) -> Result<()> {
         Some(("ptinfo", m)) => ptinfo::run(m),
         Some(("ptconvert", m)) => ptconvert::run(m),
         Some(("ptfilter", m)) => ptfilter::run(m),
+        Some(("ptmerge", m)) => ptmerge::run(m),
         Some(("render", m)) => render::run(m),
         Some(("help", m)) => {
             let mut at = &root;
