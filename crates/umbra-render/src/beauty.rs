@@ -4,9 +4,13 @@
 //! barycentric, Gouraud; `"constant"`: the mean of the micropolygon's four vertices, flat), and
 //! the samples are filtered into pixels and written by the displays ([`crate::display`]).
 //!
-//! Opacity: the nearest surface at a sample is taken as opaque for visibility (no compositing
-//! of what is behind a translucent surface); the sample's alpha is its mean `Oi`, and the
-//! colour is `Ci` (premultiplied, as the shaders compute it), so alpha is coverage × opacity.
+//! Opacity (RI spec 3.2 §4.1.2, `Ci` and `Oi` premultiplied as the shaders compute them): the
+//! layers of a sample, front to back and ending with its nearest opaque hit, are composited
+//! "over" per colour channel, `C += T·Ciₖ`, `T ·= (1 − Oiₖ)` from `T = 1`, stopping once `T`
+//! is below 1/4096 in every channel; the sample's alpha is `1 − mean(T)`. AOVs are composited
+//! the same way: `Ci` and `Oi` as premultiplied values, the others weighted by `mean(T·Oiₖ)`
+//! (so one opaque surface gives its value). Only the layers' vertices are shaded (a surface
+//! hidden by an opaque one is not). Depth is the nearest layer's.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -20,10 +24,10 @@ use umbra_image::Image;
 use crate::diagnostics::Diagnostics;
 use crate::dice::{DiceContext, Grid};
 use crate::display::{self, Source};
-use crate::geometry::Piece;
-use crate::hider::{self, Filter, Hit, RasterGrid, SampleLayout};
+use crate::geometry::{Interp, Piece};
+use crate::hider::{self, Filter, Hit, Hits, RasterGrid, SampleLayout};
 use crate::scene::{Options, Projection, Scene};
-use crate::shade::{self, Aov, ShadeEnv};
+use crate::shade::{self, Aov, AovKind, ShadeEnv};
 use crate::shaders::SurfaceShader;
 use crate::RenderError;
 
@@ -141,9 +145,22 @@ fn project(scene: &Scene, r: &GridRef) -> RasterGrid {
         verts,
         culled,
         bound: [0.0; 4],
+        translucent: may_be_translucent(attrs.opacity, r.piece.vars.os.as_ref()),
     };
     g.compute_bound();
     g
+}
+
+/// Whether a surface of opacity attribute `opacity` and `Os` variable `os` may be less than
+/// opaque somewhere (a bicubic `Os` only counts as opaque when all its control values are 1).
+fn may_be_translucent(opacity: Vec3, os: Option<&Interp>) -> bool {
+    let below = |v: &Vec3| v.min_element() < 1.0;
+    match os {
+        None => below(&opacity),
+        Some(Interp::Const(c)) => below(c),
+        Some(Interp::Bilinear(c)) => c.iter().any(below),
+        Some(Interp::Bicubic(c)) => c.iter().any(|v| *v != Vec3::ONE),
+    }
 }
 
 /// The AOVs the displays ask for (in first-use order), with warnings for unknown ones.
@@ -219,12 +236,17 @@ pub fn render_image(inp: &ImageInputs, diag: &mut Diagnostics) -> Result<ImageRe
 
     let t2 = Instant::now();
     let stride = shade::BASE + aovs.iter().map(|a| a.floats()).sum::<usize>();
+    let premultiplied: Vec<bool> = aovs
+        .iter()
+        .flat_map(|a| std::iter::repeat_n(matches!(a.kind, AovKind::Ci | AovKind::Oi), a.floats()))
+        .collect();
     let samples = SampleValues {
         grids: inp.grids,
         raster: &raster,
         values: &values,
         scene,
         stride,
+        premultiplied: &premultiplied,
     };
     let nch = 4 + (stride - shade::BASE);
     let svals = samples.all(&hits, nch);
@@ -301,9 +323,9 @@ fn project_grids(scene: &Scene, grids: &[GridRef], layout: &SampleLayout) -> Vec
 /// corners of every micropolygon hit (a superset of the triangle's three for smooth
 /// interpolation). Only those are shaded; the image is the same as shading the whole grid, as
 /// each vertex's shading depends only on itself.
-fn needed_vertices(grids: &[GridRef], hits: &[Hit]) -> Vec<Vec<bool>> {
+fn needed_vertices(grids: &[GridRef], hits: &Hits) -> Vec<Vec<bool>> {
     let mut needed: Vec<Vec<bool>> = vec![Vec::new(); grids.len()];
-    for h in hits.iter().filter(|h| h.is_hit()) {
+    for h in hits.all() {
         let gi = h.grid as usize;
         let (Some(m), Some(r)) = (needed.get_mut(gi), grids.get(gi)) else {
             continue;
@@ -439,75 +461,124 @@ struct SampleValues<'a> {
     scene: &'a Scene,
     /// Floats per shaded vertex.
     stride: usize,
+    /// Per AOV float: whether it is composited as a premultiplied value (`Ci`, `Oi`).
+    premultiplied: &'a [bool],
 }
+
+/// Transmittance below which a sample is opaque and the layers behind are not composited.
+const OPAQUE_T: f32 = 1.0 / 4096.0;
+
+/// Most floats per shaded vertex that samples interpolate.
+const MAX_STRIDE: usize = 64;
 
 impl SampleValues<'_> {
     /// The values of all samples: `nch` floats each (colour, alpha, AOVs), in parallel.
-    fn all(&self, hits: &[Hit], nch: usize) -> Vec<f32> {
-        let mut svals = vec![0.0f32; hits.len() * nch];
+    fn all(&self, hits: &Hits, nch: usize) -> Vec<f32> {
+        const CH: usize = 4096;
+        let mut svals = vec![0.0f32; hits.opaque.len() * nch];
         svals
-            .par_chunks_mut(nch * 4096)
-            .zip(hits.par_chunks(4096))
-            .for_each(|(out, hs)| {
-                for (o, h) in out.chunks_exact_mut(nch).zip(hs) {
-                    self.sample(h, o);
+            .par_chunks_mut(nch * CH)
+            .zip(hits.opaque.par_chunks(CH))
+            .enumerate()
+            .for_each(|(c, (out, hs))| {
+                let first = c * CH;
+                let mut layers = hits.layers_of(first..first + hs.len());
+                for (k, (o, h)) in out.chunks_exact_mut(nch).zip(hs).enumerate() {
+                    let n = layers.partition_point(|(s, _)| *s == first + k);
+                    self.composite(&layers[..n], h, o);
+                    layers = &layers[n..];
                 }
             });
         svals
     }
 
-    /// The value of one sample: colour, alpha and AOVs interpolated from the shaded vertices.
-    fn sample(&self, h: &Hit, out: &mut [f32]) {
-        let (grids, raster, values, scene, stride) =
-            (self.grids, self.raster, self.values, self.scene, self.stride);
+    /// The value of one sample: its translucent `layers` (front to back) and then its
+    /// `opaque` hit composited front to back (the module notes).
+    fn composite(&self, layers: &[(usize, Hit)], opaque: &Hit, out: &mut [f32]) {
         out.iter_mut().for_each(|v| *v = 0.0);
+        let mut t = Vec3::ONE;
+        let mut acc = [0.0f32; MAX_STRIDE];
+        let extra = (out.len() - 4).min(self.stride.min(MAX_STRIDE).saturating_sub(shade::BASE));
+        for h in layers.iter().map(|(_, h)| h).chain(std::iter::once(opaque)) {
+            if !self.interpolate(h, &mut acc) {
+                continue;
+            }
+            let (ci, oi) = (Vec3::from_slice(&acc[..3]), Vec3::from_slice(&acc[3..6]));
+            let c = t * ci;
+            out[0] += c.x;
+            out[1] += c.y;
+            out[2] += c.z;
+            let (tm, wo) = (t.element_sum() / 3.0, (t * oi).element_sum() / 3.0);
+            for k in 0..extra {
+                let w = if self.premultiplied.get(k).copied().unwrap_or(false) {
+                    tm
+                } else {
+                    wo
+                };
+                out[4 + k] += w * acc[shade::BASE + k];
+            }
+            t *= (Vec3::ONE - oi).max(Vec3::ZERO);
+            if t.max_element() < OPAQUE_T {
+                break;
+            }
+        }
+        out[3] = 1.0 - t.element_sum() / 3.0;
+    }
+
+    /// The shaded values at hit `h` (`BASE` + AOV floats in `acc`) interpolated from its
+    /// grid's vertices; false for no hit or an unshaded grid.
+    fn interpolate(&self, h: &Hit, acc: &mut [f32; MAX_STRIDE]) -> bool {
+        acc.iter_mut().for_each(|v| *v = 0.0);
         if !h.is_hit() {
-            return;
+            return false;
         }
         let gi = h.grid as usize;
-        let (Some(Some(vals)), Some(rg), Some(gr)) = (values.get(gi), raster.get(gi), grids.get(gi)) else {
-            return;
+        let (Some(Some(vals)), Some(rg), Some(gr)) =
+            (self.values.get(gi), self.raster.get(gi), self.grids.get(gi))
+        else {
+            return false;
         };
-        let smooth = scene.prims[gr.prim].attrs.smooth;
-        let mut acc = [0.0f32; 64];
-        let n = stride.min(64);
-        if smooth {
+        let stride = self.stride;
+        let n = stride.min(MAX_STRIDE);
+        let mut add = |v: usize, wt: f32| {
+            if let Some(s) = vals.get(v * stride..v * stride + n) {
+                for (a, x) in acc.iter_mut().zip(s) {
+                    *a += wt * x;
+                }
+            }
+        };
+        if self.scene.prims[gr.prim].attrs.smooth {
             let tv = rg.tri_vertices(h.tri);
             let w = [1.0 - h.b[0] - h.b[1], h.b[0], h.b[1]];
             for (v, wt) in tv.iter().zip(w) {
-                if let Some(s) = vals.get(v * stride..v * stride + n) {
-                    for (a, x) in acc.iter_mut().zip(s) {
-                        *a += wt * x;
-                    }
-                }
+                add(*v, wt);
             }
         } else {
             let mp = (h.tri / 2) as usize;
             let (i, j) = (mp % rg.nu.max(1), mp / rg.nu.max(1));
             let w = rg.nu + 1;
             for v in [j * w + i, j * w + i + 1, (j + 1) * w + i, (j + 1) * w + i + 1] {
-                if let Some(s) = vals.get(v * stride..v * stride + n) {
-                    for (a, x) in acc.iter_mut().zip(s) {
-                        *a += 0.25 * x;
-                    }
-                }
+                add(v, 0.25);
             }
         }
-        out[..3].copy_from_slice(&acc[..3]);
-        out[3] = (acc[3] + acc[4] + acc[5]) / 3.0;
-        let extra = (out.len() - 4).min(n.saturating_sub(shade::BASE));
-        out[4..4 + extra].copy_from_slice(&acc[shade::BASE..shade::BASE + extra]);
+        true
     }
 }
 
-/// The nearest depth among each pixel's own samples (0 where none hit).
-fn pixel_depth(layout: &SampleLayout, hits: &[Hit]) -> Vec<f32> {
+/// The nearest depth among each pixel's own samples, translucent layers included (0 where
+/// none hit).
+fn pixel_depth(layout: &SampleLayout, hits: &Hits) -> Vec<f32> {
     let (w, spp, m) = (layout.width(), layout.spp(), layout.margin);
     let mut out = vec![0.0f32; layout.xres * layout.yres];
     for y in 0..layout.yres {
         for x in 0..layout.xres {
             let k = ((y + m) * w + x + m) * spp;
-            let z = hits[k..k + spp].iter().map(|h| h.z).fold(f32::INFINITY, f32::min);
+            let front = hits.layers_of(k..k + spp).iter().map(|(_, h)| h.z);
+            let z = hits.opaque[k..k + spp]
+                .iter()
+                .map(|h| h.z)
+                .chain(front)
+                .fold(f32::INFINITY, f32::min);
             out[y * layout.xres + x] = if z.is_finite() { z } else { 0.0 };
         }
     }

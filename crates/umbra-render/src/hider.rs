@@ -9,9 +9,14 @@
 //! - **Visibility.** Each micropolygon (a quad of four projected grid vertices) is split into
 //!   two triangles; every sample inside one (edge functions, bounding box in raster space) gets
 //!   the depth interpolated linearly in raster space (exact enough for micropolygons of about a
-//!   pixel); the nearest hit within `Clipping` near/far wins, ties going to the first in
+//!   pixel); the nearest opaque hit within `Clipping` near/far wins, ties going to the first in
 //!   primitive order. A sample records the grid, the triangle and its barycentric weights, so
 //!   shading happens after visibility and only for the grids some sample sees.
+//! - **Translucency** (RI spec 3.2 §4.1.2 and the compositing of Porter and Duff 1984, "over").
+//!   Grids whose opacity may be below 1 (`Opacity` or an `Os` variable below 1) do not hide
+//!   what is behind them: every hit of such a grid in front of the sample's nearest opaque hit
+//!   is kept as a layer, the layers of a sample sorted front to back (ties in primitive order),
+//!   for [`crate::beauty`] to composite after shading.
 //! - **Reconstruction.** Each pixel is `Σ w(dx,dy)·v / Σ w(dx,dy)` over the samples within the
 //!   filter's extent around its centre (i + ½, j + ½), empty samples counting as 0 (so alpha is
 //!   the coverage). Filters: `gaussian` `exp(−2((2x/xw)² + (2y/yw)²))` (RI spec App. E),
@@ -160,6 +165,8 @@ pub struct RasterGrid {
     pub culled: Vec<bool>,
     /// Raster bound (xmin, ymin, xmax, ymax).
     pub bound: [f32; 4],
+    /// Whether the grid may be less than opaque somewhere (its hits do not hide others).
+    pub translucent: bool,
 }
 
 impl RasterGrid {
@@ -237,23 +244,52 @@ impl SampleLayout {
 /// Rows of sampled pixels per parallel band.
 const BAND: usize = 8;
 
-/// Finds the nearest hit at every sample: `width·height·spp` hits, row after row of sampled
-/// pixels, samples of a pixel together. `clip` is the camera-z range seen. `progress` is called
-/// with the number of bands done.
+/// What the samples see: the nearest opaque hit of each sample and the translucent hits in
+/// front of it.
+#[derive(Clone, Debug, Default)]
+pub struct Hits {
+    /// The nearest opaque hit per sample ([`Hit::NONE`] for none), `width·height·spp` of them,
+    /// row after row of sampled pixels, samples of a pixel together.
+    pub opaque: Vec<Hit>,
+    /// Translucent hits in front of their sample's opaque one: `(sample, hit)`, sorted by
+    /// sample, then front to back.
+    pub layers: Vec<(usize, Hit)>,
+}
+
+impl Hits {
+    /// The layers of samples `range` (a slice of [`Hits::layers`]).
+    pub fn layers_of(&self, range: std::ops::Range<usize>) -> &[(usize, Hit)] {
+        let a = self.layers.partition_point(|(s, _)| *s < range.start);
+        let b = self.layers.partition_point(|(s, _)| *s < range.end);
+        &self.layers[a..b]
+    }
+
+    /// Every hit, opaque and translucent.
+    pub fn all(&self) -> impl Iterator<Item = &Hit> {
+        self.opaque
+            .iter()
+            .chain(self.layers.iter().map(|(_, h)| h))
+            .filter(|h| h.is_hit())
+    }
+}
+
+/// Finds what every sample sees ([`Hits`]). `clip` is the camera-z range seen. `progress` is
+/// called with the number of bands done.
 pub fn hide(
     layout: &SampleLayout,
     grids: &[RasterGrid],
     clip: Clipping,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Vec<Hit> {
+) -> Hits {
     let (w, h, spp) = (layout.width(), layout.height(), layout.spp());
     let mut hits = vec![Hit::NONE; w * h * spp];
     let nbands = h.div_ceil(BAND);
     let done = std::sync::atomic::AtomicUsize::new(0);
     let m = layout.margin as f32;
-    hits.par_chunks_mut(BAND * w * spp)
+    let layers: Vec<Vec<(usize, Hit)>> = hits
+        .par_chunks_mut(BAND * w * spp)
         .enumerate()
-        .for_each(|(band, out)| {
+        .map(|(band, out)| {
             let y0 = band * BAND;
             let rows = out.len() / (w * spp);
             let (by0, by1) = (y0 as f32 - m, (y0 + rows) as f32 - m);
@@ -263,6 +299,7 @@ pub fn hide(
                     layout.position(pix % w, y0 + pix / w, s)
                 })
                 .collect();
+            let mut layers = Vec::new();
             for (gi, g) in grids.iter().enumerate() {
                 if g.bound[3] < by0 || g.bound[1] > by1 || g.bound[2] < -m || g.bound[0] > w as f32 - m {
                     continue;
@@ -272,29 +309,40 @@ pub fn hide(
                     rows,
                     pos: &pos,
                     out: &mut *out,
+                    layers: &mut layers,
                 };
                 band.raster_grid(gi as u32, g, layout, &clip);
             }
+            layers.retain(|(s, h)| h.z < out[*s].z);
+            layers.sort_by(|(s, a), (t, b)| s.cmp(t).then(a.z.total_cmp(&b.z)).then(a.grid.cmp(&b.grid)));
+            let first = band * BAND * w * spp;
+            layers.iter_mut().for_each(|(s, _)| *s += first);
             let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
             progress(d, nbands);
-        });
-    hits
+            layers
+        })
+        .collect();
+    Hits {
+        opaque: hits,
+        layers: layers.concat(),
+    }
 }
 
 /// A band of sampled rows that one job hides: rows `y0..y0 + rows` (margin-relative), the
-/// raster position of each of their samples and the hits found so far.
+/// raster position of each of their samples, the opaque hits found so far and the
+/// translucent ones (band-relative sample index, hit).
 struct Band<'a> {
     y0: usize,
     rows: usize,
     pos: &'a [(f32, f32)],
     out: &'a mut [Hit],
+    layers: &'a mut Vec<(usize, Hit)>,
 }
 
 impl Band<'_> {
     /// Rasterises the triangles of grid `gi` into the band.
     fn raster_grid(&mut self, gi: u32, g: &RasterGrid, layout: &SampleLayout, clip: &Clipping) {
         let (y0, rows, pos) = (self.y0, self.rows, self.pos);
-        let out = &mut *self.out;
         let (w, spp) = (layout.width(), layout.spp());
         let m = layout.margin as f32;
         for mp in 0..g.nu * g.nv {
@@ -343,14 +391,19 @@ impl Band<'_> {
                             if z < clip.near || z > clip.far {
                                 continue;
                             }
-                            let hit = &mut out[base + s];
+                            let found = Hit {
+                                z,
+                                grid: gi,
+                                tri,
+                                b: [wb, wc],
+                            };
+                            let hit = &mut self.out[base + s];
                             if z < hit.z {
-                                *hit = Hit {
-                                    z,
-                                    grid: gi,
-                                    tri,
-                                    b: [wb, wc],
-                                };
+                                if g.translucent {
+                                    self.layers.push((base + s, found));
+                                } else {
+                                    *hit = found;
+                                }
                             }
                         }
                     }
@@ -461,9 +514,10 @@ mod tests {
             ],
             culled: vec![],
             bound: [0.0; 4],
+            translucent: false,
         };
         g.compute_bound();
-        let hits = hide(&l, &[g], Clipping { near: 0.1, far: 10.0 }, &|_, _| {});
+        let hits = hide(&l, &[g], Clipping { near: 0.1, far: 10.0 }, &|_, _| {}).opaque;
         assert!(hits.iter().all(|h| h.is_hit() && (h.z - 1.0).abs() < 1e-6));
         let vals: Vec<f32> = hits.iter().map(|h| if h.is_hit() { 1.0 } else { 0.0 }).collect();
         let img = reconstruct(&l, &Filter::new("gaussian", 2.0, 2.0).unwrap(), &vals, 1);
