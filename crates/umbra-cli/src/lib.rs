@@ -6,6 +6,7 @@ pub mod args;
 pub mod cmd;
 pub mod progress;
 pub mod settings_args;
+pub mod stdout;
 
 use std::path::Path;
 

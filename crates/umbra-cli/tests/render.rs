@@ -2,7 +2,8 @@
 //! occlusion and environment colour, the environment map pointed at an EXR; the Cornell
 //! radiosity bake, then colour bleeding) and writes the images it names, relative file names
 //! are read from the current directory, a malformed RIB is reported as `file:line:col:
-//! message` with exit status 1, and frame times are printed.
+//! message` with exit status 1, a missing point cloud is reported and the frame rendered, and
+//! frame times are printed.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -96,8 +97,10 @@ fn malformed_rib_gives_location_and_exit_1() {
     );
 }
 
+/// A missing point cloud is reported once at the `Surface` request naming it; the frame is
+/// still rendered (its lookups giving no occlusion) and the exit status is 1.
 #[test]
-fn missing_point_cloud_is_a_clear_error() {
+fn missing_point_cloud_is_reported_and_the_frame_rendered() {
     let dir = tempfile::tempdir().unwrap();
     let o = umbra(
         &[
@@ -113,8 +116,25 @@ fn missing_point_cloud_is_a_clear_error() {
     );
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("simple_areas.ptc"), "{}", text(&o));
-    assert!(!dir.path().join("simple_b.tif").exists());
+    let line = err
+        .lines()
+        .find(|l| l.contains("simple_areas.ptc"))
+        .unwrap_or_default();
+    assert!(
+        line.contains("simple_occlusion.rib:")
+            && line.contains(": error: point cloud")
+            && line.contains("no occlusion"),
+        "{}",
+        text(&o)
+    );
+    assert_eq!(
+        err.matches("simple_areas.ptc\" cannot be read").count(),
+        1,
+        "{}",
+        text(&o)
+    );
+    let im = umbra_image::read_image(dir.path().join("simple_b.tif")).unwrap();
+    assert!(im.data.iter().step_by(4).any(|&v| v > 0.5), "unoccluded: bright");
 }
 
 #[test]

@@ -5,9 +5,15 @@
 //! linear floats (8- and 16-bit values are scaled to [0, 1] with no gamma, as RenderMan's
 //! quantisation writes them); [`write_image`] writes by extension: `.exr` as 32-bit float,
 //! `.tif`/`.tiff` and `.png` as 8-bit (values clamped to [0, 1] and rounded, like
-//! `Quantize "rgba" 255 0 255 0.5`). Every output is written to a temporary name and renamed.
+//! `Quantize "rgba" 255 0 255 0.5`); [`write_image_with`] at 8 or 16 bits or float, with a
+//! compression and named OpenEXR channels ([`encode`](WriteOptions)). Every output is written
+//! to a temporary name and renamed.
 
 use std::path::Path;
+
+mod encode;
+
+pub use encode::{write_image_with, Depth, WriteOptions};
 
 /// A float image: `data.len() == width * height * channels`, rows from the top.
 #[derive(Debug, Clone, PartialEq)]

@@ -87,9 +87,11 @@ pub struct Channel {
 pub struct PtcMeta {
     /// The world-to-eye matrix (16 floats as stored).
     pub world_to_eye: [f32; 16],
-    /// The eye-to-screen matrix (16 floats as stored).
+    /// The second header matrix (16 floats as stored): where PRMan's `bake3d` writes the bake
+    /// camera's world-to-NDC matrix.
     pub eye_to_screen: [f32; 16],
-    /// Image width, height, depth (640 480 300 when unknown).
+    /// Image width, height and a third value (640 480 300 when unknown); a bake writes the
+    /// camera's format there.
     pub format: [f32; 3],
     /// The 4 floats of unknown meaning after the bounding box in `.ptc` version ≥ 1 files.
     pub v1_header: [f32; 4],

@@ -209,6 +209,43 @@ pub struct ImageInputs<'a> {
     pub progress: &'a (dyn Fn(&str, usize, usize) + Sync),
 }
 
+/// Checks, before any work, that the frame's image fits: its samples (`Format` ×
+/// `PixelSamples` with the filter's margin) at most `max_samples`, and each TIFF display under
+/// classic TIFF's 4 GiB.
+pub fn check_size(scene: &Scene, max_samples: usize) -> Result<(), RenderError> {
+    let mut diag = Diagnostics::default();
+    let filter = pixel_filter(&scene.options, &mut diag);
+    let l = sample_layout(scene, &filter);
+    let samples = (l.width() as u128) * (l.height() as u128) * (l.spp() as u128);
+    if samples > max_samples as u128 {
+        return Err(RenderError::Limit(format!(
+            "Format {}×{} with PixelSamples {}×{} is {samples} samples, more than the {max_samples} an image pass holds at once (images are not rendered in buckets)",
+            l.xres, l.yres, l.nx, l.ny
+        )));
+    }
+    for d in &scene.options.displays {
+        let chs = display::mode_channels(&d.mode, &|n| {
+            Aov::named(n, &scene.options.display_channels).map(|a| a.floats())
+        })
+        .map_or(4, |c| c.len().max(1));
+        let q = display::display_quantize(d, scene.options.quantize);
+        let (depth, _) = display::file_depth(display::file_format(d), &q);
+        let bytes = match depth {
+            umbra_image::Depth::U8 => 1u128,
+            umbra_image::Depth::U16 => 2,
+            umbra_image::Depth::F32 => 4,
+        };
+        let size = (l.xres as u128) * (l.yres as u128) * (chs as u128) * bytes;
+        if display::file_format(d) == umbra_image::ImageFileFormat::Tiff && size >= 1u128 << 32 {
+            return Err(RenderError::Image(format!(
+                "display \"{}\": {}×{} pixels of {chs} channels is {size} bytes, more than a TIFF file can hold (4 GiB); use OpenEXR",
+                d.name, l.xres, l.yres
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Renders the image of `scene` from its diced grids and writes its displays: hide, shade the
 /// vertices that samples use, interpolate and filter the samples, write.
 pub fn render_image(inp: &ImageInputs, diag: &mut Diagnostics) -> Result<ImageReport, RenderError> {
@@ -262,7 +299,7 @@ pub fn render_image(inp: &ImageInputs, diag: &mut Diagnostics) -> Result<ImageRe
         depth: &depth,
         nch,
     };
-    rep.outputs = write_displays(scene, &frame, inp.output_dir)?;
+    rep.outputs = write_displays(scene, &frame, inp.output_dir, diag)?;
     rep.seconds.write = t3.elapsed().as_secs_f64();
     Ok(rep)
 }
@@ -400,6 +437,7 @@ fn write_displays(
     scene: &Scene,
     frame: &FramePixels,
     output_dir: Option<&Path>,
+    diag: &mut Diagnostics,
 ) -> Result<Vec<ImageOutput>, RenderError> {
     let opts = &scene.options;
     let (aovs, pixels, depth, nch) = (frame.aovs, frame.pixels, frame.depth, frame.nch);
@@ -433,16 +471,37 @@ fn write_displays(
         }
         let colour: Vec<bool> = chs.iter().map(|c| matches!(c, Source::Color(_))).collect();
         let format = display::file_format(d);
-        let q = (format != umbra_image::ImageFileFormat::OpenExr).then(|| opts.quantize.unwrap_or_default());
+        let q = display::display_quantize(d, opts.quantize);
+        let (depth, note) = display::file_depth(format, &q);
+        if let Some(note) = note {
+            diag.once(
+                format!("depth:{}", d.name),
+                format!("warning: display \"{}\": {note}", d.name),
+            );
+        }
         display::finish_image(
             &mut im,
             &colour,
             opts.exposure,
-            q,
+            (depth != umbra_image::Depth::F32).then_some(q),
             scene.frame.unwrap_or(0) as u32,
         );
         let path = display::output_path(d, output_dir);
-        umbra_image::write_image_as(&path, &im, format).map_err(|e| RenderError::Image(e.to_string()))?;
+        let floats = |n: &str| aovs.iter().find(|a| a.name == n).map_or(1, |a| a.floats());
+        let wopts = display::write_options(d, depth, &chs, &floats);
+        umbra_image::write_image_with(&path, &im, format, &wopts)
+            .map_err(|e| RenderError::Image(e.to_string()))?;
+        if display::wants_viewer(d) {
+            diag.once(
+                format!("viewer:{}", d.name),
+                format!(
+                    "note: display \"{}\" of type \"{}\": no display is attached (there is no interactive viewer); the image was written to {}",
+                    d.name,
+                    d.ty,
+                    path.display()
+                ),
+            );
+        }
         outputs.push(ImageOutput {
             path,
             width: w,
@@ -509,13 +568,13 @@ impl SampleValues<'_> {
             out[1] += c.y;
             out[2] += c.z;
             let (tm, wo) = (t.element_sum() / 3.0, (t * oi).element_sum() / 3.0);
-            for k in 0..extra {
+            for (k, o) in out[4..4 + extra].iter_mut().enumerate() {
                 let w = if self.premultiplied.get(k).copied().unwrap_or(false) {
                     tm
                 } else {
                     wo
                 };
-                out[4 + k] += w * acc[shade::BASE + k];
+                *o += w * acc[shade::BASE + k];
             }
             t *= (Vec3::ONE - oi).max(Vec3::ZERO);
             if t.max_element() < OPAQUE_T {

@@ -1,5 +1,7 @@
 //! Renderer warnings, each reported once however often its cause recurs (an unknown shader
-//! parameter on every primitive that uses the shader, say).
+//! parameter on every primitive that uses the shader, say), and the errors that the frame was
+//! rendered past (a texture or point cloud that cannot be read), counted so that the command
+//! can fail at the end.
 
 use std::collections::HashSet;
 
@@ -11,6 +13,8 @@ pub struct Diagnostics {
     seen: HashSet<String>,
     /// The messages in the order first reported.
     pub messages: Vec<String>,
+    /// How many of them are errors.
+    pub errors: usize,
 }
 
 impl Diagnostics {
@@ -18,6 +22,14 @@ impl Diagnostics {
     pub fn once(&mut self, key: impl Into<String>, msg: impl Into<String>) {
         if self.seen.insert(key.into()) {
             self.messages.push(msg.into());
+        }
+    }
+
+    /// Records the error `msg` unless `key` was reported before.
+    pub fn error_once(&mut self, key: impl Into<String>, msg: impl Into<String>) {
+        if self.seen.insert(key.into()) {
+            self.messages.push(msg.into());
+            self.errors += 1;
         }
     }
 

@@ -6,15 +6,23 @@
 //! - **Modes.** `rgb`, `rgba`, `rgbz`, `rgbaz`, `a`, `z`, `az`, or AOV names (comma separated,
 //!   each a shader output such as `Cs`, `N`, `_occlusion`, or a `DisplayChannel` name).
 //! - **Exposure** `gain gamma` on the colour: `c = (c·gain)^(1/gamma)`.
-//! - **Quantize** (`"rgba" one min max dither`, default 255 0 255 0.5): 8-bit files (TIFF, PNG)
-//!   get `v = clamp(round(one·v + dither·r), min, max)/one` with `r` uniform in [−1, 1) from a
-//!   hash of the pixel (deterministic); `one = 0`, and every OpenEXR file, keep floats.
+//! - **Quantize** (`"rgba" one min max dither`, default 255 0 255 0.5; a display's own
+//!   `"quantize" [zero one min max]` and `"dither"` take precedence): TIFF and PNG files get
+//!   `v = clamp(round(one·v + dither·r), min, max)/one` with `r` uniform in [−1, 1) from a hash
+//!   of the pixel (deterministic), written as 8-bit samples for `one ≤ 255` and 16-bit above;
+//!   `one = 0` keeps floats (float TIFF; PNG, which has none, gets 16 bits and a warning);
+//!   OpenEXR files are always float. `"compression"` is passed to the file writer
+//!   ([`umbra_image::WriteOptions`]).
+//! - **OpenEXR channels** are named `R G B A Z`, and an AOV `name` as itself when it is one
+//!   float, `name.R name.G name.B` for three.
+//! - **`it` and `framebuffer`**: there is no display to attach to; the file is written and the
+//!   renderer says so once.
 //! - **File format** from the name's extension (`.tif`/`.tiff`, `.png`, `.exr`), else from the
 //!   type (`openexr` → OpenEXR, `png` → PNG, others TIFF).
 
 use std::path::{Path, PathBuf};
 
-use umbra_image::{Image, ImageFileFormat};
+use umbra_image::{Depth, Image, ImageFileFormat, WriteOptions};
 
 use crate::hash::hash_unit;
 use crate::scene::{Display, Exposure, Quantize};
@@ -88,6 +96,70 @@ pub fn file_format(d: &Display) -> ImageFileFormat {
             _ => ImageFileFormat::Tiff,
         },
     }
+}
+
+/// The quantisation of display `d` given the frame's `Quantize` (its `"quantize"` and
+/// `"dither"` parameters first).
+pub fn display_quantize(d: &Display, frame: Option<Quantize>) -> Quantize {
+    let mut q = frame.unwrap_or_default();
+    if let Some(v) = d.params.get("quantize").and_then(|p| p.floats_lossy()) {
+        if let [_zero, one, min, max] = v[..] {
+            q.one = one.max(0.0);
+            q.min = min;
+            q.max = max.max(min);
+        }
+    }
+    if let Some(dither) = d.params.get_float("dither").filter(|x| x.is_finite()) {
+        q.dither = dither.max(0.0);
+    }
+    q
+}
+
+/// The sample depth a display's file gets for quantisation `q` (module notes) and, for a float
+/// PNG, the warning that it gets 16 bits instead.
+pub fn file_depth(format: ImageFileFormat, q: &Quantize) -> (Depth, Option<&'static str>) {
+    match format {
+        ImageFileFormat::OpenExr => (Depth::F32, None),
+        _ if q.one <= 0.0 && format == ImageFileFormat::Png => {
+            (Depth::U16, Some("PNG has no float samples; written with 16 bits"))
+        }
+        _ if q.one <= 0.0 => (Depth::F32, None),
+        _ if q.one <= 255.0 => (Depth::U8, None),
+        _ => (Depth::U16, None),
+    }
+}
+
+/// How the file of display `d` is written: depth, its `"compression"` and the channel names.
+pub fn write_options(
+    d: &Display,
+    depth: Depth,
+    chs: &[Source],
+    aov_floats: &dyn Fn(&str) -> usize,
+) -> WriteOptions {
+    const RGB: [&str; 3] = ["R", "G", "B"];
+    let names = chs
+        .iter()
+        .map(|c| match c {
+            Source::Color(i) => RGB[*i % 3].to_string(),
+            Source::Alpha => "A".into(),
+            Source::Depth => "Z".into(),
+            Source::Aov(n, k) => match aov_floats(n) {
+                1 => n.clone(),
+                3 => format!("{n}.{}", RGB[*k % 3]),
+                _ => format!("{n}.{k}"),
+            },
+        })
+        .collect();
+    WriteOptions {
+        depth: Some(depth),
+        compression: d.params.get_string("compression").map(str::to_string),
+        channel_names: names,
+    }
+}
+
+/// Whether display `d` asks for an interactive viewer (`it`, `framebuffer`), which is not there.
+pub fn wants_viewer(d: &Display) -> bool {
+    matches!(d.ty.as_str(), "it" | "framebuffer")
 }
 
 /// Applies exposure to colour channels and quantisation (for 8-bit formats) to all channels.

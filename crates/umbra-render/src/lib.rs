@@ -48,6 +48,8 @@ pub mod state;
 pub mod trace;
 
 pub use error::RenderError;
-pub use render::{render_file, render_scene, BakeOutput, FrameReport, RenderReport, RenderSettings};
+pub use render::{
+    render_bytes, render_file, render_scene, BakeOutput, FrameReport, RenderReport, RenderSettings,
+};
 pub use scene::Scene;
 pub use state::SceneBuilder;

@@ -54,6 +54,10 @@ pub struct RenderSettings {
     pub output_dir: Option<PathBuf>,
     /// Most micropolygons in one frame (a clear error beyond).
     pub max_micropolygons: usize,
+    /// Most pixel samples an image may have (`Format` × `PixelSamples`, margin included): the
+    /// image pass holds every sample at once, so a larger frame is a clear error before any
+    /// work rather than a failed allocation.
+    pub max_samples: usize,
     /// Overrides `Format`'s resolution (the screen window stays as the RIB gives it or as the
     /// original resolution's aspect implies), e.g. for quick previews and tests.
     pub resolution: Option<(u32, u32)>,
@@ -66,6 +70,7 @@ impl std::fmt::Debug for RenderSettings {
         f.debug_struct("RenderSettings")
             .field("output_dir", &self.output_dir)
             .field("max_micropolygons", &self.max_micropolygons)
+            .field("max_samples", &self.max_samples)
             .field("resolution", &self.resolution)
             .field("progress", &self.progress.is_some())
             .finish()
@@ -77,6 +82,7 @@ impl Default for RenderSettings {
         RenderSettings {
             output_dir: None,
             max_micropolygons: 100_000_000,
+            max_samples: 1 << 28,
             resolution: None,
             progress: None,
         }
@@ -118,8 +124,12 @@ pub struct FrameReport {
 pub struct RenderReport {
     /// The parser's errors and warnings.
     pub parse: ParseReport,
-    /// Renderer warnings (`file:line:col: warning: ...` where a location is known), each once.
+    /// Renderer warnings and errors (`file:line:col: warning: ...` or `... error: ...` where a
+    /// location is known), each once.
     pub warnings: Vec<String>,
+    /// How many of `warnings` are errors that the frames were rendered past (a texture or
+    /// point cloud that cannot be read): a command should fail at the end.
+    pub errors: usize,
     /// One report per frame.
     pub frames: Vec<FrameReport>,
 }
@@ -128,10 +138,32 @@ pub struct RenderReport {
 pub fn render_file(path: impl AsRef<Path>, settings: &RenderSettings) -> Result<RenderReport, RenderError> {
     let mut builder = SceneBuilder::new();
     let parse = umbra_rib::parse_file(path.as_ref(), &mut builder)?;
+    render_parsed(builder, parse, settings)
+}
+
+/// Parses and renders RIB `bytes` (ASCII or gzip) named `name` in messages, for example read
+/// from standard input; relative `ReadArchive` names are read from the current directory.
+pub fn render_bytes(
+    name: &str,
+    bytes: Vec<u8>,
+    settings: &RenderSettings,
+) -> Result<RenderReport, RenderError> {
+    let mut builder = SceneBuilder::new();
+    let parse = umbra_rib::parse_bytes(name, bytes, &mut builder)?;
+    render_parsed(builder, parse, settings)
+}
+
+/// Renders the frames `builder` made from a parse that gave `parse`.
+fn render_parsed(
+    builder: SceneBuilder,
+    parse: ParseReport,
+    settings: &RenderSettings,
+) -> Result<RenderReport, RenderError> {
     let (scenes, warnings) = builder.finish();
     let mut report = RenderReport {
         parse,
         warnings,
+        errors: 0,
         frames: Vec::new(),
     };
     let mut diag = Diagnostics::default();
@@ -140,6 +172,7 @@ pub fn render_file(path: impl AsRef<Path>, settings: &RenderSettings) -> Result<
         report.frames.push(fr);
     }
     report.warnings.extend(diag.messages);
+    report.errors = diag.errors;
     Ok(report)
 }
 
@@ -161,6 +194,7 @@ pub fn render_scene(
     let any_image = !scene.options.displays.is_empty();
     if any_image {
         unavailable(&shaders)?;
+        crate::beauty::check_size(scene, settings.max_samples)?;
     }
     if !any_bake && !any_image {
         fr.notes
@@ -177,8 +211,8 @@ pub fn render_scene(
         shadows: frame.shadows.as_ref(),
         textures: &frame.textures,
     };
-    let sink = bake_pass(&bake, diag);
-    fr.outputs = write_clouds(&sink, settings)?;
+    let mut sink = bake_pass(&bake, diag);
+    fr.outputs = write_clouds(&mut sink, scene, settings)?;
     if any_image {
         fr.image = Some(image_pass(&frame, settings, diag)?);
     }
@@ -229,8 +263,8 @@ fn prepare<'s>(
     } else {
         None
     };
-    let resolve = |name: &str| input_path(settings, name);
-    let textures = load_textures(shaders.iter().flatten().map(|s| s.as_ref()), &resolve)?;
+    let resolve = |name: &str| input_path(settings, &scene.options.searchpaths, name);
+    let textures = load_textures(shader_locations(scene, &shaders), &resolve, diag);
     Ok(Prepared {
         scene,
         shaders,
@@ -281,6 +315,17 @@ fn at_resolution(scene: &Scene, resolution: Option<(u32, u32)>) -> Cow<'_, Scene
         }
         _ => Cow::Borrowed(scene),
     }
+}
+
+/// Each primitive's resolved surface shader with the location of its `Surface` request.
+fn shader_locations<'a>(
+    scene: &'a Scene,
+    shaders: &'a [Option<Arc<SurfaceShader>>],
+) -> impl Iterator<Item = (&'a SurfaceShader, &'a umbra_rib::Location)> {
+    scene.prims.iter().zip(shaders).filter_map(|(p, s)| {
+        let s = s.as_deref()?;
+        Some((s, &p.attrs.surface.as_ref()?.loc))
+    })
 }
 
 /// The surface shader of each primitive, resolved once per `Surface` request.
@@ -375,10 +420,23 @@ fn shadow_bvh(scene: &Scene, grids: &[Vec<Grid>]) -> Option<ShadowBvh> {
     ShadowBvh::build(casters.flat_map(|(_, g)| g.iter().flat_map(|g| g.triangles())))
 }
 
-/// Writes the bake pass's point clouds (relative names under the output directory).
-fn write_clouds(sink: &BakeSink, settings: &RenderSettings) -> Result<Vec<BakeOutput>, RenderError> {
+/// Writes the bake pass's point clouds (relative names under the output directory), their
+/// headers recording the bake camera as PRMan's `bake3d` does: world→eye and world→NDC
+/// ([`Camera::world_to_ndc`]) as RenderMan matrices (row vectors, translation in elements
+/// 12–14, which is glam's column-major order), and the format's width and height.
+fn write_clouds(
+    sink: &mut BakeSink,
+    scene: &Scene,
+    settings: &RenderSettings,
+) -> Result<Vec<BakeOutput>, RenderError> {
     let mut outputs = Vec::new();
-    for file in &sink.files {
+    let cam = &scene.camera;
+    for file in &mut sink.files {
+        let meta = &mut file.cloud.meta;
+        meta.world_to_eye = cam.world_to_camera.to_cols_array();
+        meta.eye_to_screen = cam.world_to_ndc().to_cols_array();
+        meta.format[0] = cam.xres as f32;
+        meta.format[1] = cam.yres as f32;
         let path = match &settings.output_dir {
             Some(d) if Path::new(&file.name).is_relative() => d.join(&file.name),
             _ => PathBuf::from(&file.name),
@@ -407,8 +465,8 @@ fn image_pass(
 ) -> Result<ImageReport, RenderError> {
     let (scene, shaders) = (frame.scene, frame.shaders.as_slice());
     let trace = trace_bvh(scene, shaders, &frame.diced, diag);
-    let resolve = |name: &str| input_path(settings, name);
-    let point = load_point_inputs(shaders.iter().flatten().map(|s| s.as_ref()), &resolve)?;
+    let resolve = |name: &str| input_path(settings, &scene.options.searchpaths, name);
+    let point = load_point_inputs(shader_locations(scene, shaders), &resolve, diag)?;
     let env = ShadeEnv {
         lights: &frame.lights,
         shadows: frame.shadows.as_ref(),
@@ -474,11 +532,10 @@ fn trace_bvh(
 }
 
 /// Where an input file named `name` in the RIB (a point cloud, an environment map, a texture)
-/// is read from: relative names relative to [`RenderSettings::output_dir`] when it is set, else
-/// (as PRMan does with its default search path ".") relative to the current directory.
-pub fn input_path(settings: &RenderSettings, name: &str) -> PathBuf {
-    match &settings.output_dir {
-        Some(d) if Path::new(name).is_relative() => d.join(name),
-        _ => PathBuf::from(name),
-    }
+/// is read from: found through `paths`' `"texture"` search path ([`umbra_rib::searchpath`]),
+/// whose default location is [`RenderSettings::output_dir`] when it is set, else (as PRMan
+/// does with its default search path ".") the current directory.
+pub fn input_path(settings: &RenderSettings, paths: &umbra_rib::SearchPaths, name: &str) -> PathBuf {
+    let default = settings.output_dir.clone().unwrap_or_default();
+    paths.resolve(umbra_rib::SearchKind::Texture, name, &default)
 }

@@ -127,6 +127,8 @@ pub struct Options {
     pub display_channels: Vec<(String, Declaration)>,
     /// `Quantize "rgba"` (`None`: the default 255 0 255 0.5).
     pub quantize: Option<Quantize>,
+    /// `Option "searchpath"`: where textures, point clouds and environment maps are found.
+    pub searchpaths: umbra_rib::SearchPaths,
 }
 
 impl Default for Options {
@@ -155,6 +157,7 @@ impl Default for Options {
             displays: Vec::new(),
             display_channels: Vec::new(),
             quantize: None,
+            searchpaths: umbra_rib::SearchPaths::default(),
         }
     }
 }
@@ -258,6 +261,31 @@ impl Camera {
         let xr = self.xres as f32 * (xs - l) / (r - l);
         let yr = self.yres as f32 * (t - ys) / (t - b);
         Some(Vec2::new(xr, yr))
+    }
+
+    /// World → NDC (RI spec 3.2 §4.1.1: x and y in [0, 1] over the screen window, y down;
+    /// z from 0 at the near plane to 1 at the far one), as a projective matrix: for
+    /// perspective `w` is the camera-space depth, so `ndc = (M·p).xyz / (M·p).w`.
+    pub fn world_to_ndc(&self) -> Mat4 {
+        let [l, r, b, t] = self.screen_window;
+        let (n, f) = (self.near(), self.clipping.far.max(self.near() * (1.0 + 1e-6)));
+        let (sx, sy) = (1.0 / (r - l), 1.0 / (t - b));
+        let depth = f / (f - n);
+        let cam_to_ndc = match self.tan_half_fov() {
+            Some(tf) => Mat4::from_cols(
+                glam::Vec4::new(sx / tf, 0.0, 0.0, 0.0),
+                glam::Vec4::new(0.0, -sy / tf, 0.0, 0.0),
+                glam::Vec4::new(-l * sx, t * sy, depth, 1.0),
+                glam::Vec4::new(0.0, 0.0, -n * depth, 0.0),
+            ),
+            None => Mat4::from_cols(
+                glam::Vec4::new(sx, 0.0, 0.0, 0.0),
+                glam::Vec4::new(0.0, -sy, 0.0, 0.0),
+                glam::Vec4::new(0.0, 0.0, 1.0 / (f - n), 0.0),
+                glam::Vec4::new(-l * sx, t * sy, -n / (f - n), 1.0),
+            ),
+        };
+        cam_to_ndc * self.world_to_camera
     }
 
     /// Whether a world point is inside the viewing frustum (raster bounds and clipping range).

@@ -10,7 +10,8 @@
 //! - [`basis`]: the named patch bases as matrices.
 //! - [`target`]: [`RibTarget`] (one method per request), [`Call`] and [`Recorder`].
 //! - [`parser`]: [`parse_file`], [`parse_str`], [`parse_bytes`]; error recovery, case-misspelt
-//!   requests, `ReadArchive`.
+//!   requests, `ReadArchive`, `Procedural` (`DelayedReadArchive`, `RunProgram`).
+//! - [`searchpath`]: `Option "searchpath"`, where the files a RIB names are looked for.
 //!
 //! Problems are reported as [`RibError`]s displayed as `file:line:col: message` and collected
 //! in a [`ParseReport`]; the parser never panics on any input.
@@ -34,7 +35,9 @@ pub mod location;
 pub mod lookup;
 pub mod params;
 pub mod parser;
+mod procedural;
 mod requests;
+pub mod searchpath;
 pub mod target;
 
 pub use basis::{Basis, BasisMatrix};
@@ -45,4 +48,5 @@ pub use params::{
     DeclTable, Declaration, Param, ParamList, ParamType, ParamValue, RawParam, RawValue, StorageClass,
 };
 pub use parser::{parse_bytes, parse_file, parse_str};
+pub use searchpath::{SearchKind, SearchPaths};
 pub use target::{Call, Handle, Matrix, NuAxis, PatchAxis, Recorded, Recorder, RibTarget, SubdivTag};

@@ -6,7 +6,8 @@
 //! request is reported as `file:line:col: message` and skipped; parsing goes on with the next
 //! request, as RenderMan does. A request whose name differs from a real one only in letter case
 //! (`color` for `Color`) is reported as a warning and applied. `ReadArchive` paths are
-//! resolved relative to the including file's directory and parsed recursively (at most
+//! found through `Option "searchpath" "archive"` (default: the including file's directory;
+//! [`crate::searchpath`]) and parsed recursively (at most
 //! [`MAX_ARCHIVE_DEPTH`] deep, cycles refused), with locations naming the archive.
 
 use std::collections::{HashMap, HashSet};
@@ -19,6 +20,7 @@ use crate::error::{ErrorKind, ParseReport, RibError};
 use crate::lexer::{decode_input, Lexer, Token, TokenKind};
 use crate::location::Location;
 use crate::params::DeclTable;
+use crate::searchpath::SearchPaths;
 use crate::target::{Handle, RibTarget};
 
 /// How deeply `ReadArchive` may nest.
@@ -43,6 +45,7 @@ pub const REQUESTS: &[&str] = &[
     "SolidBegin",
     "SolidEnd",
     "ReadArchive",
+    "Procedural",
     "Option",
     "Attribute",
     "Declare",
@@ -124,7 +127,6 @@ pub const UNSUPPORTED_REQUESTS: &[&str] = &[
     "MakeCubeFaceEnvironment",
     "MakeShadow",
     "MakeBrickMap",
-    "Procedural",
     "Procedural2",
     "Blobby",
     "TrimCurve",
@@ -234,6 +236,8 @@ pub(crate) struct Parser<'t> {
     /// Object handles defined so far (for `ObjectInstance`).
     pub objects: HashSet<Handle>,
     archives: Vec<PathBuf>,
+    /// `Option "searchpath"` so far.
+    pub searchpaths: SearchPaths,
 }
 
 /// Parse a RIB file (ASCII, or gzip-compressed ASCII) into `target`.
@@ -273,6 +277,7 @@ pub fn parse_bytes(name: &str, bytes: Vec<u8>, target: &mut dyn RibTarget) -> Re
         steps: (3, 3),
         objects: HashSet::new(),
         archives: Vec::new(),
+        searchpaths: SearchPaths::default(),
     };
     if let Ok(c) = path.canonicalize() {
         p.archives.push(c);
@@ -510,16 +515,38 @@ impl Parser<'_> {
             Ok(b) => b,
             Err(e) => return self.report.error(err(format!("ReadArchive \"{name}\": {e}"))),
         };
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        self.archives.push(canon);
+        self.parse_archive_bytes(name, bytes, &base);
+        self.archives.pop();
+    }
+
+    /// Parses RIB `bytes` named `name` where they are included; relative names in them are
+    /// resolved against `base`.
+    fn parse_archive_bytes(&mut self, name: Arc<str>, bytes: Vec<u8>, base: &Path) {
         let data = match decode_input(&name, bytes) {
             Ok(d) => d,
             Err(e) => return self.report.error(e),
         };
-        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        self.archives.push(canon);
         let mut lexer = Lexer::new(name, data);
-        if let Err(e) = self.parse_stream(&mut lexer, &base) {
+        if let Err(e) = self.parse_stream(&mut lexer, base) {
             self.report.error(e);
         }
+    }
+
+    /// Parses RIB `bytes` that a procedural (named `name`) produced, at most
+    /// [`MAX_ARCHIVE_DEPTH`] deep like archives.
+    pub(crate) fn parse_nested(&mut self, name: &str, bytes: Vec<u8>, base: &Path, loc: &Location) {
+        if self.archives.len() >= MAX_ARCHIVE_DEPTH {
+            self.report.error(RibError::new(
+                ErrorKind::Archive,
+                loc.clone(),
+                format!("{name}: procedurals nested more than {MAX_ARCHIVE_DEPTH} deep"),
+            ));
+            return;
+        }
+        self.archives.push(PathBuf::from(name));
+        self.parse_archive_bytes(name.into(), bytes, base);
         self.archives.pop();
     }
 
@@ -556,6 +583,44 @@ impl Parser<'_> {
                 loc.clone(),
                 format!("{req} without {}", kind.begin_name()),
             )),
+        }
+    }
+
+    /// Before `WorldEnd` or `FrameEnd` (`req`, closing a block of `kind`): every block still
+    /// open inside the innermost `kind` is reported (with where it began and where it is
+    /// closed) and closed, so the world is still rendered.
+    pub(crate) fn close_inner(&mut self, kind: BlockKind, req: &str, loc: &Location) {
+        if !self.blocks.iter().any(|b| b.kind == kind) {
+            return;
+        }
+        while let Some(b) = self.blocks.pop_if(|b| b.kind != kind) {
+            self.report.warning(RibError::new(
+                ErrorKind::Structure,
+                loc.clone(),
+                format!(
+                    "{} at {} is not closed before {req}; closed here",
+                    b.kind.begin_name(),
+                    b.loc
+                ),
+            ));
+            if b.kind != BlockKind::Transform {
+                self.steps = b.steps;
+            }
+            self.end_target(b.kind, loc);
+        }
+    }
+
+    /// Passes the end of a block of `kind` to the target.
+    pub(crate) fn end_target(&mut self, kind: BlockKind, loc: &Location) {
+        let t = &mut *self.target;
+        match kind {
+            BlockKind::Frame => t.frame_end(loc),
+            BlockKind::World => t.world_end(loc),
+            BlockKind::Attribute => t.attribute_end(loc),
+            BlockKind::Transform => t.transform_end(loc),
+            BlockKind::Object => t.object_end(loc),
+            BlockKind::Motion => t.motion_end(loc),
+            BlockKind::Solid => t.solid_end(loc),
         }
     }
 

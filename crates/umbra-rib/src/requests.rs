@@ -14,7 +14,8 @@ use crate::geometry as geo;
 use crate::location::Location;
 use crate::params::{resolve_params, Declaration, ParamContext, ParamList};
 use crate::parser::{BlockKind, Parser};
-use crate::target::{Handle, NuAxis, PatchAxis, SubdivTag};
+use crate::searchpath::SearchKind;
+use crate::target::{NuAxis, PatchAxis, SubdivTag};
 
 impl Parser<'_> {
     fn plist(&mut self, args: Args, ctx: ParamContext<'_>) -> Result<ParamList, RibError> {
@@ -148,17 +149,11 @@ impl Parser<'_> {
                     "MotionEnd" => B::Motion,
                     _ => B::Solid,
                 };
-                self.end(kind, req, loc)?;
-                let t = &mut *self.target;
-                match kind {
-                    B::Frame => t.frame_end(loc),
-                    B::World => t.world_end(loc),
-                    B::Attribute => t.attribute_end(loc),
-                    B::Transform => t.transform_end(loc),
-                    B::Object => t.object_end(loc),
-                    B::Motion => t.motion_end(loc),
-                    B::Solid => t.solid_end(loc),
+                if matches!(kind, B::World | B::Frame) {
+                    self.close_inner(kind, req, loc);
                 }
+                self.end(kind, req, loc)?;
+                self.end_target(kind, loc);
             }
             "ObjectInstance" => {
                 let h = a.handle("object handle")?;
@@ -167,18 +162,16 @@ impl Parser<'_> {
                     return Err(RibError::new(
                         ErrorKind::Arguments,
                         loc.clone(),
-                        format!(
-                            "ObjectInstance: no object was defined with handle {}",
-                            handle_str(&h)
-                        ),
+                        format!("ObjectInstance: no object was defined with handle {}", h),
                     ));
                 }
                 self.target.object_instance(h, loc);
             }
+            "Procedural" => self.procedural(a, loc, base)?,
             "ReadArchive" => {
                 let file = a.string("archive file name")?;
                 a.done()?;
-                let path = base.join(&file);
+                let path = self.searchpaths.resolve(SearchKind::Archive, &file, base);
                 self.target
                     .read_archive(file, path.to_string_lossy().into_owned(), loc);
                 self.read_archive(&path, loc);
@@ -190,6 +183,18 @@ impl Parser<'_> {
                     "attribute name"
                 })?;
                 let params = self.plist(a, ParamContext::OptionAttribute(&name))?;
+                if req == "Option" && name == "searchpath" {
+                    for p in params.iter() {
+                        match (SearchKind::named(&p.name), params.get_string(&p.name)) {
+                            (Some(kind), Some(value)) => self.searchpaths.set(kind, value),
+                            _ => self.report.warning(RibError::new(
+                                ErrorKind::Unsupported,
+                                p.loc.clone(),
+                                format!("Option \"searchpath\" \"{}\" is not used; ignored", p.name),
+                            )),
+                        }
+                    }
+                }
                 if req == "Option" {
                     self.target.option(name, params, loc);
                 } else {
@@ -634,13 +639,6 @@ fn nu_axis(a: &mut Args, dir: char) -> Result<NuAxis, RibError> {
         min,
         max,
     })
-}
-
-fn handle_str(h: &Handle) -> String {
-    match h {
-        Handle::Int(i) => i.to_string(),
-        Handle::Name(s) => format!("\"{s}\""),
-    }
 }
 
 /// Split `SubdivisionMesh` tag arguments according to `nargs` (two counts per tag).

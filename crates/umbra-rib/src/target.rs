@@ -6,7 +6,7 @@
 //! for geometry, consistency) and the [`Location`] of the request name. All methods default to
 //! doing nothing, so a target implements only what it needs. `Declare` and `ReadArchive` are
 //! carried out by the parser and also reported. Requests the parser recognises but does not
-//! implement (`MakeTexture`, `Procedural`, ...) are reported as a warning and passed to
+//! implement (`MakeTexture`, `Blobby`, ...) are reported as a warning and passed to
 //! [`RibTarget::unsupported`]; unknown requests are an error and go to [`RibTarget::unknown`].
 //!
 //! The trait, [`Call`] and the [`Recorder`] implementation are generated from one list, so
@@ -27,6 +27,16 @@ pub enum Handle {
     Int(i32),
     /// A string handle.
     Name(String),
+}
+
+impl std::fmt::Display for Handle {
+    /// As RIB writes it: `1`, or `"name"` quoted.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Handle::Int(i) => write!(f, "{i}"),
+            Handle::Name(s) => write!(f, "\"{s}\""),
+        }
+    }
 }
 
 /// One direction of a `PatchMesh`: its number of control points and whether it wraps
@@ -75,6 +85,15 @@ macro_rules! requests {
                 #[allow(unused_variables)]
                 fn $method(&mut self, $($arg: $ty,)* loc: &Location) {}
             )*
+
+            /// Whether a `Procedural` with object-space `bound` (xmin xmax ymin ymax zmin zmax,
+            /// in the current transform) is expanded now, and its level of detail (the raster
+            /// area of the bound): `None` skips it. The default expands every one, detail
+            /// infinite.
+            #[allow(unused_variables)]
+            fn procedural_detail(&mut self, bound: [f32; 6], loc: &Location) -> Option<f32> {
+                Some(f32::INFINITY)
+            }
 
             /// A request name that is not a RIB request (already reported as an error; its
             /// arguments were skipped).
@@ -280,6 +299,9 @@ requests! {
     TextureCoordinates => fn texture_coordinates(st: [f32; 8]);
     /// `Bound [xmin xmax ymin ymax zmin zmax]`
     Bound => fn bound(bound: [f32; 6]);
+    /// `Procedural "name" [data] [bound]` (`DelayedReadArchive`, `RunProgram`): reported
+    /// before [`RibTarget::procedural_detail`] and, when expanded, the requests it makes.
+    Procedural => fn procedural(name: String, data: Vec<String>, bound: [f32; 6]);
 
     // ---- geometry (RI spec chapter 5)
     /// `Polygon params` (vertex count from `P`).

@@ -512,7 +512,7 @@ fn basis_named_and_explicit() {
 #[test]
 fn unsupported_and_declare_reported() {
     let (calls, report) = rec("MakeTexture \"a.tif\" \"a.tex\" \"periodic\" \"periodic\" \"gaussian\" 2 2\n\
-                               Declare \"foo\" \"varying color\"\nProcedural \"DelayedReadArchive\" [\"x\"] [0 1 0 1 0 1]");
+                               Declare \"foo\" \"varying color\"\nProcedural2 \"DelayedReadArchive2\" \"SimpleBound\" \"string filename\" \"x\"");
     assert!(report.errors.is_empty());
     assert_eq!(report.warnings.len(), 2);
     assert!(report.warnings.iter().all(|w| w.kind == ErrorKind::Unsupported));
@@ -532,7 +532,7 @@ fn unsupported_and_declare_reported() {
     assert_eq!(
         calls[2],
         Call::Unsupported {
-            name: "Procedural".into()
+            name: "Procedural2".into()
         }
     );
 }

@@ -1,24 +1,27 @@
-//! `umbra render [-progress 0|1] [-res W H] FILE.rib...`: runs the frames of each RIB file. Bake
+//! `umbra render [-progress 0|1] [-res W H] [-threads n] FILE.rib...`: runs the frames of each
+//! RIB file (`-` reads one from standard input). Bake
 //! passes write the point clouds their shaders name and every frame writes the images its
 //! `Display` requests name, relative to the current directory, which is also where relative
 //! input names (point clouds, environment maps, textures) are read from, as in PRMan. Parser
 //! diagnostics are printed as `file:line:col: error|warning: message`; any parse error makes
 //! the exit status 1 (after the frames have run, as RenderMan carries on past a bad request).
-//! Each frame's time is printed. A progress bar shows on a terminal unless `-progress 0`.
+//! Each frame's time is printed (on standard output, quietly dropped once a reader closes it:
+//! [`crate::stdout`]). A progress bar shows on a terminal unless `-progress 0`. `-threads n`
+//! runs on `n` threads (default: all cores); the images do not depend on it.
 
 use std::sync::{Arc, Mutex};
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use clap::{Arg, ArgMatches, Command};
-use umbra_render::{render_file, RenderSettings};
+use umbra_render::{render_bytes, render_file, RenderReport, RenderSettings};
 
-use crate::args::{self, flag, numbers, opt, texts};
+use crate::args::{self, flag, number, numbers, opt, texts};
 use crate::progress;
 
 pub fn command() -> Command {
     args::command(
         "render",
-        "umbra render [-progress 0|1] [-res WIDTH HEIGHT] FILE.rib...",
+        "umbra render [-progress 0|1] [-res WIDTH HEIGHT] [-threads n] FILE.rib... (- for stdin)",
         "render RIB frames (bake passes and images)",
     )
     .arg(opt("progress", "0|1", "progress bar on a terminal (default 1)"))
@@ -29,10 +32,31 @@ pub fn command() -> Command {
             .value_names(["WIDTH", "HEIGHT"])
             .help("image resolution instead of the RIB's Format"),
     )
+    .arg(opt("threads", "n", "worker threads (default: all cores)"))
     .arg(args::positional("files", "FILE.rib"))
 }
 
+/// Renders `path`, or the RIB on standard input for `-`.
+fn render_one(path: &str, settings: &RenderSettings) -> Result<RenderReport> {
+    if path == "-" {
+        let mut bytes = Vec::new();
+        std::io::Read::read_to_end(&mut std::io::stdin(), &mut bytes)
+            .context("reading RIB from standard input")?;
+        return Ok(render_bytes("<stdin>", bytes, settings)?);
+    }
+    Ok(render_file(path, settings)?)
+}
+
 pub fn run(m: &ArgMatches) -> Result<()> {
+    let threads = number::<usize>(m, "threads")?.unwrap_or(0);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("thread pool")?;
+    pool.install(|| render(m))
+}
+
+fn render(m: &ArgMatches) -> Result<()> {
     let files = texts(m, "files");
     if files.is_empty() {
         bail!("{}", args::usage_line(&command()));
@@ -64,9 +88,10 @@ pub fn run(m: &ArgMatches) -> Result<()> {
             }
         }));
     }
-    let mut errors = 0usize;
+    let (mut errors, mut render_errors) = (0usize, 0usize);
     for path in files {
-        let result = render_file(path, &settings);
+        let result = render_one(path, &settings);
+        let path = if path == "-" { "<stdin>" } else { path };
         if let Ok(mut b) = bar.lock() {
             if let Some((_, pb)) = b.take() {
                 pb.finish_and_clear();
@@ -78,6 +103,7 @@ pub fn run(m: &ArgMatches) -> Result<()> {
             eprintln!("{w}");
         }
         errors += report.parse.errors.len();
+        render_errors += report.errors;
         for f in &report.frames {
             let frame = f.frame.map_or(String::new(), |n| format!(" {n}"));
             for note in &f.notes {
@@ -85,24 +111,24 @@ pub fn run(m: &ArgMatches) -> Result<()> {
             }
             for o in &f.outputs {
                 let rate = o.points as f64 / f.seconds.max(1e-9);
-                println!(
+                crate::stdout::line(format_args!(
                     "{path}: frame{frame}: wrote {} ({} points, total area {:.6}) in {:.2} s ({:.0} points/s)",
                     o.path.display(),
                     o.points,
                     o.total_area,
                     f.seconds,
                     rate
-                );
+                ));
             }
             if let Some(im) = &f.image {
                 for o in &im.outputs {
-                    println!(
+                    crate::stdout::line(format_args!(
                         "{path}: frame{frame}: wrote {} ({}×{}, {} channels)",
                         o.path.display(),
                         o.width,
                         o.height,
                         o.channels
-                    );
+                    ));
                 }
             }
             let detail = f.image.as_ref().map_or(String::new(), |im| {
@@ -118,14 +144,17 @@ pub fn run(m: &ArgMatches) -> Result<()> {
                     im.seconds.write
                 )
             });
-            println!(
+            crate::stdout::line(format_args!(
                 "{path}: frame{frame}: {} micropolygons, {:.2} s{detail}",
                 f.micropolygons, f.seconds
-            );
+            ));
         }
     }
     if errors > 0 {
         bail!("{errors} error(s) in the RIB input");
+    }
+    if render_errors > 0 {
+        bail!("{render_errors} error(s) while rendering (the frames were rendered past them)");
     }
     Ok(())
 }

@@ -1,6 +1,6 @@
 //! The builder's own operations: stacks, warnings, and adding primitives.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 
 use glam::Mat4;
@@ -30,6 +30,7 @@ impl SceneBuilder {
             defining: None,
             scenes: Vec::new(),
             warnings: Vec::new(),
+            reported: HashSet::new(),
         }
     }
 
@@ -41,6 +42,13 @@ impl SceneBuilder {
 
     pub(super) fn warn(&mut self, loc: &Location, msg: impl AsRef<str>) {
         self.warnings.push(format!("{loc}: warning: {}", msg.as_ref()));
+    }
+
+    /// Records the warning `msg` at `loc` unless one with `key` was given before.
+    pub(super) fn warn_once(&mut self, key: String, loc: &Location, msg: impl AsRef<str>) {
+        if self.reported.insert(key) {
+            self.warn(loc, msg);
+        }
     }
 
     pub(super) fn attrs_mut(&mut self) -> &mut Attributes {

@@ -14,9 +14,10 @@
 //!
 //! - this file: the builder's state (option state, stacks, lights, primitives, objects);
 //! - `builder.rs`: its own operations (stacks, warnings, adding primitives);
-//! - `requests.rs`: the RIB requests (`RibTarget`).
+//! - `requests.rs`: the RIB requests (`RibTarget`);
+//! - `view.rs`: whether a `Procedural`'s bound is in view.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 
 use glam::Mat4;
@@ -27,6 +28,7 @@ use crate::scene::{Attributes, Light, Options, Primitive, Scene};
 
 mod builder;
 mod requests;
+mod view;
 
 /// What a `...Begin` pushed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -70,6 +72,8 @@ pub struct SceneBuilder {
     defining: Option<(Handle, ObjectDef)>,
     scenes: Vec<Scene>,
     warnings: Vec<String>,
+    /// Keys of the warnings given once (`Displacement` shader names).
+    reported: HashSet<String>,
 }
 
 impl Default for SceneBuilder {

@@ -116,7 +116,7 @@ impl RibTarget for SceneBuilder {
 
     fn object_instance(&mut self, handle: Handle, loc: &Location) {
         let Some(def) = self.objects.get(&handle).cloned() else {
-            self.warn(loc, format!("ObjectInstance of an undefined object {handle:?}"));
+            self.warn(loc, format!("ObjectInstance of an undefined object {handle}"));
             return;
         };
         let base = self.ctm;
@@ -367,9 +367,33 @@ impl RibTarget for SceneBuilder {
         self.warn(loc, "AreaLightSource is not supported; ignored");
     }
 
+    fn option(&mut self, name: String, params: ParamList, _loc: &Location) {
+        if name == "searchpath" {
+            for p in params.iter() {
+                if let (Some(kind), Some(v)) =
+                    (umbra_rib::SearchKind::named(&p.name), params.get_string(&p.name))
+                {
+                    self.opts.searchpaths.set(kind, v);
+                }
+            }
+        }
+    }
+
+    fn displacement(&mut self, name: String, _params: ParamList, loc: &Location) {
+        self.warn_once(
+            format!("displacement:{name}"),
+            loc,
+            format!("Displacement \"{name}\" is not applied (shading-language shaders are not run); surfaces are rendered undisplaced"),
+        );
+    }
+
+    fn procedural_detail(&mut self, bound: [f32; 6], _loc: &Location) -> Option<f32> {
+        self.bound_detail(bound)
+    }
+
     fn illuminate(&mut self, handle: Handle, on: bool, loc: &Location) {
         let Some(&idx) = self.light_handles.get(&handle) else {
-            self.warn(loc, format!("Illuminate of an unknown light {handle:?}"));
+            self.warn(loc, format!("Illuminate of an unknown light {handle}"));
             return;
         };
         let a = self.attrs_mut();
