@@ -112,6 +112,19 @@ mod tests {
         assert_eq!(s.entries(SearchKind::Texture), ["@"]);
     }
 
+    proptest::proptest! {
+        #[test]
+        fn any_value_is_taken_and_each_ampersand_brings_the_old_entries(v in "[a-z/:;&@ ]{0,40}") {
+            let mut s = SearchPaths::default();
+            s.set(SearchKind::Shader, "/old");
+            s.set(SearchKind::Shader, &v);
+            let amps = v.split([':', ';']).filter(|e| e.trim() == "&").count();
+            let olds = s.entries(SearchKind::Shader).iter().filter(|e| *e == "/old").count();
+            proptest::prop_assert!(olds >= amps);
+            proptest::prop_assert!(s.entries(SearchKind::Shader).iter().all(|e| !e.is_empty() && e != "&"));
+        }
+    }
+
     #[test]
     fn the_first_entry_holding_the_file_wins_else_the_default() {
         let d = tempfile::tempdir().unwrap();
