@@ -15,7 +15,8 @@
 //! - this file: the builder's state (option state, stacks, lights, primitives, objects);
 //! - `builder.rs`: its own operations (stacks, warnings, adding primitives);
 //! - `requests.rs`: the RIB requests (`RibTarget`);
-//! - `view.rs`: whether a `Procedural`'s bound is in view.
+//! - `view.rs`: whether a `Procedural`'s bound is in view;
+//! - `points.rs`: `Points` as disks.
 
 use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
@@ -27,6 +28,7 @@ use crate::geometry::Shape;
 use crate::scene::{Attributes, Light, Options, Primitive, Scene};
 
 mod builder;
+mod points;
 mod requests;
 mod view;
 

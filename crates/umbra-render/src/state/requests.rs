@@ -663,8 +663,8 @@ impl RibTarget for SceneBuilder {
         self.warn(loc, "NuPatch is not diced yet; ignored");
     }
 
-    fn points(&mut self, _params: ParamList, loc: &Location) {
-        self.warn(loc, "Points are not diced yet; ignored");
+    fn points(&mut self, params: ParamList, loc: &Location) {
+        self.add_points(params, loc);
     }
 
     fn curves(
