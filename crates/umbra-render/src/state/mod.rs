@@ -14,9 +14,11 @@
 //!
 //! - this file: the builder's state (option state, stacks, lights, primitives, objects);
 //! - `builder.rs`: its own operations (stacks, warnings, adding primitives);
-//! - `requests.rs`: the RIB requests (`RibTarget`).
+//! - `requests.rs`: the RIB requests (`RibTarget`);
+//! - `view.rs`: whether a `Procedural`'s bound is in view;
+//! - `points.rs`: `Points` as disks.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 
 use glam::Mat4;
@@ -26,7 +28,9 @@ use crate::geometry::Shape;
 use crate::scene::{Attributes, Light, Options, Primitive, Scene};
 
 mod builder;
+mod points;
 mod requests;
+mod view;
 
 /// What a `...Begin` pushed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -70,6 +74,8 @@ pub struct SceneBuilder {
     defining: Option<(Handle, ObjectDef)>,
     scenes: Vec<Scene>,
     warnings: Vec<String>,
+    /// Keys of the warnings given once (`Displacement` shader names).
+    reported: HashSet<String>,
 }
 
 impl Default for SceneBuilder {
