@@ -143,7 +143,7 @@ pub struct RenderReport {
 pub fn render_file(path: impl AsRef<Path>, settings: &RenderSettings) -> Result<RenderReport, RenderError> {
     let mut builder = SceneBuilder::new();
     let parse = umbra_rib::parse_file(path.as_ref(), &mut builder)?;
-    render_parsed(builder, parse, settings)
+    render_parsed(&path.as_ref().display().to_string(), builder, parse, settings)
 }
 
 /// Parses and renders RIB `bytes` (ASCII or gzip) named `name` in messages, for example read
@@ -155,11 +155,12 @@ pub fn render_bytes(
 ) -> Result<RenderReport, RenderError> {
     let mut builder = SceneBuilder::new();
     let parse = umbra_rib::parse_bytes(name, bytes, &mut builder)?;
-    render_parsed(builder, parse, settings)
+    render_parsed(name, builder, parse, settings)
 }
 
 /// Renders the frames `builder` made from a parse that gave `parse`.
 fn render_parsed(
+    name: &str,
     builder: SceneBuilder,
     parse: ParseReport,
     settings: &RenderSettings,
@@ -189,8 +190,7 @@ fn render_parsed(
                 false => format!("frames {}", have.join(", ")),
             };
             return Err(RenderError::Frames(format!(
-                "{}: no frame {set} (it has {have})",
-                path.as_ref().display()
+                "{name}: no frame {set} (it has {have})"
             )));
         }
     }
