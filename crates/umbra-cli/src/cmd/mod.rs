@@ -9,6 +9,7 @@ pub mod ptfilter;
 pub mod ptfilter_args;
 pub mod ptfilter_io;
 pub mod ptinfo;
+pub mod ptviewer;
 pub mod render;
 
 use crate::args;
@@ -27,6 +28,7 @@ pub fn command() -> Command {
     .subcommand(ptinfo::command())
     .subcommand(ptconvert::command())
     .subcommand(ptfilter::command())
+    .subcommand(ptviewer::command())
     .subcommand(render::command())
     .subcommand(bench::command())
     .subcommand(
@@ -51,6 +53,7 @@ pub fn run(argv: &[String]) -> Result<()> {
         Some(("ptinfo", m)) => ptinfo::run(m),
         Some(("ptconvert", m)) => ptconvert::run(m),
         Some(("ptfilter", m)) => ptfilter::run(m),
+        Some(("ptviewer", m)) => ptviewer::run(m),
         Some(("render", m)) => render::run(m),
         Some(("help", m)) => {
             let mut at = &root;
