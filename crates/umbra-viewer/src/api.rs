@@ -11,6 +11,7 @@
 //!   components of the channel (0, 1 or 3), then `f32` positions (3 per point), normals (3),
 //!   radii (1), `u32` point indices (1), channel values (components per point).
 //! - `/api/point/F/I`: JSON of point I of file F: position, normal, radius and every channel.
+//! - `/api/report?text=T`: the page's measurements (load time, frame rate), printed on stderr.
 
 use crate::lod::Octree;
 use crate::settings::{CameraSpec, ColorBy, NamedView, VectorStyle, ViewSettings};
@@ -282,8 +283,10 @@ impl Served {
         ))
     }
 
-    /// The reply to a request for `path` with the query parameter `channel`.
-    pub fn reply(&self, path: &str, channel: Option<&str>) -> Reply {
+    /// The reply to a request for `path` with the query parameters `query`.
+    pub fn reply(&self, path: &str, query: &[(String, String)]) -> Reply {
+        let param = |name: &str| query.iter().find(|(k, _)| k == name).map(|(_, v)| v.as_str());
+        let channel = param("channel");
         let js = "text/javascript; charset=utf-8";
         let parts: Vec<&str> = path.split('/').skip(1).collect();
         let r = match parts.as_slice() {
@@ -298,6 +301,17 @@ impl Served {
                 .node_bytes(f, n, channel)
                 .map(|b| (200, "application/octet-stream", b)),
             ["api", "point", f, i] => self.point_json(f, i).map(json),
+            ["api", "report"] => {
+                // The page's measurements (load time, frame rate), for the terminal.
+                let text: String = param("text")
+                    .unwrap_or("")
+                    .chars()
+                    .filter(|c| !c.is_control())
+                    .take(500)
+                    .collect();
+                eprintln!("ptviewer page: {text}");
+                Some((200, "text/plain; charset=utf-8", Vec::new()))
+            }
             _ => None,
         };
         r.unwrap_or_else(not_found)
@@ -347,7 +361,7 @@ mod tests {
     #[test]
     fn files_nodes_points_and_refusals() {
         let s = served();
-        let (code, _, body) = s.reply("/api/files", None);
+        let (code, _, body) = s.reply("/api/files", &[]);
         let text = String::from_utf8(body).unwrap();
         assert_eq!(code, 200);
         assert!(
@@ -359,10 +373,10 @@ mod tests {
             "{text}"
         );
         assert!(text.contains("\"channel\":\"_area\""), "{text}");
-        let (_, _, body) = s.reply("/api/node/0/0", Some("Cs"));
+        let (_, _, body) = s.reply("/api/node/0/0", &[("channel".into(), "Cs".into())]);
         assert_eq!(&body[0..8], &[2, 0, 0, 0, 3, 0, 0, 0]);
         assert_eq!(body.len(), 8 + 2 * 4 * (3 + 3 + 1 + 1 + 3));
-        let (_, _, body) = s.reply("/api/point/0/1", None);
+        let (_, _, body) = s.reply("/api/point/0/1", &[]);
         let text = String::from_utf8(body).unwrap();
         assert!(
             text.contains("\"index\":1,\"P\":[1,1,1]") && text.contains("\"value\":[0,1,0]"),
@@ -376,8 +390,8 @@ mod tests {
             "/web/index.html",
             "/api/nodes/x",
         ] {
-            assert_eq!(s.reply(bad, None).0, 404, "{bad}");
+            assert_eq!(s.reply(bad, &[]).0, 404, "{bad}");
         }
-        assert_eq!(s.reply("/", None).0, 200);
+        assert_eq!(s.reply("/", &[]).0, 200);
     }
 }

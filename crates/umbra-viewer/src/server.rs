@@ -1,5 +1,6 @@
-//! The interactive viewer's HTTP server: std's TCP listener on `127.0.0.1` only, a fixed pool
-//! of worker threads fed by the accepting thread, one request per connection. It answers what
+//! The interactive viewer's HTTP server: std's TCP listener on `127.0.0.1` only, a thread per
+//! connection (at most [`MAX_CONNECTIONS`] at once; browsers open idle connections ahead of
+//! need, which must not hold up the others), one request per connection. It answers what
 //! [`crate::api`] lists and nothing else; requests whose `Host` is not the loopback address (a
 //! web page elsewhere rebinding a name to 127.0.0.1) and peers that are not loopback are
 //! refused. Ctrl-C ends the process, and with it the server.
@@ -11,15 +12,14 @@ use crate::lod::{LodSettings, Octree};
 use crate::settings::ViewSettings;
 use std::io::{BufReader, Write};
 use std::net::{Ipv4Addr, SocketAddr, TcpListener, TcpStream};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc;
-use std::sync::{Arc, Mutex};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Arc;
 use std::thread;
 use std::time::Duration;
 use umbra_pointcloud::{CloudStats, PointCloud};
 
-/// Worker threads answering requests.
-pub const WORKERS: usize = 8;
+/// Connections served at once; more are answered `503` at once.
+pub const MAX_CONNECTIONS: usize = 256;
 
 /// How long a connection may take to send its request.
 pub const READ_TIMEOUT: Duration = Duration::from_secs(10);
@@ -96,7 +96,7 @@ fn answer(served: &Served, stream: TcpStream, port: u16) {
         Err(Refusal(code, why)) => respond(&mut w, code, text, format!("{why}\n").as_bytes(), false),
         Ok(r) if !host_ok(r.host.as_deref(), port) => respond(&mut w, 403, text, b"bad Host\n", false),
         Ok(r) => {
-            let (code, ty, body) = served.reply(&r.path, r.param("channel"));
+            let (code, ty, body) = served.reply(&r.path, &r.query);
             respond(&mut w, code, ty, &body, r.method == "HEAD")
         }
     };
@@ -111,18 +111,7 @@ pub fn start(served: Served, port: u16) -> Result<ServerHandle, ViewerError> {
         .local_addr()
         .map_err(|e| ViewerError::Server(format!("no local address: {e}")))?;
     let served = Arc::new(served);
-    let (tx, rx) = mpsc::channel::<TcpStream>();
-    let rx = Arc::new(Mutex::new(rx));
-    for _ in 0..WORKERS {
-        let (rx, served) = (rx.clone(), served.clone());
-        thread::spawn(move || loop {
-            let next = rx.lock().map(|r| r.recv());
-            match next {
-                Ok(Ok(stream)) => answer(&served, stream, addr.port()),
-                _ => return,
-            }
-        });
-    }
+    let open = Arc::new(AtomicUsize::new(0));
     let stop = Arc::new(AtomicBool::new(false));
     let stopping = stop.clone();
     let accept = thread::spawn(move || {
@@ -130,10 +119,19 @@ pub fn start(served: Served, port: u16) -> Result<ServerHandle, ViewerError> {
             if stopping.load(Ordering::SeqCst) {
                 return;
             }
-            if let Ok(s) = stream {
-                if tx.send(s).is_err() {
-                    return;
-                }
+            let Ok(mut s) = stream else { continue };
+            if open.fetch_add(1, Ordering::SeqCst) >= MAX_CONNECTIONS {
+                open.fetch_sub(1, Ordering::SeqCst);
+                let _ = respond(&mut s, 503, "text/plain", b"busy\n", false);
+                continue;
+            }
+            let (served, done) = (served.clone(), open.clone());
+            let spawned = thread::Builder::new().spawn(move || {
+                answer(&served, s, addr.port());
+                done.fetch_sub(1, Ordering::SeqCst);
+            });
+            if spawned.is_err() {
+                open.fetch_sub(1, Ordering::SeqCst);
             }
         }
     });
