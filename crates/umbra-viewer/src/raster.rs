@@ -363,9 +363,15 @@ pub fn render(scene: &Scene, palette: &Palette, cam: &Camera, s: &ViewSettings) 
                     let i = i as usize;
                     if let Some(f) = painter.footprint(cloud, i) {
                         let mut col = paint.color(cloud, i);
-                        if let (true, Shape::Plane { c, n, .. }) = (painter.shade, f.shape) {
-                            let k = 0.3 + 0.7 * n.dot((c - cam.eye).normalize()).abs();
-                            col = col.map(|v| v * k);
+                        if painter.shade && painter.mode != Mode::Points {
+                            let n = Vec3::from(cloud.normals[i]).normalize_or_zero();
+                            let v = (Vec3::from(cloud.positions[i]) - cam.eye).normalize_or_zero();
+                            let k = if n == Vec3::ZERO {
+                                1.0
+                            } else {
+                                0.3 + 0.7 * n.dot(v).abs()
+                            };
+                            col = col.map(|c| c * k);
                         }
                         painter.draw(&f, col, rows, px, pz);
                     }

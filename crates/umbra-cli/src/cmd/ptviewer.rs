@@ -156,7 +156,9 @@ pub fn run(m: &ArgMatches) -> Result<()> {
             None => {
                 let names: Vec<String> = files.iter().map(|f| f.to_string()).collect();
                 let port = number::<u16>(m, "port")?.unwrap_or(0);
+                let t = std::time::Instant::now();
                 let served = umbra_viewer::server::prepare(names, clouds, s);
+                eprintln!("octrees built in {:.2} s", t.elapsed().as_secs_f64());
                 umbra_viewer::server::serve_forever(served, port)?;
                 Ok(())
             }
