@@ -2,7 +2,7 @@
 //! step after baking asks ("Displaying the point cloud file using the ptviewer program").
 //!
 //! Two ways to look, one set of [`settings`]:
-//! - a software renderer ([`raster`], [`picture`]) that draws points, oriented disks of their
+//! - a software renderer ([`raster`], [`mod@picture`]) that draws points, oriented disks of their
 //!   radius or oriented square facets, coloured by a channel ([`paint`], [`colormap`]) with a
 //!   legend ([`legend`]), from a camera framing the bounds or placed by hand ([`camera`]), to a
 //!   PNG; and
