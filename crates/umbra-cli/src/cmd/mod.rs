@@ -12,6 +12,7 @@ pub mod ptfilter_args;
 pub mod ptfilter_io;
 pub mod ptinfo;
 pub mod ptmerge;
+pub mod ptviewer;
 pub mod render;
 
 use crate::args;
@@ -31,6 +32,7 @@ pub fn command() -> Command {
     .subcommand(ptconvert::command())
     .subcommand(ptfilter::command())
     .subcommand(ptmerge::command())
+    .subcommand(ptviewer::command())
     .subcommand(render::command())
     .subcommand(bench::command())
     .subcommand(
@@ -56,6 +58,7 @@ pub fn run(argv: &[String]) -> Result<()> {
         Some(("ptconvert", m)) => ptconvert::run(m),
         Some(("ptfilter", m)) => ptfilter::run(m),
         Some(("ptmerge", m)) => ptmerge::run(m),
+        Some(("ptviewer", m)) => ptviewer::run(m),
         Some(("render", m)) => render::run(m),
         Some(("help", m)) => {
             let mut at = &root;
