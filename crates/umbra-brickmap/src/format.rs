@@ -58,6 +58,15 @@ const TYPES: [ChannelType; 6] = [
     ChannelType::Matrix,
 ];
 
+/// Whether the file at `path` starts with the brick-map magic number.
+pub fn is_brickmap(path: impl AsRef<Path>) -> bool {
+    let mut magic = [0u8; 8];
+    File::open(path)
+        .and_then(|mut f| f.read_exact(&mut magic))
+        .is_ok()
+        && &magic == MAGIC
+}
+
 /// Where a brick is in the file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct NodeEntry {

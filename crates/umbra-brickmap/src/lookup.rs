@@ -77,12 +77,7 @@ pub fn open_lookup(
     cache: &Arc<BrickCache>,
 ) -> Result<Box<dyn Lookup3d>, BrickMapError> {
     let path = path.as_ref();
-    let mut magic = [0u8; 8];
-    let is_map = std::fs::File::open(path)
-        .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut magic))
-        .is_ok()
-        && &magic == crate::format::MAGIC;
-    if is_map {
+    if crate::format::is_brickmap(path) {
         Ok(Box::new(BrickMap::open(path, cache.clone())?))
     } else {
         let cloud = umbra_pointcloud::read_cloud(path)?;

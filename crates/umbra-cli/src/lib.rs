@@ -12,15 +12,15 @@ use std::path::Path;
 /// Runs `umbra` with the full argument vector (`args[0]` is the program name); returns the
 /// exit status: 0 on success, 1 on any error (printed as one line on stderr).
 pub fn main_with(args: Vec<String>) -> i32 {
-    // Installed under an alias (`ptfilter`), the program name selects the command.
+    // Installed under an alias (`ptfilter`, `brickmake`), the program name selects the command.
     let prog = args.first().map(|a| a.as_str()).unwrap_or("umbra");
     let stem = Path::new(prog)
         .file_stem()
         .and_then(|s| s.to_str())
         .unwrap_or("umbra");
     let mut argv = vec!["umbra".to_string()];
-    if stem == "ptfilter" {
-        argv.push("ptfilter".to_string());
+    if stem == "ptfilter" || stem == "brickmake" {
+        argv.push(stem.to_string());
     }
     argv.extend(args.iter().skip(1).cloned());
     if argv.len() == 1 {

@@ -84,6 +84,8 @@ pub struct ImageReport {
     pub vertices_shaded: usize,
     /// Seconds of each stage.
     pub seconds: StageSeconds,
+    /// What the baked shaders' lookups did (when there are any).
+    pub baked: Option<crate::baked_inputs::BakedStats>,
 }
 
 /// Projects `g` to raster space for the hider (culling back faces for `Sides 1`).

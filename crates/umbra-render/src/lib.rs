@@ -11,6 +11,7 @@
 //! - [`shadow`]: ray-traced shadows through a BVH of micropolygon triangles.
 //! - [`trace`], [`gather`]: reflection rays and the ray-traced `occlusion` / `indirectdiffuse`.
 //! - [`inputs`]: the textures, point clouds and environment maps a frame reads.
+//! - [`baked_inputs`]: the brick maps and point clouds of the baked shaders, and their cache.
 //! - [`beauty`], [`hider`], [`shade`], [`display`]: the image pass (hide, shade, filter, write).
 //! - [`hash`]: the integer hashes behind every deterministic pseudo-random number.
 //! - [`bake_pass`]: the bake shaders on every micropolygon, into point clouds.
@@ -28,6 +29,7 @@
 #![warn(missing_docs)]
 
 pub mod bake_pass;
+pub mod baked_inputs;
 pub mod beauty;
 pub mod diagnostics;
 pub mod dice;

@@ -26,6 +26,7 @@ use rayon::prelude::*;
 use umbra_rib::ParseReport;
 
 use crate::bake_pass::{bake_pass, BakeInputs};
+use crate::baked_inputs::BakedInputs;
 use crate::beauty::{render_image, GridRef, ImageInputs, ImageReport};
 use crate::diagnostics::Diagnostics;
 use crate::dice::{DiceContext, Grid};
@@ -59,6 +60,8 @@ pub struct RenderSettings {
     pub resolution: Option<(u32, u32)>,
     /// Progress reports.
     pub progress: Option<Progress>,
+    /// The brick cache's size in KB instead of `Option "limits" "brickmemory"`.
+    pub brickmemory_kb: Option<usize>,
 }
 
 impl std::fmt::Debug for RenderSettings {
@@ -68,6 +71,7 @@ impl std::fmt::Debug for RenderSettings {
             .field("max_micropolygons", &self.max_micropolygons)
             .field("resolution", &self.resolution)
             .field("progress", &self.progress.is_some())
+            .field("brickmemory_kb", &self.brickmemory_kb)
             .finish()
     }
 }
@@ -79,6 +83,7 @@ impl Default for RenderSettings {
             max_micropolygons: 100_000_000,
             resolution: None,
             progress: None,
+            brickmemory_kb: None,
         }
     }
 }
@@ -409,6 +414,12 @@ fn image_pass(
     let trace = trace_bvh(scene, shaders, &frame.diced, diag);
     let resolve = |name: &str| input_path(settings, name);
     let point = load_point_inputs(shaders.iter().flatten().map(|s| s.as_ref()), &resolve)?;
+    let brickmemory = settings.brickmemory_kb.unwrap_or(scene.options.brickmemory_kb);
+    let baked = BakedInputs::load(
+        shaders.iter().flatten().map(|s| s.as_ref()),
+        &resolve,
+        brickmemory,
+    )?;
     let env = ShadeEnv {
         lights: &frame.lights,
         shadows: frame.shadows.as_ref(),
@@ -416,6 +427,7 @@ fn image_pass(
         textures: &frame.textures,
         clouds: &point.clouds,
         envmaps: &point.envmaps,
+        baked: &baked.files,
         shaders,
     };
     let refs: Vec<GridRef> = frame
@@ -443,7 +455,9 @@ fn image_pass(
         output_dir: settings.output_dir.as_deref(),
         progress,
     };
-    render_image(&inputs, diag)
+    let mut rep = render_image(&inputs, diag)?;
+    rep.baked = baked.stats()?;
+    Ok(rep)
 }
 
 /// The BVH of the triangles that reflection rays (`mirror`) and diffuse rays (ray-traced

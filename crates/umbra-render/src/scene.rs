@@ -127,6 +127,9 @@ pub struct Options {
     pub display_channels: Vec<(String, Declaration)>,
     /// `Quantize "rgba"` (`None`: the default 255 0 255 0.5).
     pub quantize: Option<Quantize>,
+    /// `Option "limits" "brickmemory"`: the brick cache's size in KB (default 10240, as
+    /// PRMan's).
+    pub brickmemory_kb: usize,
 }
 
 impl Default for Options {
@@ -155,6 +158,7 @@ impl Default for Options {
             displays: Vec::new(),
             display_channels: Vec::new(),
             quantize: None,
+            brickmemory_kb: umbra_brickmap::cache::DEFAULT_KB,
         }
     }
 }

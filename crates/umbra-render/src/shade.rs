@@ -136,6 +136,8 @@ pub struct ShadeEnv<'a> {
     pub clouds: &'a HashMap<String, Arc<Cloud>>,
     /// Environment maps by file name.
     pub envmaps: &'a HashMap<String, Arc<EnvironmentMap>>,
+    /// The baked shaders' brick maps and point clouds by file name.
+    pub baked: &'a HashMap<String, Arc<dyn umbra_brickmap::Lookup3d>>,
     /// The resolved surface shader of each primitive.
     pub shaders: &'a [Option<Arc<SurfaceShader>>],
 }
@@ -368,6 +370,15 @@ impl Frame<'_> {
                     RayTracedKind::IndirectDiffuse => os * cs * g.irradiance,
                 }
             }
+            Some(SurfaceShader::Baked(b)) => match env.baked.get(&b.filename) {
+                // The baked points' normals are the surfaces' own (not turned to the eye).
+                Some(l) => {
+                    let (ci, occ) = b.shade(l.as_ref(), v.p, nn, v.radius, cs, os);
+                    out.occ = occ;
+                    ci
+                }
+                None => Vec3::ZERO,
+            },
             Some(SurfaceShader::PointBasedBleeding(pb)) => match env.clouds.get(&pb.filename) {
                 Some(c) => {
                     // No map named (or none loaded): the engine does no environment work.

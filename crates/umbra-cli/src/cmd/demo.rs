@@ -10,6 +10,9 @@
 //!    occlusion at every disk (`-clamp 1 -maxsolidangle 0.03`) written as `.ptc` and `.ply`, and
 //!    a sample of the receivers checked against the ray-traced reference.
 //!
+//! 3. The baked flows ([`super::demo_baked`]): `ptfilter` → `brickmake` → the `bakedocclusion`
+//!    and `bakedcolor` renders, timed beside the direct renders and compared with them.
+//!
 //! It prints a table of point counts and times per pass.
 
 use crate::args::{self, texts};
@@ -75,11 +78,13 @@ pub fn run(m: &ArgMatches) -> Result<()> {
         "{:<28} {:>10} {:>12} {:>8}  output",
         "pass", "points", "micropolys", "time s"
     );
+    let mut times = Vec::new();
     for name in SCENES {
         let rib = examples_dir().join("scenes").join(name);
         let t = Instant::now();
         let report = umbra_render::render_file(&rib, &settings)?;
         let secs = t.elapsed().as_secs_f64();
+        times.push((name, secs));
         if report.parse.has_errors() {
             anyhow::bail!("{}: {}", rib.display(), report.parse);
         }
@@ -104,6 +109,8 @@ pub fn run(m: &ArgMatches) -> Result<()> {
             );
         }
     }
+    let direct_s = |rib: &str| times.iter().find(|(n, _)| *n == rib).map(|(_, s)| *s);
+    super::demo_baked::run(out, &settings, &direct_s)?;
     let mut rows = Vec::new();
     for m in BUNDLED_MESHES {
         rows.push(scene(out, m.name, &m.path(), 200_000)?);

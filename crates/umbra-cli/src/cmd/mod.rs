@@ -2,8 +2,10 @@
 //! what clap matched.
 
 pub mod bench;
+pub mod brickmake;
 pub mod colorbleeding;
 pub mod demo;
+pub mod demo_baked;
 pub mod ptconvert;
 pub mod ptfilter;
 pub mod ptfilter_args;
@@ -27,6 +29,7 @@ pub fn command() -> Command {
     .subcommand(ptinfo::command())
     .subcommand(ptconvert::command())
     .subcommand(ptfilter::command())
+    .subcommand(brickmake::command())
     .subcommand(render::command())
     .subcommand(bench::command())
     .subcommand(
@@ -51,6 +54,7 @@ pub fn run(argv: &[String]) -> Result<()> {
         Some(("ptinfo", m)) => ptinfo::run(m),
         Some(("ptconvert", m)) => ptconvert::run(m),
         Some(("ptfilter", m)) => ptfilter::run(m),
+        Some(("brickmake", m)) => brickmake::run(m),
         Some(("render", m)) => render::run(m),
         Some(("help", m)) => {
             let mut at = &root;

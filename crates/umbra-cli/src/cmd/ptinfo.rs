@@ -1,5 +1,6 @@
 //! `umbra ptinfo FILE...`: point count, bounds, channels, per-channel min/mean/max, total area
-//! and radius range of each point cloud.
+//! and radius range of each point cloud; of a brick map (`.bkm`), its levels with nodes, bricks
+//! and voxels, channels with min/mean/max, bounds and size ([`umbra_brickmap::MapInfo`]).
 
 use crate::args::{self, texts};
 use anyhow::{bail, Result};
@@ -10,7 +11,7 @@ pub fn command() -> Command {
     args::command(
         "ptinfo",
         "umbra ptinfo FILE...",
-        "points, bounds, channels and statistics of point clouds",
+        "points, bounds, channels and statistics of point clouds (and levels, bricks and voxels of brick maps)",
     )
     .arg(args::positional("files", "FILE"))
 }
@@ -22,8 +23,14 @@ pub fn run(m: &ArgMatches) -> Result<()> {
     }
     let mut out = std::io::stdout().lock();
     for (k, path) in files.iter().enumerate() {
-        let cloud = umbra_pointcloud::read_cloud(path)?;
-        let stats = umbra_pointcloud::CloudStats::compute(&cloud);
+        let stats = if umbra_brickmap::format::is_brickmap(path) {
+            let cache = std::sync::Arc::new(umbra_brickmap::BrickCache::with_kb(0));
+            let map = umbra_brickmap::BrickMap::open(path, cache)?;
+            umbra_brickmap::MapInfo::of(&map)?.to_string()
+        } else {
+            let cloud = umbra_pointcloud::read_cloud(path)?;
+            umbra_pointcloud::CloudStats::compute(&cloud).to_string()
+        };
         let sep = if k > 0 { "\n" } else { "" };
         // A closed pipe (`umbra ptinfo a.ptc | head`) ends the output quietly.
         if write!(out, "{sep}{path}:\n{stats}")

@@ -18,7 +18,7 @@ use crate::progress;
 pub fn command() -> Command {
     args::command(
         "render",
-        "umbra render [-progress 0|1] [-res WIDTH HEIGHT] FILE.rib...",
+        "umbra render [-progress 0|1] [-res WIDTH HEIGHT] [-brickmemory KB] FILE.rib...",
         "render RIB frames (bake passes and images)",
     )
     .arg(opt("progress", "0|1", "progress bar on a terminal (default 1)"))
@@ -29,6 +29,11 @@ pub fn command() -> Command {
             .value_names(["WIDTH", "HEIGHT"])
             .help("image resolution instead of the RIB's Format"),
     )
+    .arg(opt(
+        "brickmemory",
+        "KB",
+        "brick cache size instead of Option \"limits\" \"brickmemory\" (default 10240)",
+    ))
     .arg(args::positional("files", "FILE.rib"))
 }
 
@@ -39,6 +44,7 @@ pub fn run(m: &ArgMatches) -> Result<()> {
     }
     let mut settings = RenderSettings::default();
     let show_progress = flag(m, "progress")?.unwrap_or(true);
+    settings.brickmemory_kb = args::number(m, "brickmemory")?;
     if let Some(res) = numbers::<u32>(m, "res")? {
         let &[w, h] = res.as_slice() else {
             bail!("option -res needs 2 values");
@@ -122,6 +128,19 @@ pub fn run(m: &ArgMatches) -> Result<()> {
                 "{path}: frame{frame}: {} micropolygons, {:.2} s{detail}",
                 f.micropolygons, f.seconds
             );
+            if let Some(b) = f.image.as_ref().and_then(|im| im.baked.as_ref()) {
+                let c = &b.cache;
+                println!(
+                    "{path}: frame{frame}: bricks: {} read, cache hit rate {:.1}%, peak cache {} KB of {} KB, {} evicted ({} files, {} KB besides the cache)",
+                    c.reads,
+                    100.0 * c.hit_rate(),
+                    c.peak.div_ceil(1024),
+                    c.limit / 1024,
+                    c.evictions,
+                    b.files,
+                    b.other_bytes.div_ceil(1024)
+                );
+            }
         }
     }
     if errors > 0 {

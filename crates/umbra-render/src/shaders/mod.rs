@@ -6,6 +6,7 @@
 //! `ptfilter` can be given to the point-based shaders, under any of its names.
 
 pub mod bake;
+pub mod baked;
 pub mod params;
 pub mod raytraced;
 pub mod surface;
@@ -15,6 +16,7 @@ use umbra_rib::ParamLookup;
 pub use crate::diagnostics::Diagnostics;
 use crate::scene::ShaderRef;
 pub use bake::{BakeAreas, BakeRadiosity};
+pub use baked::{Baked, BakedKind};
 pub use raytraced::{RayTraced, RayTracedKind};
 pub use surface::{BleedingKind, Plastic, PlasticTerms, PointBasedBleeding, PointBasedOcclusion};
 
@@ -41,6 +43,8 @@ pub enum SurfaceShader {
     PointBasedBleeding(PointBasedBleeding),
     /// The ray-traced `occlusion` and `indirectdiffuse`.
     RayTraced(RayTraced),
+    /// `bakedocclusion` and `bakedcolor`.
+    Baked(Baked),
     /// A shader that cannot run: the message says why (a render using it fails with it).
     Unavailable(String),
     /// Any other shader name: not built in, rendered as `defaultsurface` (reported once).
@@ -115,6 +119,17 @@ fn resolve_with(s: &ShaderRef, p: &ParamLookup, diag: &mut Diagnostics) -> Surfa
             };
             match RayTraced::from_params(kind, p) {
                 Ok(r) => SurfaceShader::RayTraced(r),
+                Err(e) => unavailable(s, e),
+            }
+        }
+        "bakedocclusion" | "bakedcolor" => {
+            let kind = if s.name == "bakedocclusion" {
+                BakedKind::Occlusion
+            } else {
+                BakedKind::Color
+            };
+            match Baked::from_params(kind, p) {
+                Ok(b) => SurfaceShader::Baked(b),
                 Err(e) => unavailable(s, e),
             }
         }

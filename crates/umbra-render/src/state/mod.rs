@@ -26,6 +26,7 @@ use crate::geometry::Shape;
 use crate::scene::{Attributes, Light, Options, Primitive, Scene};
 
 mod builder;
+mod options;
 mod requests;
 
 /// What a `...Begin` pushed.

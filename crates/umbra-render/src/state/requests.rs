@@ -127,6 +127,10 @@ impl RibTarget for SceneBuilder {
         self.ctm = base;
     }
 
+    fn option(&mut self, name: String, params: ParamList, loc: &Location) {
+        self.option_request(&name, &params, loc);
+    }
+
     fn attribute(&mut self, name: String, params: ParamList, loc: &Location) {
         for p in &params {
             let num = match &p.values {
