@@ -239,6 +239,7 @@ pub fn command() -> Command {
         occlusion_command(),
         colorbleeding_command(),
         bake_command(),
+        super::bench_bricks::command(),
     ];
     let synopsis: Vec<String> = subs.iter().flat_map(args::synopsis).collect();
     args::command(
@@ -255,6 +256,7 @@ pub fn run(m: &ArgMatches) -> Result<()> {
         Some(("occlusion", m)) => occlusion(m),
         Some(("bake", m)) => bake(m),
         Some(("colorbleeding", m)) => colorbleeding(m),
+        Some(("bricks", m)) => super::bench_bricks::run(m),
         _ => bail!("{}", args::usage_line(&command())),
     }
 }

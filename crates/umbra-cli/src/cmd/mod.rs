@@ -2,6 +2,7 @@
 //! what clap matched.
 
 pub mod bench;
+pub mod bench_bricks;
 pub mod brickmake;
 pub mod colorbleeding;
 pub mod demo;
