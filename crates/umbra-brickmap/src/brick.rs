@@ -336,7 +336,7 @@ impl Brick {
 /// Normal Vectors", 2010); zero is written as `(0, 0)`, which no unit vector maps to.
 pub fn octahedral(n: [f32; 3]) -> [u16; 2] {
     let l1 = n[0].abs() + n[1].abs() + n[2].abs();
-    if !(l1 > 1e-20) {
+    if l1.is_nan() || l1 <= 1e-20 {
         return [0, 0];
     }
     let (mut x, mut y) = (n[0] / l1, n[1] / l1);

@@ -3,8 +3,7 @@
 //! 1. the cube around the points (grown by the largest radius) is the root;
 //! 2. every point is splatted at the level whose voxel spacing matches its size (the disk's
 //!    diameter, the radius times `radiusscale`, at most `maxdepth`) into the bricks whose
-//!    samples it reaches
-//!    ([`crate::splat`]);
+//!    samples it reaches (`splat.rs`);
 //! 3. from the deepest level up, each node's brick is its own splats plus its children
 //!    filtered; a child is dropped when it has no children left and its parent represents
 //!    every voxel of it within `maxerror × range` of each channel float (the parent

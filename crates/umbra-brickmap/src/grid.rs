@@ -63,7 +63,7 @@ impl Geometry {
         let mut local = [0.0f32; 3];
         for k in 0..3 {
             let cell = u[k] / CELLS as f64;
-            if !(cell >= 0.0 && cell <= n as f64) {
+            if !(0.0..=n as f64).contains(&cell) {
                 return None;
             }
             let i = (cell.floor() as u64).min(n - 1);

@@ -44,7 +44,7 @@ impl MapInfo {
     /// Reads every brick of `map`.
     pub fn of(map: &BrickMap) -> Result<MapInfo, BrickMapError> {
         let h = map.header();
-        let mut levels: Vec<LevelInfo> = h
+        let levels: Vec<LevelInfo> = h
             .levels
             .iter()
             .map(|l| LevelInfo {
@@ -83,7 +83,6 @@ impl MapInfo {
                 (name.clone(), ty.name().to_string(), stats)
             })
             .collect();
-        levels.truncate(h.levels.len());
         Ok(MapInfo {
             file_size: h.file_size,
             levels,

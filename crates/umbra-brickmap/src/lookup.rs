@@ -97,9 +97,7 @@ impl BrickMap {
     fn value_at(&self, p: [f32; 3], n: Option<[f32; 3]>, level: u32, out: &mut [f32]) -> Option<u32> {
         let g = self.header().geometry;
         for d in (0..=level).rev() {
-            let Some((key, local)) = g.locate(p, d) else {
-                return None;
-            };
+            let (key, local) = g.locate(p, d)?;
             let Some(b) = self.brick(d, key) else { continue };
             if Brick::interpolate(&b, local, n, out) > 0.0 {
                 return Some(d);

@@ -118,7 +118,7 @@ impl Accum {
         let mut samples = Vec::new();
         for s in 0..SLOTS {
             let w = self.w[s];
-            if !(w > 0.0) {
+            if w.is_nan() || w <= 0.0 {
                 continue;
             }
             let n = &self.n[3 * s..3 * s + 3];
