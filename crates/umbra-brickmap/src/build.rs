@@ -315,18 +315,13 @@ fn nodes_reached(g: &Geometry, p: [f32; 3], d: u32) -> impl Iterator<Item = u64>
     let u = g.lattice(p, d);
     let n = 1u64 << d;
     let last = n * CELLS as u64;
-    let mut axes = [(0u64, 0u64); 3];
-    for k in 0..3 {
+    let axes: [(u64, u64); 3] = std::array::from_fn(|k| {
         let g0 = (u[k].floor().max(0.0) as u64).min(last - 1);
-        let a = g0 / CELLS as u64;
-        let lo = if g0 % CELLS as u64 == 0 && g0 > 0 {
-            a - 1
-        } else {
-            a
-        };
+        let (a, within) = (g0 / CELLS as u64, g0 % CELLS as u64);
+        let lo = if within == 0 && g0 > 0 { a - 1 } else { a };
         let hi = ((g0 + 1) / CELLS as u64).min(n - 1);
-        axes[k] = (lo, hi);
-    }
+        (lo, hi)
+    });
     let [(x0, x1), (y0, y1), (z0, z1)] = axes;
     (z0..=z1).flat_map(move |z| {
         (y0..=y1).flat_map(move |y| (x0..=x1).map(move |x| morton([x as u32, y as u32, z as u32])))

@@ -19,6 +19,9 @@ pub struct LevelInfo {
     pub bytes: u64,
 }
 
+/// A channel's name, type, and (min, mean, max) of each of its floats.
+pub type ChannelInfo = (String, String, Vec<(f32, f64, f32)>);
+
 /// A summary of a brick map.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MapInfo {
@@ -27,7 +30,7 @@ pub struct MapInfo {
     /// Per level.
     pub levels: Vec<LevelInfo>,
     /// Per channel: name, type, and per float (min, mean, max).
-    pub channels: Vec<(String, String, Vec<(f32, f64, f32)>)>,
+    pub channels: Vec<ChannelInfo>,
     /// The points' bounds.
     pub bounds: ([f32; 3], [f32; 3]),
     /// The cube's origin and side.

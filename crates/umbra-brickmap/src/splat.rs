@@ -49,8 +49,8 @@ impl Accum {
             return;
         }
         self.w[s] += wt;
-        for k in 0..3 {
-            self.n[3 * s + k] += wt * n[k] as f64;
+        for (acc, &x) in self.n[3 * s..3 * s + 3].iter_mut().zip(&n) {
+            *acc += wt * x as f64;
         }
         let nf = self.layout.floats;
         for (acc, &x) in self.v[nf * s..nf * (s + 1)].iter_mut().zip(vals) {

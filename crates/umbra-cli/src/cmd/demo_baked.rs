@@ -82,8 +82,8 @@ pub fn run(
     direct_s: &dyn Fn(&str) -> Option<f64>,
 ) -> Result<()> {
     println!(
-        "\n{:<28} {:>10} {:>11} {:>9} {:>10} {:>10}  {}",
-        "baked flow", "ptfilter s", "brickmake s", "render s", "direct s", "MAD", "brick map"
+        "\n{:<28} {:>10} {:>11} {:>9} {:>10} {:>10}  brick map",
+        "baked flow", "ptfilter s", "brickmake s", "render s", "direct s", "MAD"
     );
     for f in &FLOWS {
         let at = |name: &str| out.join(name).display().to_string();
