@@ -11,8 +11,8 @@
 //! - [`settings`]: the settings of `brickmake` and the statistics of a build.
 //! - [`grid`]: the octree's geometry (levels, node keys, voxel spacing).
 //! - [`brick`]: a brick's voxels (weight, normal, channel values), sparse.
-//! - [`build`]: point clouds to a brick map ([`build::build`]), splatting and filtering up.
-//! - [`format`]: the `.bkm` file (documented there), written atomically.
+//! - [`mod@build`]: point clouds to a brick map ([`build()`]), splatting and filtering up.
+//! - [`mod@format`]: the `.bkm` file (documented there), written atomically.
 //! - [`map`]: a `.bkm` file opened for lookups, its bricks read on demand.
 //! - [`cache`]: the least-recently-used brick cache of bounded size shared by threads.
 //! - [`lookup`]: lookups by position, normal and filter radius, and the [`Lookup3d`] API
