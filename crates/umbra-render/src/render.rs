@@ -26,6 +26,7 @@ use rayon::prelude::*;
 use umbra_rib::ParseReport;
 
 use crate::bake_pass::{bake_pass, BakeInputs};
+use crate::baked_inputs::BakedInputs;
 use crate::beauty::{render_image, GridRef, ImageInputs, ImageReport};
 use crate::diagnostics::Diagnostics;
 use crate::dice::{DiceContext, Grid};
@@ -66,6 +67,8 @@ pub struct RenderSettings {
     pub progress: Option<Progress>,
     /// Only the frames whose `FrameBegin` numbers are in the set (`None`: every frame).
     pub frames: Option<FrameSet>,
+    /// The brick cache's size in KB instead of `Option "limits" "brickmemory"`.
+    pub brickmemory_kb: Option<usize>,
 }
 
 impl std::fmt::Debug for RenderSettings {
@@ -77,6 +80,7 @@ impl std::fmt::Debug for RenderSettings {
             .field("resolution", &self.resolution)
             .field("progress", &self.progress.is_some())
             .field("frames", &self.frames)
+            .field("brickmemory_kb", &self.brickmemory_kb)
             .finish()
     }
 }
@@ -90,6 +94,7 @@ impl Default for RenderSettings {
             resolution: None,
             progress: None,
             frames: None,
+            brickmemory_kb: None,
         }
     }
 }
@@ -494,6 +499,14 @@ fn image_pass(
     let trace = trace_bvh(scene, shaders, &frame.diced, diag);
     let resolve = |name: &str| input_path(settings, &scene.options.searchpaths, name);
     let point = load_point_inputs(shader_locations(scene, shaders), &resolve, diag)?;
+    let resolve = |name: &str| input_path(settings, name);
+    let point = load_point_inputs(shaders.iter().flatten().map(|s| s.as_ref()), &resolve)?;
+    let brickmemory = settings.brickmemory_kb.unwrap_or(scene.options.brickmemory_kb);
+    let baked = BakedInputs::load(
+        shaders.iter().flatten().map(|s| s.as_ref()),
+        &resolve,
+        brickmemory,
+    )?;
     let env = ShadeEnv {
         lights: &frame.lights,
         shadows: frame.shadows.as_ref(),
@@ -501,6 +514,7 @@ fn image_pass(
         textures: &frame.textures,
         clouds: &point.clouds,
         envmaps: &point.envmaps,
+        baked: &baked.files,
         shaders,
     };
     let refs: Vec<GridRef> = frame
@@ -528,7 +542,9 @@ fn image_pass(
         output_dir: settings.output_dir.as_deref(),
         progress,
     };
-    render_image(&inputs, diag)
+    let mut rep = render_image(&inputs, diag)?;
+    rep.baked = baked.stats()?;
+    Ok(rep)
 }
 
 /// The BVH of the triangles that reflection rays (`mirror`) and diffuse rays (ray-traced

@@ -129,6 +129,9 @@ pub struct Options {
     pub quantize: Option<Quantize>,
     /// `Option "searchpath"`: where textures, point clouds and environment maps are found.
     pub searchpaths: umbra_rib::SearchPaths,
+    /// `Option "limits" "brickmemory"`: the brick cache's size in KB (default 10240, as
+    /// PRMan's).
+    pub brickmemory_kb: usize,
 }
 
 impl Default for Options {
@@ -158,6 +161,7 @@ impl Default for Options {
             display_channels: Vec::new(),
             quantize: None,
             searchpaths: umbra_rib::SearchPaths::default(),
+            brickmemory_kb: umbra_brickmap::cache::DEFAULT_KB,
         }
     }
 }

@@ -244,6 +244,7 @@ pub fn command() -> Command {
         bake_command(),
         super::bench_scanned::command(),
         super::bench_scale::command(),
+        super::bench_bricks::command(),
     ];
     let synopsis: Vec<String> = subs.iter().flat_map(args::synopsis).collect();
     args::command(
@@ -262,6 +263,7 @@ pub fn run(m: &ArgMatches) -> Result<()> {
         Some(("scale", m)) => super::bench_scale::run(m),
         Some(("colorbleeding", m)) => colorbleeding(m),
         Some(("scanned", m)) => super::bench_scanned::run(m),
+        Some(("bricks", m)) => super::bench_bricks::run(m),
         _ => bail!("{}", args::usage_line(&command())),
     }
 }

@@ -4,8 +4,11 @@
 pub mod bench;
 pub mod bench_scale;
 pub mod bench_scanned;
+pub mod bench_bricks;
+pub mod brickmake;
 pub mod colorbleeding;
 pub mod demo;
+pub mod demo_baked;
 pub mod ptconvert;
 pub mod ptfilter;
 pub mod ptfilter_args;
@@ -33,6 +36,7 @@ pub fn command() -> Command {
     .subcommand(ptfilter::command())
     .subcommand(ptmerge::command())
     .subcommand(ptviewer::command())
+    .subcommand(brickmake::command())
     .subcommand(render::command())
     .subcommand(bench::command())
     .subcommand(
@@ -59,6 +63,7 @@ pub fn run(argv: &[String]) -> Result<()> {
         Some(("ptfilter", m)) => ptfilter::run(m),
         Some(("ptmerge", m)) => ptmerge::run(m),
         Some(("ptviewer", m)) => ptviewer::run(m),
+        Some(("brickmake", m)) => brickmake::run(m),
         Some(("render", m)) => render::run(m),
         Some(("help", m)) => {
             let mut at = &root;

@@ -29,6 +29,7 @@ use crate::scene::{Attributes, Light, Options, Primitive, Scene};
 
 mod builder;
 mod points;
+mod options;
 mod requests;
 mod view;
 
