@@ -135,7 +135,9 @@ mod imp {
             let o = r.position + s.bias * n;
             // Occlusion rays report no distance: with a falloff the distance is needed, which
             // the bench never asks of Embree (it measures falloff 0).
-            estimate_occlusion(r, s, rays, |d, tmax, _closest| self.occluded(o, d, tmax).then_some(tmax))
+            estimate_occlusion(r, s, rays, |d, tmax, _closest| {
+                self.occluded(o, d, tmax).then_some(tmax)
+            })
         }
     }
 
@@ -157,7 +159,12 @@ mod imp {
         fn a_point_under_a_square_gets_its_form_factor() {
             // A receiver at the origin facing +z under the square [−1, 1]² at height 1, as
             // Embree and umbra's own triangle tracer see it.
-            let p = [[-1.0, -1.0, 1.0], [1.0, -1.0, 1.0], [1.0, 1.0, 1.0], [-1.0, 1.0, 1.0]];
+            let p = [
+                [-1.0, -1.0, 1.0],
+                [1.0, -1.0, 1.0],
+                [1.0, 1.0, 1.0],
+                [-1.0, 1.0, 1.0],
+            ];
             let t = [[0, 1, 2], [0, 2, 3]];
             let e = EmbreeScene::build(&p, &t).unwrap();
             let m = umbra_engine::MeshBvh::build(&p, &t).unwrap();

@@ -254,7 +254,8 @@ fn ground(cells: usize) -> Mesh {
     let mut m = Mesh::default();
     for j in 0..n {
         for i in 0..n {
-            m.positions.push([-h + i as f32 * step, 0.0, -h + j as f32 * step]);
+            m.positions
+                .push([-h + i as f32 * step, 0.0, -h + j as f32 * step]);
         }
     }
     for j in 0..cells {
@@ -288,7 +289,9 @@ mod tests {
         assert!((hi[0] - 2.0).abs() < 1e-6 && (lo[2] + 2.0).abs() < 1e-6);
         let ground_area: f32 = s.areas[s.object_triangles..].iter().sum();
         assert!((ground_area - 16.0).abs() < 1e-3, "{ground_area}");
-        assert!(s.normals[s.object_triangles..].iter().all(|n| (n.y - 1.0).abs() < 1e-6));
+        assert!(s.normals[s.object_triangles..]
+            .iter()
+            .all(|n| (n.y - 1.0).abs() < 1e-6));
         // One disk a triangle; the covering radius covers, the area-equivalent one has the area.
         for t in 0..s.areas.len() {
             assert!(s.covering_radii[t] >= s.area_radii[t]);

@@ -149,11 +149,20 @@ fn reference(
     if let Some(f) = &file {
         if let Ok(b) = std::fs::read(f) {
             if b.len() == 4 * scene.receivers.len() {
-                return Ok(b.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect());
+                return Ok(b
+                    .chunks_exact(4)
+                    .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                    .collect());
             }
         }
     }
-    let r = occlusions(&raytrace_batch(tracer, &reseed(&scene.receivers), s, o.reference, &|_| {}));
+    let r = occlusions(&raytrace_batch(
+        tracer,
+        &reseed(&scene.receivers),
+        s,
+        o.reference,
+        &|_| {},
+    ));
     if let Some(f) = &file {
         std::fs::create_dir_all(f.parent().unwrap_or(Path::new(".")))?;
         let tmp = f.with_extension("tmp");
@@ -165,7 +174,13 @@ fn reference(
 }
 
 /// A tracer's curve over `o.rays`.
-fn curve(scene: &ScannedScene, tracer: &dyn OcclusionTracer, s: &OcclusionSettings, refr: &[f32], o: &ScannedOptions) -> Vec<TracerRow> {
+fn curve(
+    scene: &ScannedScene,
+    tracer: &dyn OcclusionTracer,
+    s: &OcclusionSettings,
+    refr: &[f32],
+    o: &ScannedOptions,
+) -> Vec<TracerRow> {
     o.rays
         .iter()
         .map(|&rays| {
@@ -210,7 +225,10 @@ pub fn run_scene(scene: &ScannedScene, o: &ScannedOptions) -> Result<ScannedResu
     let (emb, embree_build): (Option<MeshBvh>, Option<f64>) = (None, None);
     let (refr, reference_by) = match &emb {
         Some(e) => (reference(scene, e, "embree", &two_sided, o)?, "Embree"),
-        None => (reference(scene, &obvhs, "obvhs", &two_sided, o)?, "umbra's triangle tracer (obvhs)"),
+        None => (
+            reference(scene, &obvhs, "obvhs", &two_sided, o)?,
+            "umbra's triangle tracer (obvhs)",
+        ),
     };
     let embree_rows = match &emb {
         Some(e) => curve(scene, e, &two_sided, &refr, o),
@@ -240,14 +258,15 @@ pub fn run_scene(scene: &ScannedScene, o: &ScannedOptions) -> Result<ScannedResu
                 )
             });
             let errors = Errors::between(&occ, &refr);
-            if let Ok(d) = std::env::var("UMBRA_DUMP") {
-                let mut t = String::new();
-                for (k, r) in rs.iter().enumerate() {
-                    let _ = writeln!(t, "{} {:?} {} {} {} {} {} {} {} {}", k, scene.classes[k], r.position.x, r.position.y, r.position.z, r.normal.x, r.normal.y, r.normal.z, refr[k], occ[k]);
-                }
-                let _ = std::fs::write(format!("{d}-{}-{}-{}.txt", scene.name, radii.name(), sides.name()), t);
-            }
+            // Within the tracer's measured errors, or at most a factor 2 beyond them (a curve
+            // that flattens, a tracer whose error stops falling, extrapolates to nonsense).
             let ratio = |c: &[TracerRow]| {
+                let (lo, hi) = c.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), t| {
+                    (lo.min(t.errors.rmse), hi.max(t.errors.rmse))
+                });
+                if !(errors.rmse >= 0.5 * lo && errors.rmse <= 2.0 * hi) {
+                    return None;
+                }
                 rate_at_error(&points_of(c), errors.rmse).map(|i| Interpolated {
                     value: rate / i.value,
                     ..i
@@ -283,7 +302,8 @@ pub fn run_scene(scene: &ScannedScene, o: &ScannedOptions) -> Result<ScannedResu
 pub fn run_scanned(o: &ScannedOptions, report: &mut dyn FnMut(&ScannedResult)) -> Result<Vec<ScannedResult>> {
     let mut out = Vec::new();
     for (name, file) in &o.meshes {
-        let scene = ScannedScene::load(file, name, o.receivers).with_context(|| format!("reading {}", file.display()))?;
+        let scene = ScannedScene::load(file, name, o.receivers)
+            .with_context(|| format!("reading {}", file.display()))?;
         let r = run_scene(&scene, o)?;
         report(&r);
         out.push(r);
@@ -320,7 +340,10 @@ pub fn markdown(r: &ScannedResult, o: &ScannedOptions) -> String {
         r.embree_build.map_or(String::new(), |b| format!("Embree {b:.2} s, ")),
         r.obvhs_build
     );
-    let _ = writeln!(s, "| tracer | rays | RMSE | bias | receivers/s |\n|---|---:|---:|---:|---:|");
+    let _ = writeln!(
+        s,
+        "| tracer | rays | RMSE | bias | receivers/s |\n|---|---:|---:|---:|---:|"
+    );
     for (who, rows) in [("Embree", &r.embree), ("obvhs", &r.obvhs)] {
         for t in rows.iter() {
             let _ = writeln!(

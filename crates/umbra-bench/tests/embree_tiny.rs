@@ -11,19 +11,28 @@ fn the_tiny_scanned_bench_has_embree_rows_and_ratios() {
     let scene = ScannedScene::load(&file, "bunny", 300).unwrap();
     let o = ScannedOptions {
         receivers: 300,
-        reference: 256,
-        rays: vec![16, 64],
+        reference: 1024,
+        rays: vec![16, 64, 256],
         ..ScannedOptions::default()
     };
     let r = run_scene(&scene, &o).unwrap();
     assert_eq!(r.reference_by, "Embree");
-    assert_eq!(r.embree.len(), 2);
-    // Stratified rays: 64 rays err less than 16, both against the 256-ray reference.
+    assert_eq!(r.embree.len(), 3);
+    // Stratified rays: more rays err less, against the 1,024-ray reference.
+    assert!(r.embree[2].errors.rmse < r.embree[1].errors.rmse);
     assert!(r.embree[1].errors.rmse < r.embree[0].errors.rmse);
     assert_eq!(r.points.len(), 4);
     for p in &r.points {
-        assert!(p.errors.rmse < 0.05, "{:?} {:?}: {}", p.radii, p.sides, p.errors.rmse);
-        assert!(p.vs_embree.is_some_and(|x| x.value.is_finite() && x.value > 0.0));
+        assert!(
+            p.errors.rmse < 0.05,
+            "{:?} {:?}: {}",
+            p.radii,
+            p.sides,
+            p.errors.rmse
+        );
+        // A ratio where umbra's RMSE lies within (or near) Embree's measured curve.
+        assert!(p.vs_embree.is_none_or(|x| x.value.is_finite() && x.value > 0.0));
     }
+    assert!(r.points.iter().any(|p| p.vs_embree.is_some()));
     assert!(markdown(&r, &o).contains("| Embree | 16 |"));
 }

@@ -55,7 +55,13 @@ fn a_flat_box_face_resting_on_a_plane_is_fully_occluded() {
     // sees the other surface over its whole hemisphere but a sliver at the horizon beyond the
     // box's edge: occlusion 1 − O(h/R) ≥ 0.97 here.
     let mut g = plane(0.0, 2.0, 80);
-    let face = rectangle(Vec3::new(0.51, -0.49, 0.0), Vec3::new(-1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), 23, 23);
+    let face = rectangle(
+        Vec3::new(0.51, -0.49, 0.0),
+        Vec3::new(-1.0, 0.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        23,
+        23,
+    );
     assert!(face.normals[0].z < -0.99);
     g.append(&face);
     let t = build(&g);
@@ -120,8 +126,20 @@ fn a_point_on_a_wall_just_above_the_ground_gets_the_form_factor() {
     // ground disk's radius up to many radii, where the nearest ground disks are seen edge-on
     // and closer than their own radius.
     let cell = 0.05f32;
-    let mut g = rectangle(Vec3::new(0.0, -3.0, 0.0), Vec3::new(3.0, 0.0, 0.0), Vec3::new(0.0, 6.0, 0.0), 60, 120);
-    let wall = rectangle(Vec3::new(0.0, -3.0, 0.0), Vec3::new(0.0, 6.0, 0.0), Vec3::new(0.0, 0.0, 3.0), 120, 60);
+    let mut g = rectangle(
+        Vec3::new(0.0, -3.0, 0.0),
+        Vec3::new(3.0, 0.0, 0.0),
+        Vec3::new(0.0, 6.0, 0.0),
+        60,
+        120,
+    );
+    let wall = rectangle(
+        Vec3::new(0.0, -3.0, 0.0),
+        Vec3::new(0.0, 6.0, 0.0),
+        Vec3::new(0.0, 0.0, 3.0),
+        120,
+        60,
+    );
     assert!(wall.normals[0].x > 0.99);
     g.append(&wall);
     let t = build(&g);
@@ -159,8 +177,17 @@ fn a_closed_sphere_occludes_the_ground_alike_with_front_and_both() {
         let want = (1.0 + rho * rho).powf(-1.5);
         let front = occ(&t, &receiver(p, Vec3::Z, false), &settings(HitSides::Front));
         let both = occ(&t, &receiver(p, Vec3::Z, false), &settings(HitSides::Both));
-        assert!((front - want).abs() < 0.01, "front at ρ = {rho}: {front} against {want}");
-        assert!((both - want).abs() < 0.01, "both at ρ = {rho}: {both} against {want}");
-        assert!((both - front).abs() < 0.01, "both at ρ = {rho}: {both}, front {front}");
+        assert!(
+            (front - want).abs() < 0.01,
+            "front at ρ = {rho}: {front} against {want}"
+        );
+        assert!(
+            (both - want).abs() < 0.01,
+            "both at ρ = {rho}: {both} against {want}"
+        );
+        assert!(
+            (both - front).abs() < 0.01,
+            "both at ρ = {rho}: {both}, front {front}"
+        );
     }
 }

@@ -499,8 +499,6 @@ fn image_pass(
     let trace = trace_bvh(scene, shaders, &frame.diced, diag);
     let resolve = |name: &str| input_path(settings, &scene.options.searchpaths, name);
     let point = load_point_inputs(shader_locations(scene, shaders), &resolve, diag)?;
-    let resolve = |name: &str| input_path(settings, name);
-    let point = load_point_inputs(shaders.iter().flatten().map(|s| s.as_ref()), &resolve)?;
     let brickmemory = settings.brickmemory_kb.unwrap_or(scene.options.brickmemory_kb);
     let baked = BakedInputs::load(
         shaders.iter().flatten().map(|s| s.as_ref()),

@@ -26,11 +26,11 @@ use umbra_input::{receivers, subsample, Query, SourceDisks};
 const SWEPT: [&str; 3] = ["maxsolidangle", "clamp", "sortbleeding"];
 
 /// What `umbra bench occlusion` and `colorbleeding` measure besides their settings.
-struct Measure {
-    points: usize,
-    receivers: usize,
-    reference: u32,
-    repeats: u32,
+pub(crate) struct Measure {
+    pub points: usize,
+    pub receivers: usize,
+    pub reference: u32,
+    pub repeats: u32,
 }
 
 /// `bench occlusion`'s defaults.
@@ -54,7 +54,7 @@ const RAYS: [u32; 3] = [64, 256, 1024];
 
 /// The size options of a measurement (`-points` too when `points`), with `d`'s defaults in
 /// their help.
-fn size_options(cmd: Command, d: &Measure, points: bool) -> Command {
+pub(crate) fn size_options(cmd: Command, d: &Measure, points: bool) -> Command {
     let cmd = if points {
         cmd.arg(opt(
             "points",

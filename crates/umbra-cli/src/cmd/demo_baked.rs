@@ -32,16 +32,7 @@ const FLOWS: [Flow; 2] = [
         direct_rib: "simple_occlusion.rib",
     },
     Flow {
-        ptfilter: &[
-            "-filter",
-            "colorbleeding",
-            "-clamp",
-            "1",
-            "-sortbleeding",
-            "1",
-            "-maxsolidangle",
-            "0.03",
-        ],
+        ptfilter: &["-filter", "colorbleeding", "-clamp", "1", "-maxsolidangle", "0.1"],
         source: "cornell_radio.ptc",
         filtered: "cornell_bleed.ptc",
         map: "cornell_bleed.bkm",

@@ -2,9 +2,9 @@
 //! what clap matched.
 
 pub mod bench;
+pub mod bench_bricks;
 pub mod bench_scale;
 pub mod bench_scanned;
-pub mod bench_bricks;
 pub mod brickmake;
 pub mod colorbleeding;
 pub mod demo;

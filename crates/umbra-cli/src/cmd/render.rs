@@ -164,11 +164,9 @@ fn render(m: &ArgMatches) -> Result<()> {
                 "{path}: frame{frame}: {} micropolygons, {:.2} s{detail}",
                 f.micropolygons, f.seconds
             ));
-    .arg(opt(
-            );
             if let Some(b) = f.image.as_ref().and_then(|im| im.baked.as_ref()) {
                 let c = &b.cache;
-                println!(
+                crate::stdout::line(format_args!(
                     "{path}: frame{frame}: bricks: {} read, cache hit rate {:.1}%, peak cache {} KB of {} KB, {} evicted ({} files, {} KB besides the cache)",
                     c.reads,
                     100.0 * c.hit_rate(),
@@ -177,7 +175,7 @@ fn render(m: &ArgMatches) -> Result<()> {
                     c.evictions,
                     b.files,
                     b.other_bytes.div_ceil(1024)
-                );
+                ));
             }
         }
     }

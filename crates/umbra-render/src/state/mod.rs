@@ -28,8 +28,8 @@ use crate::geometry::Shape;
 use crate::scene::{Attributes, Light, Options, Primitive, Scene};
 
 mod builder;
-mod points;
 mod options;
+mod points;
 mod requests;
 mod view;
 

@@ -9,6 +9,15 @@ use super::SceneBuilder;
 impl SceneBuilder {
     /// `Option name params`.
     pub(super) fn option_request(&mut self, name: &str, params: &ParamList, loc: &Location) {
+        if name == "searchpath" {
+            for p in params.iter() {
+                if let (Some(kind), Some(v)) =
+                    (umbra_rib::SearchKind::named(&p.name), params.get_string(&p.name))
+                {
+                    self.opts.searchpaths.set(kind, v);
+                }
+            }
+        }
         for p in params {
             if let ("limits", "brickmemory") = (name, p.name.as_str()) {
                 let kb = match &p.values {

@@ -371,18 +371,6 @@ impl RibTarget for SceneBuilder {
         self.warn(loc, "AreaLightSource is not supported; ignored");
     }
 
-    fn option(&mut self, name: String, params: ParamList, _loc: &Location) {
-        if name == "searchpath" {
-            for p in params.iter() {
-                if let (Some(kind), Some(v)) =
-                    (umbra_rib::SearchKind::named(&p.name), params.get_string(&p.name))
-                {
-                    self.opts.searchpaths.set(kind, v);
-                }
-            }
-        }
-    }
-
     fn displacement(&mut self, name: String, _params: ParamList, loc: &Location) {
         self.warn_once(
             format!("displacement:{name}"),
