@@ -130,6 +130,8 @@ impl ScannedScene {
         let (mut centroids, mut normals, mut areas) = (Vec::with_capacity(n), Vec::new(), Vec::new());
         let (mut area_radii, mut covering_radii) = (Vec::new(), Vec::new());
         let mut keep = Vec::with_capacity(n);
+        // The object's triangles kept (they come first).
+        let mut object_kept = 0;
         for t in 0..n {
             let [a, b, c] = mesh.corners(t).map(Vec3::from_array);
             let cr = (b - a).cross(c - a);
@@ -139,18 +141,15 @@ impl ScannedScene {
             }
             let g = (a + b + c) / 3.0;
             keep.push(mesh.triangles[t]);
+            if t < object_triangles {
+                object_kept += 1;
+            }
             centroids.push(g);
             normals.push(cr.normalize());
             areas.push(area);
             area_radii.push((area / std::f32::consts::PI).sqrt());
             covering_radii.push((a - g).length().max((b - g).length()).max((c - g).length()));
         }
-        let object_kept = (0..object_triangles)
-            .filter(|&t| {
-                let [a, b, c] = mesh.corners(t).map(Vec3::from_array);
-                (b - a).cross(c - a).length() > 0.0
-            })
-            .count();
         mesh.triangles = keep;
         let contact_height = 2.0 * median_edge;
         let mut rng = umbra_engine::sampling::Pcg32::new(0x5ca7, 1);
