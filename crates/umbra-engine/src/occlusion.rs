@@ -228,13 +228,8 @@ impl Octree {
         if s.clamp {
             let rasters = lane_rasters(lanes, s.rasterresolution);
             let mut sinks = if s.hitsides == HitSides::Both {
-                let backs = lane_rasters(back_lanes, s.rasterresolution);
-                let mut backs = backs.each_mut().map(Some);
-                let mut k = 0;
-                rasters.each_mut().map(|raster| {
-                    k += 1;
-                    Rast::new(raster, backs[k - 1].take())
-                })
+                let mut backs = lane_rasters(back_lanes, s.rasterresolution).iter_mut();
+                rasters.each_mut().map(|raster| Rast::new(raster, backs.next()))
             } else {
                 rasters.each_mut().map(|raster| Rast::new(raster, None))
             };
