@@ -212,8 +212,8 @@ fn mean(v: &[[f32; 3]]) -> [f32; 3] {
 #[test]
 fn point_based_enclosed_points_and_bounces() {
     // Point-based (the default; clamp 1): inside a closed sphere of radiosity B, irr = B; two
-    // bounces with albedo 0.5 give 1.5·B. maxsolidangle 0.01: at the default 0.05 the clamp-1
-    // raster of an enclosing surface keeps 2–3 % of its pixels uncovered.
+    // bounces with albedo 0.5 give 1.5·B. maxsolidangle 0.03, the accuracy the bench measures
+    // at: a pixel the clusters' squares cover counts whole, in colour as in occlusion.
     let d = tempfile::tempdir().unwrap();
     let dir = d.path();
     umbra_pointcloud::write_cloud(dir.join("s.ptc"), &sphere(4000, [0.8, 0.4, 0.2], [0.5, 0.5, 0.5]))
@@ -229,7 +229,7 @@ fn point_based_enclosed_points_and_bounces() {
             "-filter",
             "colorbleeding",
             "-maxsolidangle",
-            "0.01",
+            "0.03",
             "-envdirs",
             "1",
         ];

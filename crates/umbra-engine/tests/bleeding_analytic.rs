@@ -46,14 +46,14 @@ fn bleed(t: &Octree, rad: &RadiosityTree, r: &Receiver, s: &OcclusionSettings) -
     t.bleeding(r, s, rad, None, &mut Scratch::new(s))
 }
 
-/// The modes with `maxsolidangle` 0.01 for clamp 1: at the default 0.05 the clusters' squares
-/// leave 2–3 % of an enclosing surface's pixels uncovered (the clamp-1 occlusion of a closed
-/// sphere is 0.97–0.98 there, and the irradiance, carried by the same coverage, follows it).
+/// The modes with `maxsolidangle` 0.03 for clamp 1 (the accuracy the bench measures at): a
+/// pixel covered by the clusters' squares counts whole, with the mean colour of what covers it,
+/// so the squares' gaps on an enclosing surface do not darken it.
 fn fine_modes() -> Vec<OcclusionSettings> {
     modes()
         .into_iter()
         .map(|s| OcclusionSettings {
-            maxsolidangle: if s.clamp { 0.01 } else { 0.05 },
+            maxsolidangle: if s.clamp { 0.03 } else { 0.05 },
             ..s
         })
         .collect()

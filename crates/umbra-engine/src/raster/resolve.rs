@@ -69,15 +69,27 @@ impl Raster {
 
     /// The irradiance of the colour buffer, `Σ_pixels colour·∫ cos dω/π`, each pixel's colour
     /// divided by its coverage where that exceeds 1 (`sortbleeding 0`; with front-to-back
-    /// compositing the coverage never does).
+    /// compositing the coverage never does), and where the pixel counts as
+    /// [full](Raster::full): a covered pixel shows the mean colour of what covers it, as the
+    /// occlusion counts it whole (inside a closed sphere of radiosity `c` the squares' gaps
+    /// would otherwise take 1.5–2.5 % off `c` at maxsolidangle 0.03).
     #[inline]
     pub fn resolve_color(&mut self) -> Vec3 {
         self.fold_borders();
         self.merge_near();
         let t = &*self.tables;
         let mut irr = Vec3::ZERO;
-        for ((c, cov), w) in self.col.iter().zip(&self.cov).zip(&t.weight) {
-            irr += *c * (w / cov.max(1.0));
+        for (i, &w) in t.weight.iter().enumerate() {
+            if w <= 0.0 {
+                continue;
+            }
+            let cov = self.cov[i];
+            let share = if cov > 0.0 && self.full(i) {
+                cov
+            } else {
+                cov.max(1.0)
+            };
+            irr += self.col[i] * (w / share);
         }
         irr
     }
