@@ -3,6 +3,7 @@
 
 use crate::machine::Machine;
 use crate::options::{ReportOptions, SceneName};
+use crate::scanned_run::ScannedResult;
 use crate::sweep::SceneResult;
 use crate::views::ViewResult;
 use std::path::PathBuf;
@@ -13,6 +14,8 @@ pub struct ReportData {
     pub options: ReportOptions,
     pub machine: Machine,
     pub scenes: Vec<(SceneName, SceneResult)>,
+    /// The meshes' scanned-mesh measurements (one disk a triangle, against Embree), in order.
+    pub scanned: Vec<ScannedResult>,
     pub view: Option<ViewResult>,
     /// Things the reader must know (a scene left out, and why).
     pub notes: Vec<String>,

@@ -12,6 +12,11 @@
 //! `index.html` and `report.md` with one error-against-time plot per scene ([`plot`],
 //! [`report`], [`doc`]).
 //!
+//! Each mesh is also measured one disk a triangle against Embree and obvhs ray tracing its
+//! triangles, for the four combinations of radius convention and `-sides` ([`scanned`],
+//! [`scanned_run`], [`scanned_doc`]): `bench scanned`, and a section of `bench occlusion` and
+//! of the report.
+//!
 //! The scenes' disks and receivers come from `umbra-input`, as `ptfilter`'s and the demo's do.
 
 pub mod data;
@@ -26,6 +31,7 @@ pub mod report;
 pub mod run;
 pub mod scale;
 pub mod scanned;
+pub mod scanned_doc;
 pub mod scanned_run;
 pub mod scenes;
 pub mod stats;

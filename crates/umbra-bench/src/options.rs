@@ -2,6 +2,7 @@
 //! goes. [`ReportOptions::default`] is the full report (about 20–30 minutes on two cores);
 //! [`ReportOptions::tiny`] is the same report on tiny sizes, in seconds, for tests and trials.
 
+use crate::scanned_run::ScannedOptions;
 use crate::scenes::default_dragon_file;
 use crate::views::ViewSettings;
 use std::path::PathBuf;
@@ -106,6 +107,18 @@ impl Default for ReportOptions {
 }
 
 impl ReportOptions {
+    /// The scanned-mesh measurement of each mesh scene at the report's sizes and ray counts
+    /// (clamp 1, maxsolidangle 0.03: [`ScannedOptions::default`]).
+    pub fn scanned_options(&self) -> ScannedOptions {
+        ScannedOptions {
+            receivers: self.receivers,
+            reference: self.reference,
+            rays: self.rays.clone(),
+            repeats: self.repeats,
+            ..ScannedOptions::default()
+        }
+    }
+
     /// The tiny report: a few thousand disks, a few hundred receivers, a small view.
     pub fn tiny() -> Self {
         ReportOptions {

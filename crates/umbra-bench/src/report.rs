@@ -329,11 +329,81 @@ pub fn document(data: &ReportData, plots: &[(SceneName, String)]) -> Doc {
         let plot = plots.iter().find(|(n, _)| n == name).map(|(_, p)| p.as_str());
         scene_section(&mut doc, name.title(), r, plot);
     }
+    if !data.scanned.is_empty() {
+        doc.heading(2, "Against Embree: one disk a triangle");
+        doc.para(format!(
+            "Each mesh normalised to height 1 on a 4×4 ground plane tessellated at its median edge \
+             length, one disk a triangle (area the triangle's; radius area-equivalent √(A/π) or \
+             covering, reaching the farthest corner; normal the face normal), receivers at random \
+             triangle centroids, against two-sided ray tracing of the triangles: Embree (the \
+             baseline users pick) and umbra's own triangle tracer (obvhs), stratified \
+             cosine-weighted rays. umbra at clamp 1, maxsolidangle 0.03 for the four combinations \
+             of radius convention and -sides; errors also per receiver class (ground, contact: on \
+             the object facing the ground within a disk radius, near ground: below 0.05, rest). \
+             × Embree is umbra's receivers/s over Embree's at the same RMSE (– where umbra's RMSE \
+             is beyond twice the tracer's measured range). The same tables come from `umbra bench \
+             scanned`{}.",
+            if crate::embree::AVAILABLE {
+                ""
+            } else {
+                " (this build has no Embree: the reference is obvhs's)"
+            }
+        ));
+        for r in &data.scanned {
+            let plot = scanned_plot_file(&r.name);
+            crate::scanned_doc::section(&mut doc, 3, r, o.reference, Some(&plot));
+        }
+    }
     if let Some(v) = &data.view {
         view_section(&mut doc, v);
     }
     method_notes(&mut doc);
     doc
+}
+
+/// The plot file of a scanned-mesh measurement.
+fn scanned_plot_file(name: &str) -> String {
+    format!("plot-scanned-{name}.svg")
+}
+
+/// The scanned-mesh measurements' lines of `results.csv` (curve `triangles Embree`, `triangles
+/// obvhs`, or `triangles umbra RADII SIDES`).
+fn scanned_csv(data: &ReportData, out: &mut String) {
+    for r in &data.scanned {
+        let n = r.classes.iter().sum::<usize>();
+        for (who, rows) in [("Embree", &r.embree), ("obvhs", &r.obvhs)] {
+            for t in rows.iter() {
+                out.push_str(&format!(
+                    "{},occlusion,triangles {who},{},,,,,{n},{},{},{},{},{},,,,\n",
+                    r.name,
+                    t.rays,
+                    n as f64 / t.rate.max(1e-9),
+                    t.rate,
+                    t.errors.rmse,
+                    t.errors.max_abs,
+                    t.errors.bias
+                ));
+            }
+        }
+        for p in &r.points {
+            let ratio = p.vs_embree;
+            out.push_str(&format!(
+                "{},occlusion,triangles umbra {} {},,1,0,{},{},{n},{},{},{},{},{},,,{},{}\n",
+                r.name,
+                p.radii.name(),
+                p.sides.name(),
+                data.options.scanned_options().settings.maxsolidangle,
+                data.options.scanned_options().settings.rasterresolution,
+                n as f64 / p.rate.max(1e-9),
+                p.rate,
+                p.errors.rmse,
+                p.errors.max_abs,
+                p.errors.bias,
+                ratio.map_or(String::new(), |x| x.value.to_string()),
+                ratio.map_or(String::new(), |x| (x.extrapolated as u8).to_string()),
+            ));
+        }
+    }
 }
 
 /// Every measurement, one line each.
@@ -386,6 +456,7 @@ pub fn csv(data: &ReportData) -> String {
             ));
         }
     }
+    scanned_csv(data, &mut out);
     out
 }
 
@@ -413,11 +484,27 @@ pub fn write_report(data: &ReportData) -> Result<ReportFiles> {
         )?;
         plots.push((*name, file));
     }
+    let mut scanned_plots = Vec::new();
+    for r in &data.scanned {
+        let file = scanned_plot_file(&r.name);
+        write_error_time_plot(
+            &dir.join(&file),
+            &format!("{}: one disk a triangle", r.name),
+            "RMSE of occlusion",
+            &format!("µs per receiver (wall clock, {} threads)", data.machine.threads),
+            &crate::scanned_doc::plot_series(r),
+        )?;
+        scanned_plots.push(dir.join(file));
+    }
     let doc = document(data, &plots);
     let files = ReportFiles {
         html: dir.join("index.html"),
         markdown: dir.join("report.md"),
-        plots: plots.iter().map(|(_, f)| dir.join(f)).collect(),
+        plots: plots
+            .iter()
+            .map(|(_, f)| dir.join(f))
+            .chain(scanned_plots)
+            .collect(),
         images: data
             .view
             .iter()

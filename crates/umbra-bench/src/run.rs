@@ -1,11 +1,14 @@
 //! Running a report: checks the options, then for each scene builds its disks and receivers and
-//! runs its sweep ([`crate::sweep`]), renders the view ([`crate::views`]), and writes the
-//! report ([`crate::report`]). A missing dragon is a note in the report, or an error when it is
+//! runs its sweep ([`crate::sweep`]), and for each mesh also its scanned-mesh measurement (one
+//! disk a triangle against Embree, [`crate::scanned_run`]), renders the view
+//! ([`crate::views`]), and writes the report ([`crate::report`]). A missing dragon is a note in the report, or an error when it is
 //! required; everything else that fails is an error.
 
 use crate::data::{ReportData, ReportFiles};
 use crate::machine::Machine;
 use crate::options::{ReportOptions, SceneName};
+use crate::scanned::ScannedScene;
+use crate::scanned_run::run_scene;
 use crate::scenes::{self, DRAGON_INSTALL};
 use crate::sweep::{self, Sweep};
 use crate::views;
@@ -76,6 +79,7 @@ pub fn measure(o: &ReportOptions, log: &dyn Fn(&str)) -> Result<ReportData> {
         repeats: o.repeats,
     };
     let mut results = Vec::new();
+    let mut scanned = Vec::new();
     for name in names {
         let label = name.name();
         log(&format!("{label}: building disks"));
@@ -103,7 +107,13 @@ pub fn measure(o: &ReportOptions, log: &dyn Fn(&str)) -> Result<ReportData> {
                 let disks = SourceDisks::from_cloud(&cloud, label)?;
                 let recv = subsample(&receivers(&cloud, label, true)?, o.receivers);
                 drop(cloud);
-                sweep::occlusion(label, &disks, &recv, &sweep(Query::Occlusion), log)?
+                let r = sweep::occlusion(label, &disks, &recv, &sweep(Query::Occlusion), log)?;
+                drop((disks, recv));
+                log(&format!("{label}: one disk a triangle, against Embree"));
+                let scene = ScannedScene::load(&file, label, o.receivers)
+                    .with_context(|| format!("reading {}", file.display()))?;
+                scanned.push(run_scene(&scene, &o.scanned_options())?);
+                r
             }
         };
         results.push((name, r));
@@ -116,6 +126,7 @@ pub fn measure(o: &ReportOptions, log: &dyn Fn(&str)) -> Result<ReportData> {
         options: o.clone(),
         machine,
         scenes: results,
+        scanned,
         view,
         notes,
         seconds: t0.elapsed().as_secs_f64(),

@@ -11,11 +11,11 @@
 //! equal RMSE interpolates the tracer's curve log-log at umbra's RMSE
 //! ([`crate::stats::rate_at_error`]). Errors are also given per receiver class.
 
+#[cfg(feature = "embree")]
 use crate::embree;
 use crate::scanned::{Class, Radii, ScannedScene};
 use crate::stats::{rate_at_error, CurvePoint, Errors, Interpolated};
 use anyhow::{Context, Result};
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use umbra_engine::{
@@ -309,82 +309,4 @@ pub fn run_scanned(o: &ScannedOptions, report: &mut dyn FnMut(&ScannedResult)) -
         out.push(r);
     }
     Ok(out)
-}
-
-fn ratio_text(r: Option<Interpolated>) -> String {
-    match r {
-        Some(i) => crate::numbers::ratio(i.value, i.extrapolated),
-        None => "–".into(),
-    }
-}
-
-/// One scene as a Markdown table.
-pub fn markdown(r: &ScannedResult, o: &ScannedOptions) -> String {
-    let mut s = String::new();
-    let th = crate::numbers::thousands;
-    let c = r.classes;
-    let _ = writeln!(
-        s,
-        "### {}\n\n{} object triangles on {} ground triangles; {} receivers (ground {}, contact {}, near ground {}, rest {}); \
-         reference: {} at {} rays, two-sided. Builds: {}obvhs {:.2} s.\n",
-        r.name,
-        th(r.object_triangles as f64),
-        th(r.ground_triangles as f64),
-        th(c.iter().sum::<usize>() as f64),
-        c[0],
-        c[1],
-        c[2],
-        c[3],
-        r.reference_by,
-        o.reference,
-        r.embree_build.map_or(String::new(), |b| format!("Embree {b:.2} s, ")),
-        r.obvhs_build
-    );
-    let _ = writeln!(
-        s,
-        "| tracer | rays | RMSE | bias | receivers/s |\n|---|---:|---:|---:|---:|"
-    );
-    for (who, rows) in [("Embree", &r.embree), ("obvhs", &r.obvhs)] {
-        for t in rows.iter() {
-            let _ = writeln!(
-                s,
-                "| {who} | {} | {:.4} | {:+.4} | {} |",
-                t.rays,
-                t.errors.rmse,
-                t.errors.bias,
-                th(t.rate)
-            );
-        }
-    }
-    if r.embree.is_empty() {
-        let _ = writeln!(s, "\nNo Embree rows: {}.", embree::HOW_TO_GET);
-    }
-    let _ = writeln!(
-        s,
-        "\n| radii | sides | RMSE | bias | ground | contact | near ground | rest | receivers/s | octree | × Embree | × obvhs |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
-    );
-    for p in &r.points {
-        let cls = p
-            .classes
-            .iter()
-            .map(|e| format!("{:.4} ({:+.4})", e.rmse, e.bias))
-            .collect::<Vec<_>>();
-        let _ = writeln!(
-            s,
-            "| {} | {} | {:.4} | {:+.4} | {} | {} | {} | {} | {} | {:.2} s | {} | {} |",
-            p.radii.name(),
-            p.sides.name(),
-            p.errors.rmse,
-            p.errors.bias,
-            cls[0],
-            cls[1],
-            cls[2],
-            cls[3],
-            th(p.rate),
-            p.build,
-            ratio_text(p.vs_embree),
-            ratio_text(p.vs_obvhs)
-        );
-    }
-    s
 }

@@ -85,7 +85,8 @@ fn tiny_report() {
     }
 
     // Every plot and image is there and both documents reference it.
-    assert_eq!(files.plots.len(), 3);
+    // Three scenes' plots, and the two meshes' plots one disk a triangle against Embree.
+    assert_eq!(files.plots.len(), 5);
     assert_eq!(files.images.len(), 4);
     for f in files.plots.iter().chain(&files.images) {
         assert!(f.is_file(), "{}", f.display());
@@ -137,7 +138,8 @@ fn tiny_report() {
         "peak memory MB",
         "speed-up at equal RMSE",
     ];
-    let cells = table_cells(&md, &columns);
+    let sweeps = &md[..md.find("## Against Embree").expect("the section against Embree")];
+    let cells = table_cells(sweeps, &columns);
     // Bunny and teapot: 12 rows (3 ray counts, clamp 0, clamp 1 and clamp 1 at the coarse
     // raster at 3 maxsolidangles); Cornell: 12 rows; 7 of the columns each.
     assert_eq!(cells.len(), (12 + 12 + 12) * 7, "{cells:?}");
@@ -184,6 +186,32 @@ fn tiny_report() {
                     .speed_ratio(m)
                     .is_some_and(|x| x.value.is_finite() && x.value > 0.0));
             }
+        }
+    }
+    // One disk a triangle, against the tracers on the triangles: both meshes, each with the
+    // tracers' curves (Embree's when this build has it), the four combinations of radii and
+    // sides, finite errors per class, and a plot with every curve.
+    let names: Vec<&str> = data.scanned.iter().map(|r| r.name.as_str()).collect();
+    assert_eq!(names, ["bunny", "teapot"]);
+    for (r, f) in data.scanned.iter().zip(&files.plots[3..]) {
+        assert_eq!(r.obvhs.len(), 3);
+        assert_eq!(r.embree.len(), if umbra_bench::embree::AVAILABLE { 3 } else { 0 });
+        assert_eq!(r.points.len(), 4);
+        for p in &r.points {
+            assert!(
+                p.errors.rmse > 0.0 && p.errors.rmse < 0.2 && p.rate > 0.0,
+                "{p:?}"
+            );
+            assert!(p.classes.iter().all(|e| e.rmse.is_finite() && e.bias.is_finite()));
+        }
+        assert!(md.contains(&format!("### {}: one disk a triangle, against Embree", r.name)));
+        let texts = svg_texts(&read(f));
+        for l in [
+            "obvhs, triangles",
+            "umbra, area-equivalent radii",
+            "umbra, covering radii",
+        ] {
+            assert!(texts.iter().any(|t| t == l), "{}: no `{l}`", f.display());
         }
     }
     let v = data.view.as_ref().unwrap();

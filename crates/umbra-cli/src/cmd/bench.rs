@@ -17,8 +17,11 @@ use clap::{Arg, ArgMatches, Command};
 use std::path::PathBuf;
 use std::time::Instant;
 use umbra_bench::doc::Doc;
+use umbra_bench::scanned::ScannedScene;
+use umbra_bench::scanned_run::{run_scene, ScannedOptions};
 use umbra_bench::sweep::{self, Sweep};
 use umbra_bench::{scenes, ReportOptions, SceneName};
+use umbra_engine::OcclusionSettings;
 use umbra_input::{receivers, subsample, Query, SourceDisks};
 
 /// The settings each point-based method of a sweep sets itself: not options of the
@@ -178,8 +181,9 @@ fn occlusion_command() -> Command {
             "umbra bench occlusion [bunny] [teapot] [options]",
             format!(
                 "point-based occlusion (clamp 0 and 1 at maxsolidangles {}) against the ray tracer ({} rays) on the \
-                 bundled meshes ({}) on a ground plane, printed as the report's tables; the setting options are the \
-                 base of the point-based methods and the ray tracer",
+                 bundled meshes ({}) on a ground plane, printed as the report's tables, then each mesh one disk a \
+                 triangle against Embree and obvhs tracing its triangles (as `bench scanned`, clamp 1, \
+                 maxsolidangle 0.03); the setting options are the base of the point-based methods and the ray tracer",
                 list_text(&OCCLUSION_MAXSOLIDANGLES),
                 list_text(&RAYS),
                 names.join(", ")
@@ -427,8 +431,26 @@ fn occlusion(m: &ArgMatches) -> Result<()> {
         let disks = SourceDisks::from_cloud(&cloud, name)?;
         let recv = subsample(&receivers(&cloud, name, true)?, given.receivers);
         let r = sweep::occlusion(name, &disks, &recv, &sweep, &|s| eprintln!("{s}"))?;
+        drop((cloud, disks, recv));
         let mut doc = Doc::default();
         umbra_bench::report::scene_section(&mut doc, &format!("{name} on a plane"), &r, None);
+        // The same mesh one disk a triangle, against Embree on its triangles.
+        eprintln!("{name}: one disk a triangle, against Embree");
+        let scene = ScannedScene::load(&file, name, given.receivers)?;
+        let so = ScannedOptions {
+            receivers: given.receivers,
+            reference: given.reference,
+            rays: sweep.rays.clone(),
+            repeats: given.repeats,
+            settings: OcclusionSettings {
+                clamp: true,
+                maxsolidangle: 0.03,
+                ..sweep.base
+            },
+            ..ScannedOptions::default()
+        };
+        let sr = run_scene(&scene, &so)?;
+        umbra_bench::scanned_doc::section(&mut doc, 2, &sr, so.reference, None);
         print!("\n{}", doc.markdown());
     }
     Ok(())

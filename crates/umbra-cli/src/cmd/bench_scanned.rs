@@ -7,7 +7,8 @@ use crate::settings_args::{settings_on, with_settings};
 use anyhow::{anyhow, Result};
 use clap::{ArgMatches, Command};
 use std::path::PathBuf;
-use umbra_bench::scanned_run::{markdown, run_scanned, ScannedOptions};
+use umbra_bench::scanned_doc::markdown;
+use umbra_bench::scanned_run::{run_scanned, ScannedOptions};
 use umbra_input::Query;
 
 /// The settings the measurement sweeps itself.
@@ -124,7 +125,7 @@ pub fn run(m: &ArgMatches) -> Result<()> {
     );
     let mut all = String::new();
     run_scanned(&o, &mut |r| {
-        let t = markdown(r, &o);
+        let t = markdown(r, o.reference);
         println!("{t}");
         all.push_str(&t);
         all.push('\n');
