@@ -4,19 +4,29 @@
 //! `a(ω) = Σ_i A_i·max(0, n_i·ω)`, summed up the tree.
 //!
 //! **Build** (O(N log N), parallel, deterministic): Morton codes (21 bits an axis) of the disk
-//! centres in the cubic root bound; a parallel sort of `(code, index)` pairs, which are unique,
-//! so the order does not depend on the thread count; then recursive splitting of the sorted
-//! range by 3 code bits a level (a binary search per octant), in parallel above
-//! [`OctreeSettings::parallel_threshold`]. Chains of one-child cells are collapsed. A range of at
-//! most [`OctreeSettings::max_leaf`] disks (or of disks that all share one code) is a leaf. All
-//! sums run in tree order, so the result is bit-identical for any number of threads.
+//! centres in the cubic root bound, sorted as unique `(code, index)` keys by a radix split and
+//! per-bucket sorts (`octree/morton.rs`), so the order does not depend on the thread count; then the
+//! sorted range is split by 3 code bits a level (a binary search per octant), written straight
+//! into the final node array in two passes, in parallel above
+//! [`OctreeSettings::parallel_threshold`] (`octree/build.rs`). Chains of one-child cells are
+//! collapsed. A range of at most [`OctreeSettings::max_leaf`] disks (or of disks that all
+//! share one code) is a leaf. All sums run in tree order, so the result is bit-identical for
+//! any number of threads.
+//!
+//! **Memory**: [`Octree::from_disks`] takes the caller's disk array over and permutes it into
+//! leaf order, so a cloud decoded straight into that array is never held twice beyond one
+//! gather; the build's temporaries are the 12-byte keys. At most about 85 bytes a disk are
+//! resident at the peak (caller's disks 32, leaf-order disks 32, keys 12, then nodes), and
+//! the finished octree holds the disks (32), the two index maps (8) and the nodes (96 bytes,
+//! about one node per 3–4 disks).
 //!
 //! **Layout**: a flat `Vec` of 96-byte [`Node`]s (the hot data only: tight AABB, centroid,
-//! projected-area lobe, child/disk range); the children of a node are contiguous and always come after it.
+//! projected-area lobe, child/disk range); the children of a node are contiguous and always
+//! come after it, and a node's descendants fill one contiguous block (depth first).
 //! The disks are stored permuted into leaf order as 32-byte [`LeafDisk`] records (position, area,
 //! normal, radius), so a leaf is one or two contiguous cache lines; `original` maps a permuted
 //! slot to the caller's index and `rank` the other way (for `Receiver::skip`). Cold per-node data
-//! (cubic cell, area, radius, depth) lives in a parallel [`NodeInfo`] array. Per-node data for
+//! (area, radius, depth) is computed on demand ([`Octree::node_info`]). Per-node data for
 //! colour bleeding (`Σ A_i B_i max(0, n_i·ω)` per channel) is computed on demand as a parallel
 //! array by [`Octree::project_channel`].
 
@@ -27,6 +37,11 @@ use rayon::prelude::*;
 
 use crate::sh::{ClusterLobe, ShFolded};
 use crate::types::{Disks, EngineError};
+use build::Builder;
+use morton::{sorted_keys, Quantizer};
+
+mod build;
+mod morton;
 
 /// Build settings (as Embree's build quality settings). `Default` gives the documented values.
 #[derive(Debug, Clone, PartialEq)]
@@ -103,13 +118,9 @@ impl Node {
     }
 }
 
-/// Cold per-node data, parallel to the node array.
+/// Cold per-node data, parallel to the node array ([`Octree::node_info`]).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct NodeInfo {
-    /// Minimum corner of the node's cubic octree cell.
-    pub cell_min: Vec3,
-    /// Side of the cubic cell.
-    pub cell_size: f32,
     /// Total disk area.
     pub area: f32,
     /// Radius of a sphere around the centroid holding all the node's disks.
@@ -133,11 +144,30 @@ pub struct LeafDisk {
     pub radius: f32,
 }
 
+impl LeafDisk {
+    /// What is wrong with this disk as a source disk, if anything: a position that is not
+    /// finite, a normal that is not of unit length (within 1 %), an area or a radius that is not
+    /// positive and finite.
+    pub fn problem(&self) -> Option<&'static str> {
+        let l = self.normal.length();
+        if !self.position.is_finite() {
+            Some("non-finite position")
+        } else if !l.is_finite() || (l - 1.0).abs() > 1e-2 {
+            Some("normal is not unit length")
+        } else if !(self.area.is_finite() && self.area > 0.0) {
+            Some("area is not positive and finite")
+        } else if !(self.radius.is_finite() && self.radius > 0.0) {
+            Some("radius is not positive and finite")
+        } else {
+            None
+        }
+    }
+}
+
 /// The octree; immutable after the build, `Sync`, shared by all query threads.
 #[derive(Debug, Clone)]
 pub struct Octree {
     pub(crate) nodes: Vec<Node>,
-    pub(crate) info: Vec<NodeInfo>,
     pub(crate) disks: Vec<LeafDisk>,
     /// Permuted slot → caller's index.
     pub(crate) original: Vec<u32>,
@@ -146,238 +176,93 @@ pub struct Octree {
     stats: OctreeStatistics,
 }
 
-/// Node data accumulated during the build.
-#[derive(Clone, Copy)]
-struct Summary {
-    lo: Vec3,
-    hi: Vec3,
-    area: f32,
-    moment: Vec3,
-    vec_area: Vec3,
-    sh: ShFolded,
-}
-
-impl Summary {
-    fn empty() -> Summary {
-        Summary {
-            lo: Vec3::splat(f32::INFINITY),
-            hi: Vec3::splat(f32::NEG_INFINITY),
-            area: 0.0,
-            moment: Vec3::ZERO,
-            vec_area: Vec3::ZERO,
-            sh: ShFolded::default(),
-        }
-    }
-
-    fn add_disk(&mut self, d: &LeafDisk) {
-        let n = d.normal;
-        let e = (Vec3::ONE - n * n).max(Vec3::ZERO);
-        let ext = d.radius * Vec3::new(e.x.sqrt(), e.y.sqrt(), e.z.sqrt());
-        self.lo = self.lo.min(d.position - ext);
-        self.hi = self.hi.max(d.position + ext);
-        self.area += d.area;
-        self.moment += d.area * d.position;
-        self.vec_area += d.area * n;
-        self.sh.add(&ShFolded::disk(n, d.area));
-    }
-
-    fn add(&mut self, o: &Summary) {
-        self.lo = self.lo.min(o.lo);
-        self.hi = self.hi.max(o.hi);
-        self.area += o.area;
-        self.moment += o.moment;
-        self.vec_area += o.vec_area;
-        self.sh.add(&o.sh);
-    }
-}
-
-enum Kind {
-    Leaf { start: usize, len: usize },
-    Inner(Vec<BuildNode>),
-}
-
-struct BuildNode {
-    sum: Summary,
-    cell_min: Vec3,
-    cell_size: f32,
-    kind: Kind,
-}
-
-/// Spreads the low 21 bits of `v` to every third bit.
-#[inline]
-fn spread(v: u64) -> u64 {
-    let mut x = v & 0x1f_ffff;
-    x = (x | x << 32) & 0x1f_0000_0000_ffff;
-    x = (x | x << 16) & 0x1f_0000_ff00_00ff;
-    x = (x | x << 8) & 0x100f_00f0_0f00_f00f;
-    x = (x | x << 4) & 0x10c3_0c30_c30c_30c3;
-    x = (x | x << 2) & 0x1249_2492_4924_9249;
-    x
-}
-
-struct Builder<'a> {
-    codes: &'a [u64],
-    disks: &'a [LeafDisk],
-    max_leaf: usize,
-    par: usize,
-    origin: Vec3,
-    size: f32,
-}
-
-impl Builder<'_> {
-    /// Builds the node for the sorted range `start..end`, whose codes agree above bit `shift`
-    /// (`shift` a multiple of 3; the cell is the octant of those shared bits).
-    fn build(&self, start: usize, end: usize, mut shift: u32) -> BuildNode {
-        let codes = &self.codes[start..end];
-        loop {
-            let leaf = end - start <= self.max_leaf || shift == 0;
-            let cell_size = self.size * (1u64 << (shift / 3)) as f32 / (1u64 << 21) as f32;
-            let prefix = codes[0] >> shift << shift;
-            let cell_min = self.cell_origin(prefix);
-            if leaf {
-                let mut sum = Summary::empty();
-                for d in &self.disks[start..end] {
-                    sum.add_disk(d);
-                }
-                return BuildNode {
-                    sum,
-                    cell_min,
-                    cell_size,
-                    kind: Kind::Leaf {
-                        start,
-                        len: end - start,
-                    },
-                };
-            }
-            let s = shift - 3;
-            let mut bounds = [0usize; 9];
-            for (o, b) in bounds.iter_mut().enumerate().skip(1) {
-                let limit = prefix | ((o as u64) << s);
-                *b = if o == 8 {
-                    codes.len()
-                } else {
-                    codes.partition_point(|&c| c < limit)
-                };
-            }
-            let ranges: Vec<(usize, usize)> = (0..8)
-                .filter(|&o| bounds[o + 1] > bounds[o])
-                .map(|o| (start + bounds[o], start + bounds[o + 1]))
-                .collect();
-            if ranges.len() == 1 {
-                shift = s;
-                continue;
-            }
-            let children: Vec<BuildNode> = if end - start > self.par {
-                ranges.par_iter().map(|&(a, b)| self.build(a, b, s)).collect()
-            } else {
-                ranges.iter().map(|&(a, b)| self.build(a, b, s)).collect()
-            };
-            let mut sum = Summary::empty();
-            for c in &children {
-                sum.add(&c.sum);
-            }
-            return BuildNode {
-                sum,
-                cell_min,
-                cell_size,
-                kind: Kind::Inner(children),
-            };
-        }
-    }
-
-    fn cell_origin(&self, prefix: u64) -> Vec3 {
-        let mut ijk = [0u64; 3];
-        for (axis, v) in ijk.iter_mut().enumerate() {
-            for bit in 0..21 {
-                *v |= ((prefix >> (3 * bit + 2 - axis as u32)) & 1) << bit;
-            }
-        }
-        let unit = self.size / (1u64 << 21) as f32;
-        self.origin + Vec3::new(ijk[0] as f32, ijk[1] as f32, ijk[2] as f32) * unit
-    }
-}
-
 impl Octree {
-    /// Builds the octree over `disks` (validated first).
+    /// Builds the octree over `disks` (validated first; the normals are normalised).
     pub fn build(disks: &Disks, settings: &OctreeSettings) -> Result<Octree, EngineError> {
         let t0 = Instant::now();
         disks.validate()?;
-        if disks.is_empty() {
+        let caller: Vec<LeafDisk> = (0..disks.len())
+            .into_par_iter()
+            .map(|i| LeafDisk {
+                position: disks.positions[i],
+                area: disks.areas[i],
+                normal: disks.normals[i].normalize(),
+                radius: disks.radius(i),
+            })
+            .collect();
+        Self::build_owned(caller, settings, t0)
+    }
+
+    /// Builds the octree over `disks` given in the caller's order, taking them over: they are
+    /// put into leaf order and become the octree's disk array, so that no second copy of the
+    /// cloud outlives the build (a reader can decode a file straight into this array). Each
+    /// disk needs a finite position, a unit normal (within 1 %, used as given), and a positive
+    /// finite area and radius; the first that has not is named by its index.
+    pub fn from_disks(disks: Vec<LeafDisk>, settings: &OctreeSettings) -> Result<Octree, EngineError> {
+        let t0 = Instant::now();
+        let bad = disks.par_iter().enumerate().find_map_first(|(index, d)| {
+            let what = d.problem()?;
+            Some(EngineError::BadDisk { index, what })
+        });
+        match bad {
+            Some(e) => Err(e),
+            None => Self::build_owned(disks, settings, t0),
+        }
+    }
+
+    fn build_owned(
+        caller: Vec<LeafDisk>,
+        settings: &OctreeSettings,
+        t0: Instant,
+    ) -> Result<Octree, EngineError> {
+        if caller.is_empty() {
             return Err(EngineError::Empty);
         }
-        let n = disks.len();
-        let (lo, hi) = disks
-            .positions
-            .par_iter()
-            .fold(
-                || (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
-                |(a, b), &p| (a.min(p), b.max(p)),
-            )
-            .reduce(
-                || (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
-                |(a, b), (c, d)| (a.min(c), b.max(d)),
-            );
-        let size = (hi - lo).max_element().max(f32::MIN_POSITIVE) * (1.0 + 1e-5) + 1e-30;
-        let scale = (1u64 << 21) as f32 / size;
-        let mut keys: Vec<(u64, u32)> = disks
-            .positions
-            .par_iter()
-            .enumerate()
-            .map(|(i, &p)| {
-                let q = ((p - lo) * scale).min(Vec3::splat(((1 << 21) - 1) as f32));
-                let c = spread(q.x as u64) << 2 | spread(q.y as u64) << 1 | spread(q.z as u64);
-                (c, i as u32)
-            })
-            .collect();
-        keys.par_sort_unstable();
-        let codes: Vec<u64> = keys.par_iter().map(|k| k.0).collect();
-        let original: Vec<u32> = keys.par_iter().map(|k| k.1).collect();
-        drop(keys);
-        let leaf_disks: Vec<LeafDisk> = original
-            .par_iter()
-            .map(|&i| {
-                let i = i as usize;
-                LeafDisk {
-                    position: disks.positions[i],
-                    area: disks.areas[i],
-                    normal: disks.normals[i].normalize(),
-                    radius: disks.radius(i),
-                }
-            })
-            .collect();
-        let mut rank = vec![0u32; n];
-        for (slot, &i) in original.iter().enumerate() {
-            rank[i as usize] = slot as u32;
+        if caller.len() >= u32::MAX as usize {
+            return Err(EngineError::BadDisk {
+                index: u32::MAX as usize,
+                what: "more than 2³² − 2 disks",
+            });
         }
+        let n = caller.len();
+        let inf = || (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        let (lo, hi) = caller
+            .par_iter()
+            .fold(inf, |(a, b), d| (a.min(d.position), b.max(d.position)))
+            .reduce(inf, |(a, b), (c, d)| (a.min(c), b.max(d)));
+        let size = (hi - lo).max_element().max(f32::MIN_POSITIVE) * (1.0 + 1e-5) + 1e-30;
+        let quant = Quantizer {
+            origin: lo,
+            scale: (1u64 << 21) as f32 / size,
+        };
+        let keys = sorted_keys(n, |i| caller[i].position, &quant);
+        // Leaf order; the caller's array goes before anything else is allocated.
+        let disks: Vec<LeafDisk> = keys.par_iter().map(|k| caller[k.index as usize]).collect();
+        drop(caller);
         let builder = Builder {
-            codes: &codes,
-            disks: &leaf_disks,
+            keys: &keys,
+            disks: &disks,
             max_leaf: settings.max_leaf.max(1),
             par: settings.parallel_threshold.max(64),
-            origin: lo,
-            size,
         };
-        let root = builder.build(0, n, 63);
-        drop(codes);
-
-        let mut nodes = vec![Node::default()];
-        let mut info = vec![NodeInfo::default()];
-        let mut stats = OctreeStatistics {
+        let (nodes, shape) = builder.nodes();
+        let original: Vec<u32> = keys.par_iter().map(|k| k.index).collect();
+        drop(keys);
+        let rank = inverse(&original);
+        let stats = OctreeStatistics {
             disks: n,
-            ..Default::default()
+            nodes: nodes.len(),
+            leaves: shape.leaves,
+            max_depth: shape.max_depth,
+            max_leaf_disks: shape.max_leaf_disks,
+            build_time: t0.elapsed(),
+            bytes: nodes.len() * std::mem::size_of::<Node>()
+                + disks.len() * std::mem::size_of::<LeafDisk>()
+                + 8 * n,
         };
-        emit(&root, 0, 0, &mut nodes, &mut info, &mut stats);
-        drop(root);
-        stats.nodes = nodes.len();
-        stats.bytes = nodes.len() * std::mem::size_of::<Node>()
-            + info.len() * std::mem::size_of::<NodeInfo>()
-            + leaf_disks.len() * std::mem::size_of::<LeafDisk>()
-            + 8 * n;
-        stats.build_time = t0.elapsed();
         Ok(Octree {
             nodes,
-            info,
-            disks: leaf_disks,
+            disks,
             original,
             rank,
             stats,
@@ -394,9 +279,30 @@ impl Octree {
         &self.nodes
     }
 
-    /// Cold per-node data, parallel to [`Octree::nodes`].
-    pub fn node_info(&self) -> &[NodeInfo] {
-        &self.info
+    /// Cold per-node data, parallel to [`Octree::nodes`], computed on demand (one pass over
+    /// the tree; the build keeps only what the traversal reads).
+    pub fn node_info(&self) -> Vec<NodeInfo> {
+        let mut info = vec![NodeInfo::default(); self.nodes.len()];
+        for i in 0..self.nodes.len() {
+            let node = &self.nodes[i];
+            let depth = info[i].depth;
+            if !node.is_leaf() {
+                for c in node.range() {
+                    info[c].depth = depth + 1;
+                }
+            }
+            info[i].radius = node.radius2.sqrt();
+        }
+        // Children come after their parent: a reverse sweep sees children first.
+        for i in (0..self.nodes.len()).rev() {
+            let node = &self.nodes[i];
+            info[i].area = if node.is_leaf() {
+                node.range().map(|s| self.disks[s].area).sum()
+            } else {
+                node.range().map(|c| info[c].area).sum()
+            };
+        }
+        info
     }
 
     /// The disks in leaf order.
@@ -418,16 +324,13 @@ impl Octree {
     /// index, so deterministic): queries in this order reuse the cached nodes of their neighbours.
     pub fn spatial_order(&self, positions: impl IndexedParallelIterator<Item = Vec3>) -> Vec<u32> {
         let root = &self.nodes[0];
-        let lo = root.center - root.half;
-        let scale = (1u64 << 21) as f32 / (2.0 * root.half.max_element()).max(f32::MIN_POSITIVE);
-        let top = Vec3::splat(((1 << 21) - 1) as f32);
+        let q = Quantizer {
+            origin: root.center - root.half,
+            scale: (1u64 << 21) as f32 / (2.0 * root.half.max_element()).max(f32::MIN_POSITIVE),
+        };
         let mut keys: Vec<(u64, u32)> = positions
             .enumerate()
-            .map(|(i, p)| {
-                let q = ((p - lo) * scale).clamp(Vec3::ZERO, top);
-                let c = spread(q.x as u64) << 2 | spread(q.y as u64) << 1 | spread(q.z as u64);
-                (c, i as u32)
-            })
+            .map(|(i, p)| (q.code(p), i as u32))
             .collect();
         keys.par_sort_unstable();
         keys.into_iter().map(|k| k.1).collect()
@@ -468,53 +371,20 @@ impl Octree {
     }
 }
 
-/// Writes `b` to `slot` (depth `depth`) and its subtree after it, children contiguous.
-fn emit(
-    b: &BuildNode,
-    slot: usize,
-    depth: u32,
-    nodes: &mut Vec<Node>,
-    info: &mut Vec<NodeInfo>,
-    stats: &mut OctreeStatistics,
-) {
-    let s = &b.sum;
-    let centroid = s.moment / s.area;
-    let center = 0.5 * (s.lo + s.hi);
-    let half = 0.5 * (s.hi - s.lo);
-    let radius = (center - centroid).abs() + half;
-    let (first, count) = match &b.kind {
-        Kind::Leaf { start, len } => {
-            stats.leaves += 1;
-            stats.max_depth = stats.max_depth.max(depth as usize);
-            stats.max_leaf_disks = stats.max_leaf_disks.max(*len);
-            (*start as u32, *len as u32 | LEAF_FLAG)
-        }
-        Kind::Inner(children) => {
-            let first = nodes.len();
-            nodes.resize(first + children.len(), Node::default());
-            info.resize(first + children.len(), NodeInfo::default());
-            for (k, c) in children.iter().enumerate() {
-                emit(c, first + k, depth + 1, nodes, info, stats);
+/// The inverse of the permutation `p` (`inverse(p)[p[i]] = i`), in parallel: each thread
+/// scans all of `p` and writes the entries that fall into its part of the result.
+fn inverse(p: &[u32]) -> Vec<u32> {
+    let mut inv = vec![0u32; p.len()];
+    let part = p.len().div_ceil(rayon::current_num_threads().max(1)).max(1 << 16);
+    inv.par_chunks_mut(part).enumerate().for_each(|(k, out)| {
+        let (lo, hi) = ((k * part) as u32, (k * part + out.len()) as u32);
+        for (slot, &i) in p.iter().enumerate() {
+            if (lo..hi).contains(&i) {
+                out[(i - lo) as usize] = slot as u32;
             }
-            (first as u32, children.len() as u32)
         }
-    };
-    nodes[slot] = Node {
-        center,
-        first,
-        half,
-        count,
-        centroid,
-        radius2: radius.length_squared(),
-        lobe: ClusterLobe::new(s.vec_area, &s.sh),
-    };
-    info[slot] = NodeInfo {
-        cell_min: b.cell_min,
-        cell_size: b.cell_size,
-        area: s.area,
-        radius: radius.length(),
-        depth,
-    };
+    });
+    inv
 }
 
 #[cfg(test)]

@@ -1,6 +1,7 @@
 //! Plain data shared by the point-based method and the ray-traced reference.
 
 use glam::Vec3;
+use rayon::prelude::*;
 
 /// The radius of a disk of area `area`, `√(A/π)`: the geometric radius of a disk that is known
 /// only by its area.
@@ -59,35 +60,26 @@ impl<'a> Disks<'a> {
         if self.normals.len() != n || self.areas.len() != n || self.radii.is_some_and(|r| r.len() != n) {
             return Err(EngineError::LengthMismatch);
         }
-        for i in 0..n {
-            if !self.positions[i].is_finite() {
-                return Err(EngineError::BadDisk {
-                    index: i,
-                    what: "non-finite position",
-                });
-            }
+        let problem = |i: usize| -> Option<&'static str> {
             let l = self.normals[i].length();
-            if !l.is_finite() || (l - 1.0).abs() > 1e-2 {
-                return Err(EngineError::BadDisk {
-                    index: i,
-                    what: "normal is not unit length",
-                });
+            if !self.positions[i].is_finite() {
+                Some("non-finite position")
+            } else if !l.is_finite() || (l - 1.0).abs() > 1e-2 {
+                Some("normal is not unit length")
+            } else if !(self.areas[i].is_finite() && self.areas[i] > 0.0) {
+                Some("area is not positive and finite")
+            } else if self.radii.is_some_and(|r| !(r[i].is_finite() && r[i] > 0.0)) {
+                Some("radius is not positive and finite")
+            } else {
+                None
             }
-            let a = self.areas[i];
-            if !(a.is_finite() && a > 0.0) {
-                return Err(EngineError::BadDisk {
-                    index: i,
-                    what: "area is not positive and finite",
-                });
-            }
-            if let Some(r) = self.radii {
-                if !(r[i].is_finite() && r[i] > 0.0) {
-                    return Err(EngineError::BadDisk {
-                        index: i,
-                        what: "radius is not positive and finite",
-                    });
-                }
-            }
+        };
+        // In parallel; the first bad disk by index, whatever the number of threads.
+        if let Some((index, what)) = (0..n)
+            .into_par_iter()
+            .find_map_first(|i| problem(i).map(|w| (i, w)))
+        {
+            return Err(EngineError::BadDisk { index, what });
         }
         Ok(())
     }

@@ -27,7 +27,11 @@ pub struct SourceDisks {
 }
 
 /// Point `index`'s position and unit normal, or what is wrong with them.
-fn oriented(cloud: &PointCloud, index: usize, no_normal: BadPoint) -> Result<(Vec3, Vec3), BadPoint> {
+pub(crate) fn oriented(
+    cloud: &PointCloud,
+    index: usize,
+    no_normal: BadPoint,
+) -> Result<(Vec3, Vec3), BadPoint> {
     let p = Vec3::from_array(cloud.positions[index]);
     if !p.is_finite() {
         return Err(BadPoint::Position);
@@ -40,7 +44,30 @@ fn oriented(cloud: &PointCloud, index: usize, no_normal: BadPoint) -> Result<(Ve
     Ok((p, n / l))
 }
 
-fn bad(what: &str, index: usize, problem: BadPoint) -> InputError {
+/// Source disk `index` of `cloud`, whose area is `area`: its position, unit normal and
+/// geometric radius, or what is wrong with it.
+pub(crate) fn source_disk(
+    cloud: &PointCloud,
+    index: usize,
+    area: f32,
+) -> Result<(Vec3, Vec3, f32), BadPoint> {
+    let (p, n) = oriented(cloud, index, BadPoint::Normal)?;
+    if !(area.is_finite() && area > 0.0) {
+        return Err(BadPoint::Area(area));
+    }
+    let r = cloud.radii[index];
+    Ok((
+        p,
+        n,
+        if r.is_finite() && r > 0.0 {
+            r
+        } else {
+            area_radius(area)
+        },
+    ))
+}
+
+pub(crate) fn bad(what: &str, index: usize, problem: BadPoint) -> InputError {
     InputError::BadPoint {
         what: what.to_string(),
         index,
@@ -61,18 +88,11 @@ impl SourceDisks {
         let mut positions = Vec::with_capacity(cloud.len());
         let mut normals = Vec::with_capacity(cloud.len());
         let mut radii = Vec::with_capacity(cloud.len());
-        for (i, (&area, &r)) in areas.iter().zip(&cloud.radii).enumerate() {
-            let (p, n) = oriented(cloud, i, BadPoint::Normal).map_err(|e| bad(what, i, e))?;
-            if !(area.is_finite() && area > 0.0) {
-                return Err(bad(what, i, BadPoint::Area(area)));
-            }
+        for (i, &area) in areas.iter().enumerate() {
+            let (p, n, r) = source_disk(cloud, i, area).map_err(|e| bad(what, i, e))?;
             positions.push(p);
             normals.push(n);
-            radii.push(if r.is_finite() && r > 0.0 {
-                r
-            } else {
-                area_radius(area)
-            });
+            radii.push(r);
         }
         Ok(SourceDisks {
             positions,
@@ -112,14 +132,27 @@ impl SourceDisks {
 /// its index; `skip_self` when the receivers are the source disks themselves (receiver `i`
 /// then skips disk `i`). A point with a non-finite position or no normal is an error.
 pub fn receivers(cloud: &PointCloud, what: &str, skip_self: bool) -> Result<Vec<Receiver>, InputError> {
+    receivers_from(cloud, 0, what, skip_self)
+}
+
+/// [`receivers`] of a block of points whose first is point `first` of the whole input (as a
+/// [`umbra_pointcloud::CloudReader`] hands them out): the seeds, the skipped disks and the
+/// indices in errors are the whole input's.
+pub fn receivers_from(
+    cloud: &PointCloud,
+    first: usize,
+    what: &str,
+    skip_self: bool,
+) -> Result<Vec<Receiver>, InputError> {
     (0..cloud.len())
-        .map(|i| {
+        .map(|k| {
+            let i = first + k;
             let (position, normal) =
-                oriented(cloud, i, BadPoint::ReceiverNormal).map_err(|e| bad(what, i, e))?;
+                oriented(cloud, k, BadPoint::ReceiverNormal).map_err(|e| bad(what, i, e))?;
             Ok(Receiver {
                 position,
                 normal,
-                radius: cloud.radii[i],
+                radius: cloud.radii[k],
                 skip: if skip_self { i as u32 } else { Receiver::NO_SKIP },
                 seed: i as u32,
                 flipped: false,

@@ -22,6 +22,8 @@ pub enum BadPoint {
 pub enum InputError {
     #[error("{what}: the source point cloud is empty")]
     Empty { what: String },
+    #[error("{what}: not enough memory for {disks} source disks")]
+    TooLarge { what: String, disks: u64 },
     /// Point `index` (0-based, in file order) of `what`.
     #[error("{what}: point {index}: {problem}")]
     BadPoint {

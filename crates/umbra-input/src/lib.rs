@@ -9,6 +9,8 @@
 //! - [`channels`]: a colour channel (`_radiosity`, `Cs`) as one colour per point.
 //! - [`defaults`]: the default settings of occlusion and of colour bleeding ([`Query`]).
 //! - [`environment`]: a lat-long environment map from an image file.
+//! - [`stream`]: source disks decoded from files straight into the octree's disk array, a
+//!   block at a time, for clouds too large to hold twice.
 //! - [`examples`]: the bundled example files and the mesh-on-a-ground-plane scenes built from
 //!   them.
 
@@ -18,9 +20,10 @@ pub mod disks;
 pub mod environment;
 pub mod error;
 pub mod examples;
+pub mod stream;
 
 pub use channels::colors;
 pub use defaults::Query;
-pub use disks::{area_radius, receivers, reseeded, subsample, SourceDisks};
+pub use disks::{area_radius, receivers, receivers_from, reseeded, subsample, SourceDisks};
 pub use environment::load_environment;
 pub use error::{BadPoint, InputError};

@@ -332,6 +332,19 @@ impl PointCloud {
         }
     }
 
+    /// This cloud with no points (its arrays keep their capacity, for reuse) and `template`'s
+    /// channels and header data.
+    pub fn emptied_like(mut self, template: &PointCloud) -> PointCloud {
+        self.positions.clear();
+        self.normals.clear();
+        self.radii.clear();
+        self.data.clear();
+        self.channels.clone_from(&template.channels);
+        self.floats_per_point = template.floats_per_point;
+        self.meta.clone_from(&template.meta);
+        self
+    }
+
     /// Axis-aligned bounds of the positions: (min, max). Zero for an empty cloud.
     pub fn bounds(&self) -> ([f32; 3], [f32; 3]) {
         if self.is_empty() {

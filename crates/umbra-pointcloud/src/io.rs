@@ -18,7 +18,7 @@ use crate::ptc::{read_ptc_with, write_ptc_version, PTC_MAGIC};
 use crate::source::Source;
 use flate2::write::GzEncoder;
 use flate2::Compression;
-use std::fs::{self, OpenOptions};
+use std::fs::{self, File, OpenOptions};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -134,6 +134,24 @@ where
     Ok((all.map(|(_, c)| c).unwrap_or_default(), stats))
 }
 
+/// Checks that `b` (read from `second`) has the channels of `a` (read from `first`), as
+/// [`read_clouds`] does for the files it concatenates.
+pub fn check_same_channels(
+    first: &Path,
+    a: &PointCloud,
+    second: &Path,
+    b: &PointCloud,
+) -> Result<(), PointCloudError> {
+    match channel_difference(a, b, first) {
+        None => Ok(()),
+        Some(message) => Err(PointCloudError::ChannelMismatch {
+            first: first.to_path_buf(),
+            second: second.to_path_buf(),
+            message,
+        }),
+    }
+}
+
 /// Describes the first difference between the channels of `a` (read from `first`) and `b`.
 fn channel_difference(a: &PointCloud, b: &PointCloud, first: &Path) -> Option<String> {
     let (ca, cb) = (a.channels(), b.channels());
@@ -225,12 +243,61 @@ pub fn write_cloud_with(
     })
 }
 
-/// Removes the temporary file when dropped, unless disarmed.
-struct TempGuard(Option<PathBuf>);
+/// A temporary file `.NAME.tmp.PID.N` beside `path`, removed when dropped unless
+/// [`TempFile::persist`] moved it into place.
+pub(crate) struct TempFile {
+    tmp: Option<PathBuf>,
+    path: PathBuf,
+}
 
-impl Drop for TempGuard {
+impl TempFile {
+    /// Creates the temporary file for `path`. Errors name `path`.
+    pub fn create(path: &Path) -> Result<(TempFile, File), PointCloudError> {
+        static COUNTER: AtomicU64 = AtomicU64::new(0);
+        let Some(name) = path.file_name() else {
+            return Err(PointCloudError::invalid(path, Location::File, "not a file name"));
+        };
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let tmp = dir.join(format!(
+            ".{}.tmp.{}.{n}",
+            name.to_string_lossy(),
+            std::process::id()
+        ));
+        let file = OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+            .map_err(|e| PointCloudError::io(path, "create a temporary file", e))?;
+        let t = TempFile {
+            tmp: Some(tmp),
+            path: path.to_path_buf(),
+        };
+        Ok((t, file))
+    }
+
+    /// Renames the (closed) temporary file to the final name.
+    pub fn persist(mut self) -> Result<(), PointCloudError> {
+        if let Some(tmp) = self.tmp.take() {
+            if let Err(e) = fs::rename(&tmp, &self.path) {
+                let _ = fs::remove_file(&tmp);
+                return Err(PointCloudError::io(
+                    &self.path,
+                    "move the temporary file into place",
+                    e,
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for TempFile {
     fn drop(&mut self) {
-        if let Some(p) = self.0.take() {
+        if let Some(p) = self.tmp.take() {
             let _ = fs::remove_file(p);
         }
     }
@@ -243,34 +310,13 @@ pub fn atomic_write<F>(path: impl AsRef<Path>, write: F) -> Result<(), PointClou
 where
     F: FnOnce(&mut dyn Write) -> io::Result<()>,
 {
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
     let path = path.as_ref();
-    let Some(name) = path.file_name() else {
-        return Err(PointCloudError::invalid(path, Location::File, "not a file name"));
-    };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let tmp = dir.join(format!(
-        ".{}.tmp.{}.{n}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let file = OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(&tmp)
-        .map_err(|e| PointCloudError::io(path, "create a temporary file", e))?;
-    let mut guard = TempGuard(Some(tmp.clone()));
+    let (tmp, file) = TempFile::create(path)?;
     let mut w = BufWriter::with_capacity(1 << 20, file);
     write(&mut w).map_err(|e| PointCloudError::io(path, "write", e))?;
     let file = w
         .into_inner()
         .map_err(|e| PointCloudError::io(path, "write", e.into_error()))?;
     drop(file);
-    fs::rename(&tmp, path).map_err(|e| PointCloudError::io(path, "move the temporary file into place", e))?;
-    guard.0 = None;
-    Ok(())
+    tmp.persist()
 }

@@ -274,8 +274,8 @@ fn read_ply_source(src: &mut Source, opts: &ReadOptions) -> Result<(PointCloud, 
     Ok((cloud, stats))
 }
 
-/// The header of a PLY point cloud with `n` points.
-fn header_text(cloud: &PointCloud, format: PlyFormat) -> io::Result<String> {
+/// The header of a PLY point cloud with `cloud`'s channels and `count` points.
+pub(crate) fn header_text(cloud: &PointCloud, format: PlyFormat, count: u64) -> io::Result<String> {
     let mut names: HashSet<String> = STANDARD.iter().map(|s| s.to_string()).collect();
     let mut h = String::from("ply\n");
     let f = match format {
@@ -301,7 +301,7 @@ fn header_text(cloud: &PointCloud, format: PlyFormat) -> io::Result<String> {
     for c in cloud.channels() {
         let _ = writeln!(h, "comment umbra channel {} {}", c.ty, c.name);
     }
-    let _ = writeln!(h, "element vertex {}", cloud.len());
+    let _ = writeln!(h, "element vertex {count}");
     for s in STANDARD {
         let _ = writeln!(h, "property float {s}");
     }
@@ -323,7 +323,12 @@ fn header_text(cloud: &PointCloud, format: PlyFormat) -> io::Result<String> {
 /// Writes a cloud as a PLY stream (ASCII or binary little-endian; not compressed, see
 /// [`crate::write_cloud`] for files and gzip).
 pub fn write_ply(w: &mut dyn Write, cloud: &PointCloud, format: PlyFormat) -> io::Result<()> {
-    w.write_all(header_text(cloud, format)?.as_bytes())?;
+    w.write_all(header_text(cloud, format, cloud.len() as u64)?.as_bytes())?;
+    write_ply_points(w, cloud, format)
+}
+
+/// Writes the vertex records of all of `cloud`'s points (after a header).
+pub(crate) fn write_ply_points(w: &mut dyn Write, cloud: &PointCloud, format: PlyFormat) -> io::Result<()> {
     let fpp = cloud.floats_per_point();
     let data = cloud.data();
     let per = 7 + fpp;

@@ -49,8 +49,7 @@ pub fn read_ptc_with(
     path: impl AsRef<Path>,
     opts: &ReadOptions,
 ) -> Result<(PointCloud, ReadStats), PointCloudError> {
-    let mut src = Source::open(path.as_ref())?;
-    read_ptc_source(&mut src, opts)
+    read_ptc_source(Source::open(path.as_ref())?, opts)
 }
 
 /// Reads `.ptc` data (plain or gzip) from memory; `name` is the file name for errors.
@@ -59,8 +58,7 @@ pub fn read_ptc_bytes(
     bytes: &[u8],
     opts: &ReadOptions,
 ) -> Result<(PointCloud, ReadStats), PointCloudError> {
-    let mut src = Source::from_bytes(name.as_ref(), bytes);
-    read_ptc_source(&mut src, opts)
+    read_ptc_source(Source::from_bytes(name.as_ref(), bytes), opts)
 }
 
 fn f32s<const N: usize>(b: &[u8]) -> [f32; N] {
@@ -246,45 +244,12 @@ pub fn read_ptc_layout(path: impl AsRef<Path>) -> Result<PtcLayout, PointCloudEr
     Ok(layout)
 }
 
-fn read_ptc_source(src: &mut Source, opts: &ReadOptions) -> Result<(PointCloud, ReadStats), PointCloudError> {
-    let Header {
-        count,
-        mut cloud,
-        data_start,
-        ..
-    } = read_header(src)?;
-    let fpp = cloud.floats_per_point();
-    let rs = FIXED_POINT_BYTES + 4 * fpp;
-    let total = (count as u128) * rs as u128;
-    // How many points to reserve room for up front.
-    let reserve = match (src.len, src.gzip) {
-        (Some(len), _) => {
-            let avail = len.saturating_sub(data_start);
-            if total > avail as u128 {
-                return Err(src.err(
-                    Location::Byte(8),
-                    format!(
-                        "header promises {count} points ({total} bytes) but the file holds only {avail} bytes \
-                         after the {data_start}-byte header ({} whole points)",
-                        avail / rs as u64
-                    ),
-                ));
-            }
-            count
-        }
-        (None, Some((clen, isize))) => {
-            let expect = (data_start as u128 + total) as u64 as u32;
-            // Trust the count when the gzip trailer agrees and the ratio is possible for deflate.
-            if expect == isize && total <= clen as u128 * 1100 {
-                count
-            } else {
-                count.min((BLOCK_BYTES / rs) as u64)
-            }
-        }
-        (None, None) => count.min((BLOCK_BYTES / rs) as u64),
-    };
+fn read_ptc_source(src: Source, opts: &ReadOptions) -> Result<(PointCloud, ReadStats), PointCloudError> {
+    let mut blocks = PtcBlocks::new(src, opts)?;
+    let mut cloud = blocks.template.clone();
+    let (count, fpp) = (blocks.count, cloud.floats_per_point());
+    let reserve = blocks.reserve;
     let mem = (reserve as usize).checked_mul(28 + 4 * fpp);
-    let check = PointCheck::new(cloud.channels());
     {
         let (p, n, r, d) = cloud.raw_mut();
         let ok = mem.is_some()
@@ -293,45 +258,133 @@ fn read_ptc_source(src: &mut Source, opts: &ReadOptions) -> Result<(PointCloud, 
             && r.try_reserve_exact(reserve as usize).is_ok()
             && d.try_reserve_exact(reserve as usize * fpp).is_ok();
         if !ok {
-            return Err(src.err(Location::Byte(8), format!("not enough memory for {count} points")));
+            return Err(blocks
+                .src
+                .err(Location::Byte(8), format!("not enough memory for {count} points")));
         }
     }
-    let block_points = (BLOCK_BYTES / rs).max(1);
-    let mut buf = vec![0u8; block_points.min(count as usize).max(1) * rs];
-    let decoder = BlockDecoder {
-        record_size: rs,
-        normals: NormalDecoder::new(),
-        check: &check,
-        opts,
-    };
-    let mut stats = ReadStats::default();
-    let mut index = 0u64;
-    while index < count {
-        let todo = ((count - index) as usize).min(block_points);
-        let bytes = &mut buf[..todo * rs];
-        let start = src.pos;
-        let got = src.fill(bytes)?;
+    while blocks.next_into(&mut cloud, usize::MAX)? > 0 {}
+    Ok((cloud, blocks.stats))
+}
+
+/// A `.ptc` stream read block by block: the header when made, then the point records in blocks
+/// of about 4 MB decoded into a cloud's arrays ([`PtcBlocks::next_into`]).
+pub(crate) struct PtcBlocks<'a> {
+    pub src: Source<'a>,
+    /// An empty cloud with the file's channels and header data.
+    pub template: PointCloud,
+    /// The header's point count.
+    pub count: u64,
+    /// Points to reserve room for when the whole file is read (see the module docs).
+    pub reserve: u64,
+    /// Records read so far.
+    index: u64,
+    block_points: usize,
+    buf: Vec<u8>,
+    decoder: BlockDecoder,
+    /// What was skipped so far.
+    pub stats: ReadStats,
+}
+
+impl<'a> PtcBlocks<'a> {
+    /// Reads the header and checks the point count against the file's size (plain files).
+    pub fn new(mut src: Source<'a>, opts: &ReadOptions) -> Result<PtcBlocks<'a>, PointCloudError> {
+        let Header {
+            count,
+            cloud,
+            data_start,
+            ..
+        } = read_header(&mut src)?;
+        let fpp = cloud.floats_per_point();
+        let rs = FIXED_POINT_BYTES + 4 * fpp;
+        let total = (count as u128) * rs as u128;
+        let reserve = match (src.len, src.gzip) {
+            (Some(len), _) => {
+                let avail = len.saturating_sub(data_start);
+                if total > avail as u128 {
+                    return Err(src.err(
+                        Location::Byte(8),
+                        format!(
+                            "header promises {count} points ({total} bytes) but the file holds only {avail} bytes \
+                             after the {data_start}-byte header ({} whole points)",
+                            avail / rs as u64
+                        ),
+                    ));
+                }
+                count
+            }
+            (None, Some((clen, isize))) => {
+                let expect = (data_start as u128 + total) as u64 as u32;
+                // Trust the count when the gzip trailer agrees and the ratio is possible for deflate.
+                if expect == isize && total <= clen as u128 * 1100 {
+                    count
+                } else {
+                    count.min((BLOCK_BYTES / rs) as u64)
+                }
+            }
+            (None, None) => count.min((BLOCK_BYTES / rs) as u64),
+        };
+        let block_points = (BLOCK_BYTES / rs).max(1);
+        let decoder = BlockDecoder {
+            record_size: rs,
+            normals: NormalDecoder::new(),
+            check: PointCheck::new(cloud.channels()),
+            opts: *opts,
+        };
+        Ok(PtcBlocks {
+            src,
+            template: cloud,
+            count,
+            reserve,
+            index: 0,
+            block_points,
+            buf: Vec::new(),
+            decoder,
+            stats: ReadStats::default(),
+        })
+    }
+
+    /// Appends the next records, at most `max` (and at most one block), to `cloud`, which has
+    /// the file's channels; returns how many records were read (a skipped bad point counts,
+    /// see [`ReadOptions`]), 0 at the end (where the rest of a gzip stream is checked).
+    pub fn next_into(&mut self, cloud: &mut PointCloud, max: usize) -> Result<usize, PointCloudError> {
+        let (count, index) = (self.count, self.index);
+        if index >= count {
+            if index == count {
+                self.src.finish()?;
+                self.index += 1;
+            }
+            return Ok(0);
+        }
+        let rs = self.decoder.record_size;
+        let todo = ((count - index) as usize).min(self.block_points).min(max.max(1));
+        if self.buf.len() < todo * rs {
+            self.buf.resize(todo * rs, 0);
+        }
+        let bytes = &mut self.buf[..todo * rs];
+        let start = self.src.pos;
+        let got = self.src.fill(bytes)?;
         if got < bytes.len() {
             let whole = index + (got / rs) as u64;
-            let note = src.size_note(start + got as u64);
-            return Err(src.err(
+            let note = self.src.size_note(start + got as u64);
+            return Err(self.src.err(
                 Location::PointAtByte(whole, start + ((got / rs) * rs) as u64),
                 format!("truncated: header promises {count} points but the data ends inside point {whole} ({note})"),
             ));
         }
-        grow(&mut cloud, count, todo, fpp);
+        grow(cloud, count, todo, (rs - FIXED_POINT_BYTES) / 4);
         let block = Block {
             bytes,
             first: index,
             start,
         };
-        decoder
-            .decode(&mut cloud, block, &mut stats)
+        let src = &self.src;
+        self.decoder
+            .decode(cloud, block, &mut self.stats)
             .map_err(|e| src.err(Location::PointAtByte(e.index, e.byte), e.message))?;
-        index += todo as u64;
+        self.index += todo as u64;
+        Ok(todo)
     }
-    src.finish()?;
-    Ok((cloud, stats))
 }
 
 /// Makes room for `todo` more points when the arrays were not reserved in full (gzip):
@@ -366,21 +419,21 @@ struct Block<'a> {
 }
 
 /// What decoding a block of point records needs: the same for every block of a file.
-struct BlockDecoder<'a> {
+struct BlockDecoder {
     /// Bytes per point record.
     record_size: usize,
     normals: NormalDecoder,
-    check: &'a PointCheck,
-    opts: &'a ReadOptions,
+    check: PointCheck,
+    opts: ReadOptions,
 }
 
-impl BlockDecoder<'_> {
+impl BlockDecoder {
     /// Appends the points of `block` to `cloud`; a bad point is skipped (and counted in
     /// `stats`) or an error, as the read options say.
     #[inline(never)]
     fn decode(&self, cloud: &mut PointCloud, block: Block, stats: &mut ReadStats) -> Result<(), PointError> {
         let Block { bytes, first, start } = block;
-        let (rs, check, opts) = (self.record_size, self.check, self.opts);
+        let (rs, check, opts) = (self.record_size, &self.check, &self.opts);
         let fpp = (rs - FIXED_POINT_BYTES) / 4;
         let (pos, nrm, rad, data) = cloud.raw_mut();
         for (k, rec) in bytes.chunks_exact(rs).enumerate() {
@@ -434,52 +487,17 @@ pub fn write_ptc(w: &mut dyn Write, cloud: &PointCloud) -> io::Result<()> {
 /// Writes a cloud as a `.ptc` stream of version 0, 1 or 2; the version 1/2 header floats come
 /// from the cloud's [`PtcMeta`].
 pub fn write_ptc_version(w: &mut dyn Write, cloud: &PointCloud, version: i32) -> io::Result<()> {
-    if !(0..=2).contains(&version) {
-        return Err(io::Error::new(
-            io::ErrorKind::InvalidInput,
-            format!("cannot write .ptc version {version}"),
-        ));
-    }
-    for c in cloud.channels() {
-        if c.name.is_empty() || c.name.chars().any(|ch| ch.is_whitespace()) {
-            return Err(io::Error::new(
-                io::ErrorKind::InvalidInput,
-                format!(
-                    "channel name `{}` cannot be written to a .ptc file (empty or has spaces)",
-                    c.name
-                ),
-            ));
-        }
-    }
-    let mut h: Vec<u8> = Vec::with_capacity(1024);
-    let put = |h: &mut Vec<u8>, v: &[f32]| v.iter().for_each(|x| h.extend_from_slice(&x.to_le_bytes()));
-    h.extend_from_slice(&PTC_MAGIC);
-    h.extend_from_slice(&version.to_le_bytes());
-    h.extend_from_slice(&(cloud.len() as f64).to_le_bytes());
-    let (lo, hi) = cloud.bounds();
-    put(&mut h, &[lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]]);
-    let m = &cloud.meta;
-    if version >= 1 {
-        put(&mut h, &m.v1_header);
-    }
-    if version >= 2 {
-        let maxr = cloud.radii.iter().fold(0.0f32, |a, &r| a.max(r));
-        put(&mut h, &[maxr]);
-        put(&mut h, &m.v2_padding);
-    }
-    put(&mut h, &m.world_to_eye);
-    put(&mut h, &m.eye_to_screen);
-    put(&mut h, &m.format);
-    h.extend_from_slice(&(cloud.channels().len() as i32).to_le_bytes());
-    h.extend_from_slice(&(cloud.floats_per_point() as i32).to_le_bytes());
-    for c in cloud.channels() {
-        h.extend_from_slice(format!("{} {}\n", c.ty.name(), c.name).as_bytes());
-    }
-    if version >= 1 {
-        put(&mut h, &m.v1_trailer);
-    }
-    w.write_all(&h)?;
-
+    let maxr = match version {
+        2 => cloud.radii.iter().fold(0.0f32, |a, &r| a.max(r)),
+        _ => 0.0,
+    };
+    w.write_all(&ptc_header(
+        cloud,
+        version,
+        cloud.len() as u64,
+        cloud.bounds(),
+        maxr,
+    )?)?;
     let fpp = cloud.floats_per_point();
     let rs = FIXED_POINT_BYTES + 4 * fpp;
     let block = (BLOCK_BYTES / rs).max(1);
@@ -529,6 +547,75 @@ pub fn write_ptc_version(w: &mut dyn Write, cloud: &PointCloud, version: i32) ->
         }
         Ok(())
     })
+}
+
+/// The header of a `.ptc` file of version 0, 1 or 2 with `cloud`'s channels and header data,
+/// `count` points, the bounds of their positions and (version 2) their largest radius.
+pub(crate) fn ptc_header(
+    cloud: &PointCloud,
+    version: i32,
+    count: u64,
+    (lo, hi): ([f32; 3], [f32; 3]),
+    max_radius: f32,
+) -> io::Result<Vec<u8>> {
+    if !(0..=2).contains(&version) {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("cannot write .ptc version {version}"),
+        ));
+    }
+    for c in cloud.channels() {
+        if c.name.is_empty() || c.name.chars().any(|ch| ch.is_whitespace()) {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!(
+                    "channel name `{}` cannot be written to a .ptc file (empty or has spaces)",
+                    c.name
+                ),
+            ));
+        }
+    }
+    let mut h: Vec<u8> = Vec::with_capacity(1024);
+    let put = |h: &mut Vec<u8>, v: &[f32]| v.iter().for_each(|x| h.extend_from_slice(&x.to_le_bytes()));
+    h.extend_from_slice(&PTC_MAGIC);
+    h.extend_from_slice(&version.to_le_bytes());
+    h.extend_from_slice(&(count as f64).to_le_bytes());
+    put(&mut h, &[lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]]);
+    let m = &cloud.meta;
+    if version >= 1 {
+        put(&mut h, &m.v1_header);
+    }
+    if version >= 2 {
+        put(&mut h, &[max_radius]);
+        put(&mut h, &m.v2_padding);
+    }
+    put(&mut h, &m.world_to_eye);
+    put(&mut h, &m.eye_to_screen);
+    put(&mut h, &m.format);
+    h.extend_from_slice(&(cloud.channels().len() as i32).to_le_bytes());
+    h.extend_from_slice(&(cloud.floats_per_point() as i32).to_le_bytes());
+    for c in cloud.channels() {
+        h.extend_from_slice(format!("{} {}\n", c.ty.name(), c.name).as_bytes());
+    }
+    if version >= 1 {
+        put(&mut h, &m.v1_trailer);
+    }
+    Ok(h)
+}
+
+/// The point records of `cloud` (all its points), as a `.ptc` file stores them.
+pub(crate) fn encode_points(cloud: &PointCloud) -> Vec<u8> {
+    let rs = FIXED_POINT_BYTES + 4 * cloud.floats_per_point();
+    let mut buf = vec![0u8; cloud.len() * rs];
+    encode_block(
+        &mut buf,
+        rs,
+        &cloud.positions,
+        &cloud.normals,
+        &cloud.radii,
+        cloud.data(),
+    );
+    buf
 }
 
 #[inline(never)]

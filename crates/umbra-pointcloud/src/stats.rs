@@ -49,49 +49,104 @@ pub struct CloudStats {
 impl CloudStats {
     /// Computes the statistics in one pass.
     pub fn compute(cloud: &PointCloud) -> CloudStats {
-        let n = cloud.len();
-        let fpp = cloud.floats_per_point();
-        let mut lo = [f32::INFINITY; 3];
-        let mut hi = [f32::NEG_INFINITY; 3];
-        let (mut rmin, mut rmax) = (f32::INFINITY, f32::NEG_INFINITY);
-        let mut cmin = vec![f64::INFINITY; fpp];
-        let mut cmax = vec![f64::NEG_INFINITY; fpp];
-        let mut csum = vec![0.0f64; fpp];
-        let area = cloud
-            .channel("_area")
-            .filter(|c| c.ty == ChannelType::Float)
-            .map(|c| c.offset);
-        let mut total_area = 0.0f64;
-        let mut zero_normals = 0;
+        let mut b = StatsBuilder::new(cloud);
+        b.add(cloud);
+        b.finish()
+    }
+}
+
+/// [`CloudStats`] accumulated block by block (of a [`crate::CloudReader`]), in one pass; the
+/// result is the same as [`CloudStats::compute`] of the whole cloud.
+#[derive(Debug, Clone)]
+pub struct StatsBuilder {
+    n: usize,
+    lo: [f32; 3],
+    hi: [f32; 3],
+    rmin: f32,
+    rmax: f32,
+    cmin: Vec<f64>,
+    cmax: Vec<f64>,
+    csum: Vec<f64>,
+    area: Option<usize>,
+    total_area: f64,
+    zero_normals: usize,
+    template: PointCloud,
+}
+
+impl StatsBuilder {
+    /// No points yet, of a cloud with `template`'s channels.
+    pub fn new(template: &PointCloud) -> StatsBuilder {
+        let fpp = template.floats_per_point();
+        StatsBuilder {
+            n: 0,
+            lo: [f32::INFINITY; 3],
+            hi: [f32::NEG_INFINITY; 3],
+            rmin: f32::INFINITY,
+            rmax: f32::NEG_INFINITY,
+            cmin: vec![f64::INFINITY; fpp],
+            cmax: vec![f64::NEG_INFINITY; fpp],
+            csum: vec![0.0f64; fpp],
+            area: template
+                .channel("_area")
+                .filter(|c| c.ty == ChannelType::Float)
+                .map(|c| c.offset),
+            total_area: 0.0,
+            zero_normals: 0,
+            template: template.select(0..0),
+        }
+    }
+
+    /// Adds the points of `cloud` (which has the template's channels).
+    pub fn add(&mut self, cloud: &PointCloud) {
+        let fpp = self.cmin.len();
         let data = cloud.data();
-        for i in 0..n {
+        for i in 0..cloud.len() {
             let p = cloud.positions[i];
             for k in 0..3 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
+                self.lo[k] = self.lo[k].min(p[k]);
+                self.hi[k] = self.hi[k].max(p[k]);
             }
             let r = cloud.radii[i];
-            rmin = rmin.min(r);
-            rmax = rmax.max(r);
+            self.rmin = self.rmin.min(r);
+            self.rmax = self.rmax.max(r);
             if cloud.normals[i] == [0.0; 3] {
-                zero_normals += 1;
+                self.zero_normals += 1;
             }
             let d = &data[i * fpp..(i + 1) * fpp];
             for (k, &v) in d.iter().enumerate() {
                 let v = v as f64;
-                cmin[k] = cmin[k].min(v);
-                cmax[k] = cmax[k].max(v);
-                csum[k] += v;
+                self.cmin[k] = self.cmin[k].min(v);
+                self.cmax[k] = self.cmax[k].max(v);
+                self.csum[k] += v;
             }
-            total_area += match area {
+            self.total_area += match self.area {
                 Some(o) => d[o] as f64,
                 None => std::f64::consts::PI * (r as f64) * (r as f64),
             };
         }
+        self.n += cloud.len();
+    }
+
+    /// The statistics of all the points added.
+    pub fn finish(self) -> CloudStats {
+        let StatsBuilder {
+            n,
+            mut lo,
+            mut hi,
+            mut rmin,
+            mut rmax,
+            cmin,
+            cmax,
+            csum,
+            total_area,
+            zero_normals,
+            template,
+            ..
+        } = self;
         if n == 0 {
             (lo, hi, rmin, rmax) = ([0.0; 3], [0.0; 3], 0.0, 0.0);
         }
-        let channels = cloud
+        let channels = template
             .channels()
             .iter()
             .map(|c| ChannelStats {
@@ -119,7 +174,7 @@ impl CloudStats {
             radius: (rmin, rmax),
             total_area,
             zero_normals,
-            floats_per_point: fpp,
+            floats_per_point: cmin.len(),
             channels,
         }
     }

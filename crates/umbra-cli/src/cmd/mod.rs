@@ -13,6 +13,7 @@ pub mod ptconvert;
 pub mod ptfilter;
 pub mod ptfilter_args;
 pub mod ptfilter_io;
+pub mod ptfilter_stream;
 pub mod ptinfo;
 pub mod ptmerge;
 pub mod ptviewer;

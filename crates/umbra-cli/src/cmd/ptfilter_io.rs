@@ -31,13 +31,26 @@ pub fn positions(a: &PtfilterArgs, sources: PointCloud, src_name: String) -> Res
         )
     };
     let receivers = umbra_input::receivers(&cloud, &name, same)?;
-    let Some(spec) = a.shard else {
+    let Some(shard) = provenance(a, same, receivers.len() as u64)? else {
         return Ok(Positions {
             cloud,
             receivers,
             shard: None,
         });
     };
+    let r = shard.range();
+    let r = r.start as usize..r.end as usize;
+    Ok(Positions {
+        cloud: cloud.select(r.clone()),
+        receivers: receivers[r].to_vec(),
+        shard: Some(shard),
+    })
+}
+
+/// With `-shard`: what the shard of `total` receivers is made from (`same`: the receivers are
+/// the sources).
+pub fn provenance(a: &PtfilterArgs, same: bool, total: u64) -> Result<Option<Provenance>> {
+    let Some(spec) = a.shard else { return Ok(None) };
     let mut inputs = Vec::new();
     for s in &a.sources {
         inputs.push(InputFile::of("source", s)?);
@@ -48,19 +61,12 @@ pub fn positions(a: &PtfilterArgs, sources: PointCloud, src_name: String) -> Res
     if let Some(e) = &a.environmentmap {
         inputs.push(InputFile::of("environmentmap", e)?);
     }
-    let shard = Provenance {
+    Ok(Some(Provenance {
         shard: spec,
-        total: receivers.len() as u64,
+        total,
         inputs,
         settings: a.output_settings(),
-    };
-    let r = shard.range();
-    let r = r.start as usize..r.end as usize;
-    Ok(Positions {
-        cloud: cloud.select(r.clone()),
-        receivers: receivers[r].to_vec(),
-        shard: Some(shard),
-    })
+    }))
 }
 
 /// Writes the output: the whole cloud, or the shard with its record.

@@ -27,7 +27,8 @@ fn check_tree(t: &Octree, n: usize, max_leaf: usize) {
         }
     }
     assert!(seen.iter().all(|&s| s));
-    let root = &t.node_info()[0];
+    let info = t.node_info();
+    let root = &info[0];
     let total: f32 = t.leaf_disks().iter().map(|d| d.area).sum();
     assert!((root.area - total).abs() < 1e-3 * total);
 }
@@ -46,8 +47,9 @@ fn build_partitions_all_disks() {
     }
     // Root SH integral: ∫ a dω = π·Σ A and for a closed sphere the first moment vanishes.
     let lobe = &t.nodes()[0].lobe;
-    assert!(lobe.vec_area.length() < 1e-2 * t.node_info()[0].area);
-    assert!((lobe.residual.0[0] * 4.0 - t.node_info()[0].area).abs() < 1e-3);
+    let area = t.node_info()[0].area;
+    assert!(lobe.vec_area.length() < 1e-2 * area);
+    assert!((lobe.residual.0[0] * 4.0 - area).abs() < 1e-3);
     let ones = vec![1.0; 5000];
     let pc = t.project_channel(&ones);
     for (a, b) in pc.iter().zip(t.nodes()).take(50) {
@@ -108,6 +110,67 @@ fn errors() {
     };
     assert_eq!(
         Octree::build(&d, &OctreeSettings::default()).unwrap_err(),
+        EngineError::Empty
+    );
+}
+
+#[test]
+fn from_disks_is_build_of_the_same_disks() {
+    let g = testgeom::sphere(Vec3::ZERO, 1.0, 3000, false);
+    let d = g.disks();
+    let s = OctreeSettings {
+        parallel_threshold: 64,
+        ..Default::default()
+    };
+    let a = Octree::build(&d, &s).unwrap();
+    let own: Vec<LeafDisk> = (0..d.len())
+        .map(|i| LeafDisk {
+            position: d.positions[i],
+            area: d.areas[i],
+            normal: d.normals[i].normalize(),
+            radius: d.radius(i),
+        })
+        .collect();
+    let b = Octree::from_disks(own, &s).unwrap();
+    assert_eq!(a.original_indices(), b.original_indices());
+    for (x, y) in a.nodes().iter().zip(b.nodes()) {
+        assert_eq!(bytemuck_bytes(x), bytemuck_bytes(y));
+    }
+    // The node areas add up: a leaf's is its disks', an inner node's its children's.
+    let info = b.node_info();
+    for (node, i) in b.nodes().iter().zip(&info) {
+        let parts: f32 = if node.is_leaf() {
+            node.range().map(|s| b.leaf_disks()[s].area).sum()
+        } else {
+            node.range().map(|c| info[c].area).sum()
+        };
+        assert_eq!(i.area, parts);
+        assert!(node.is_leaf() || node.range().all(|c| info[c].depth == i.depth + 1));
+    }
+    assert_eq!(inverse(&[2, 0, 1]), [1, 2, 0]);
+}
+
+#[test]
+fn from_disks_names_the_first_bad_disk() {
+    let good = LeafDisk {
+        position: Vec3::ZERO,
+        area: 0.1,
+        normal: Vec3::Z,
+        radius: 0.2,
+    };
+    let mut v = vec![good; 100];
+    v[70].radius = 0.0;
+    v[90].normal = Vec3::ZERO;
+    let e = Octree::from_disks(v, &OctreeSettings::default()).unwrap_err();
+    assert_eq!(
+        e,
+        EngineError::BadDisk {
+            index: 70,
+            what: "radius is not positive and finite"
+        }
+    );
+    assert_eq!(
+        Octree::from_disks(Vec::new(), &OctreeSettings::default()).unwrap_err(),
         EngineError::Empty
     );
 }
