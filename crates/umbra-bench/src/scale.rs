@@ -1,8 +1,9 @@
 //! `umbra bench scale`: how `ptfilter -filter occlusion`'s cost grows with the cloud. Clouds of
 //! 1, 5, 10, 50… million disks are made by placing copies of the bundled bunny scan (on its
 //! ground plane, turned into disks about 0.1 across) side by side on a square grid, written as a
-//! `.ptc` file, and then filtered as `ptfilter` does (read, source disks, octree, batch
-//! queries) at receivers spread evenly over the cloud. For each size: the octree build's time
+//! `.ptc` file (block by block), and then filtered as `ptfilter` does (the disks decoded
+//! straight into the octree's array, the octree, batch queries) at receivers spread evenly
+//! over the cloud. For each size: the octree build's time
 //! and rate, receivers/s, and the peak resident memory of the whole pipeline (Linux `VmHWM`,
 //! reset before each size), also per disk. The per-receiver cost of the octree method should
 //! grow about logarithmically with the cloud (the traversal's depth).
@@ -11,9 +12,12 @@ use crate::machine::MemoryProbe;
 use anyhow::{Context, Result};
 use std::path::Path;
 use std::time::Instant;
-use umbra_engine::{occlusion_batch, OcclusionSettings, Octree, OctreeSettings};
-use umbra_input::{receivers, subsample, SourceDisks};
-use umbra_pointcloud::{load_mesh, mesh_to_cloud, PointCloud};
+use umbra_engine::{occlusion_batch, OcclusionSettings, Octree, OctreeSettings, Receiver};
+use umbra_input::receivers_from;
+use umbra_input::stream::leaf_disks;
+use umbra_pointcloud::{
+    load_mesh, mesh_to_cloud, CloudReader, CloudWriter, Extent, PointCloud, WriteOptions,
+};
 
 /// The spacing of the bunny tile's disks (about 250 000 disks a tile).
 pub const TILE_SPACING: f32 = 0.1;
@@ -69,49 +73,77 @@ pub fn tile() -> Result<PointCloud> {
     Ok(mesh_to_cloud(&mesh, Some(TILE_SPACING)))
 }
 
-/// At least `disks` disks: copies of `tile` side by side on a square grid (in x and z), cut to
-/// exactly `disks`.
-pub fn tiled(tile: &PointCloud, disks: usize) -> PointCloud {
+/// Exactly `disks` disks: copies of `tile` side by side on a square grid (in x and z), one
+/// block a copy, the last cut.
+pub fn tiles(tile: &PointCloud, disks: usize) -> impl Iterator<Item = PointCloud> + '_ {
     let copies = disks.div_ceil(tile.len().max(1));
     let side = (copies as f64).sqrt().ceil() as usize;
     let (lo, hi) = tile.bounds();
     let (wx, wz) = (hi[0] - lo[0], hi[2] - lo[2]);
-    let mut out = PointCloud::with_channels(tile.channels().iter().map(|c| (c.name.clone(), c.ty)));
-    out.reserve(disks);
-    'tiles: for t in 0..copies {
+    (0..copies).map(move |t| {
         let (dx, dz) = ((t % side) as f32 * wx, (t / side) as f32 * wz);
-        for i in 0..tile.len() {
-            if out.len() == disks {
-                break 'tiles;
-            }
-            let p = tile.positions[i];
-            out.push(
-                [p[0] + dx, p[1], p[2] + dz],
-                tile.normals[i],
-                tile.radii[i],
-                tile.point_data(i),
-            );
+        let n = tile.len().min(disks - t * tile.len());
+        let mut out = tile.select(0..n);
+        for p in &mut out.positions {
+            (p[0], p[2]) = (p[0] + dx, p[2] + dz);
         }
+        out
+    })
+}
+
+/// The copies of [`tiles`] as one cloud.
+pub fn tiled(tile: &PointCloud, disks: usize) -> PointCloud {
+    let mut out = tile.select(0..0);
+    out.reserve(disks);
+    for b in tiles(tile, disks) {
+        out.append(&b);
     }
     out
 }
 
-/// Filters the cloud in `file` as `ptfilter -filter occlusion` does, at `receivers` receivers
-/// spread over it.
+/// Writes the copies of [`tiles`] to `file` a block at a time (two passes: the header's bounds
+/// first), so that the cloud is never whole in memory.
+pub fn write_tiled(tile: &PointCloud, disks: usize, file: &Path) -> Result<()> {
+    let mut extent = Extent::default();
+    tiles(tile, disks).for_each(|b| extent.add(&b));
+    let mut w = CloudWriter::create(file, &tile.select(0..0), &extent, &WriteOptions::default())?;
+    for b in tiles(tile, disks) {
+        w.write(&b)?;
+    }
+    Ok(w.finish()?)
+}
+
+/// At most `n` receivers spread evenly over the cloud in `file` (every k-th point, each
+/// skipping its own disk, as `subsample` of all of them), in one streaming pass.
+fn sample_receivers(file: &Path, name: &str, n: usize) -> Result<Vec<Receiver>> {
+    let mut reader = CloudReader::open(file)?;
+    let step = (reader.count() as usize / n.max(1)).max(1);
+    let mut out = Vec::with_capacity(n);
+    let mut block = PointCloud::default();
+    let mut first = 0;
+    while out.len() < n && reader.next_block(&mut block, usize::MAX)? {
+        let recv = receivers_from(&block, first, name, true)?;
+        let skip = (step - first % step) % step;
+        out.extend(recv.into_iter().skip(skip).step_by(step).take(n - out.len()));
+        first += block.len();
+    }
+    Ok(out)
+}
+
+/// Filters the cloud in `file` as `ptfilter -filter occlusion` does (the disks decoded straight
+/// into the octree's array), at `receivers` receivers spread over it.
 pub fn measure(file: &Path, receivers_n: usize, s: &OcclusionSettings) -> Result<ScaleRow> {
     let probe = MemoryProbe::start();
+    let name = file.display().to_string();
     let t = Instant::now();
-    let cloud = umbra_pointcloud::read_cloud(file)?;
+    let (src, _) = leaf_disks(&[file], &name)?;
     let read_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let name = file.display().to_string();
-    let src = SourceDisks::from_cloud(&cloud, &name)?;
-    let recv = subsample(&receivers(&cloud, &name, true)?, receivers_n);
+    let recv = sample_receivers(file, &name, receivers_n)?;
     let disks_s = t.elapsed().as_secs_f64();
-    let disks = cloud.len();
-    drop(cloud);
+    let disks = src.len();
     let t = Instant::now();
-    let octree = Octree::build(&src.disks(), &OctreeSettings::default()).context("octree")?;
+    let octree = Octree::from_disks(src, &OctreeSettings::default()).context("octree")?;
     let build_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let res = occlusion_batch(&octree, &recv, s, &|_| {});
@@ -146,5 +178,14 @@ mod tests {
         assert_eq!(c.positions[4], [0.0, 0.0, 1.0]);
         assert_eq!(c.positions[6], [1.0, 0.0, 1.0]);
         assert_eq!(c.bounds(), ([0.0, 0.0, 0.0], [2.0, 2.0, 2.0]));
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("t.ptc");
+        write_tiled(&t, 7, &f).unwrap();
+        assert_eq!(umbra_pointcloud::read_cloud(&f).unwrap().positions, c.positions);
+        let r = sample_receivers(&f, "t.ptc", 3).unwrap();
+        assert_eq!(
+            r.iter().map(|r| (r.seed, r.skip)).collect::<Vec<_>>(),
+            [(0, 0), (2, 2), (4, 4)]
+        );
     }
 }

@@ -12,6 +12,7 @@
 
 pub mod check;
 pub mod cloud;
+pub mod convert;
 pub mod error;
 pub mod io;
 pub mod merge;

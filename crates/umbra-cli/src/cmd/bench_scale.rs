@@ -4,7 +4,7 @@
 use crate::args::{self, list, number, opt};
 use anyhow::{Context, Result};
 use clap::{ArgMatches, Command};
-use umbra_bench::scale::{measure, tile, tiled, ScaleRow};
+use umbra_bench::scale::{measure, tile, write_tiled, ScaleRow};
 use umbra_bench::scenes::WorkDir;
 
 /// Millions of disks measured by default.
@@ -52,9 +52,7 @@ pub fn run(m: &ArgMatches) -> Result<()> {
         let settings = umbra_engine::OcclusionSettings::default();
         for millions in sizes {
             let file = dir.path().join("scale.ptc");
-            let cloud = tiled(&tile, (millions * 1e6) as usize);
-            umbra_pointcloud::write_cloud(&file, &cloud)?;
-            drop(cloud);
+            write_tiled(&tile, (millions * 1e6) as usize, &file)?;
             let row = measure(&file, receivers, &settings)?;
             println!("{}", row.line());
             std::fs::remove_file(&file)?;

@@ -1,7 +1,7 @@
 //! `umbra ptconvert IN OUT [-spacing s] [-groundplane]` (also `umbra mesh2ptc`): converts a
 //! point cloud between `.ptc` and `.ply` (each optionally `.gz`), by extension; a mesh input
 //! (`.obj`, `.off`, or a `.ply` with faces) becomes one disk per triangle, or disks about
-//! `-spacing` across.
+//! `-spacing` across. A point cloud is converted block by block, in bounded memory.
 
 use crate::args::{self, number, opt, switch, texts};
 use anyhow::{bail, Result};
@@ -28,19 +28,20 @@ pub fn run(m: &ArgMatches) -> Result<()> {
     let [input, output] = texts(m, "files")[..] else {
         bail!("needs an input and an output file (umbra ptconvert -help)");
     };
-    let cloud = if umbra_pointcloud::mesh::is_mesh_file(input)? {
+    let points = if umbra_pointcloud::mesh::is_mesh_file(input)? {
         let mut mesh = umbra_pointcloud::mesh::load_mesh(input)?;
         if ground {
             mesh.add_ground_plane(0.5);
         }
-        umbra_pointcloud::mesh_to_cloud(&mesh, spacing)
+        let cloud = umbra_pointcloud::mesh_to_cloud(&mesh, spacing);
+        umbra_pointcloud::write_cloud(output, &cloud)?;
+        cloud.len() as u64
     } else {
         if spacing.is_some() || ground {
             bail!("-spacing and -groundplane apply to mesh inputs only; {input} is a point cloud");
         }
-        umbra_pointcloud::read_cloud(input)?
+        umbra_pointcloud::convert::convert_file(input, output, &Default::default())?
     };
-    umbra_pointcloud::write_cloud(output, &cloud)?;
-    eprintln!("{input} -> {output}: {} points", cloud.len());
+    eprintln!("{input} -> {output}: {points} points");
     Ok(())
 }

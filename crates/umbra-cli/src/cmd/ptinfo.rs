@@ -1,5 +1,5 @@
 //! `umbra ptinfo FILE...`: point count, bounds, channels, per-channel min/mean/max, total area
-//! and radius range of each point cloud; of a brick map (`.bkm`), its levels with nodes, bricks
+//! and radius range of each point cloud (one streaming pass, in bounded memory); of a brick map (`.bkm`), its levels with nodes, bricks
 //! and voxels, channels with min/mean/max, bounds and size ([`umbra_brickmap::MapInfo`]).
 
 use crate::args::{self, texts};
@@ -28,8 +28,7 @@ pub fn run(m: &ArgMatches) -> Result<()> {
             let map = umbra_brickmap::BrickMap::open(path, cache)?;
             umbra_brickmap::MapInfo::of(&map)?.to_string()
         } else {
-            let cloud = umbra_pointcloud::read_cloud(path)?;
-            umbra_pointcloud::CloudStats::compute(&cloud).to_string()
+            umbra_pointcloud::convert::stats_of_file(path)?.to_string()
         };
         let sep = if k > 0 { "\n" } else { "" };
         // A closed pipe (`umbra ptinfo a.ptc | head`) ends the output quietly.
