@@ -145,6 +145,16 @@ pub struct LeafDisk {
 }
 
 impl LeafDisk {
+    /// Disk `i` of `disks`, its normal normalised (as [`Octree::build`] stores it).
+    pub fn of(disks: &Disks, i: usize) -> LeafDisk {
+        LeafDisk {
+            position: disks.positions[i],
+            area: disks.areas[i],
+            normal: disks.normals[i].normalize(),
+            radius: disks.radius(i),
+        }
+    }
+
     /// What is wrong with this disk as a source disk, if anything: a position that is not
     /// finite, a normal that is not of unit length (within 1 %), an area or a radius that is not
     /// positive and finite.
@@ -183,12 +193,7 @@ impl Octree {
         disks.validate()?;
         let caller: Vec<LeafDisk> = (0..disks.len())
             .into_par_iter()
-            .map(|i| LeafDisk {
-                position: disks.positions[i],
-                area: disks.areas[i],
-                normal: disks.normals[i].normalize(),
-                radius: disks.radius(i),
-            })
+            .map(|i| LeafDisk::of(disks, i))
             .collect();
         Self::build_owned(caller, settings, t0)
     }

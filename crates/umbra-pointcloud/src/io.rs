@@ -198,6 +198,28 @@ impl Default for WriteOptions {
     }
 }
 
+impl WriteOptions {
+    /// The PLY flavour these options write.
+    pub(crate) fn ply_format(&self) -> PlyFormat {
+        if self.ply_ascii {
+            PlyFormat::Ascii
+        } else {
+            PlyFormat::BinaryLittleEndian
+        }
+    }
+}
+
+/// The format and gzip-ness of an output file's name, or the error naming it.
+pub(crate) fn output_format(path: &Path) -> Result<(CloudFormat, bool), PointCloudError> {
+    format_from_name(path).ok_or_else(|| {
+        PointCloudError::invalid(
+            path,
+            Location::File,
+            "unknown output format: the name must end in .ptc or .ply (optionally .gz)",
+        )
+    })
+}
+
 /// Writes a point cloud, format by extension (`.ptc`, `.ply`, optionally `.gz`), atomically.
 pub fn write_cloud(path: impl AsRef<Path>, cloud: &PointCloud) -> Result<(), PointCloudError> {
     write_cloud_with(path, cloud, &WriteOptions::default())
@@ -210,25 +232,11 @@ pub fn write_cloud_with(
     opts: &WriteOptions,
 ) -> Result<(), PointCloudError> {
     let path = path.as_ref();
-    let Some((format, gz)) = format_from_name(path) else {
-        return Err(PointCloudError::invalid(
-            path,
-            Location::File,
-            "unknown output format: the name must end in .ptc or .ply (optionally .gz)",
-        ));
-    };
+    let (format, gz) = output_format(path)?;
     let body = |w: &mut dyn Write| -> io::Result<()> {
         match format {
             CloudFormat::Ptc => write_ptc_version(w, cloud, opts.ptc_version),
-            CloudFormat::Ply => write_ply(
-                w,
-                cloud,
-                if opts.ply_ascii {
-                    PlyFormat::Ascii
-                } else {
-                    PlyFormat::BinaryLittleEndian
-                },
-            ),
+            CloudFormat::Ply => write_ply(w, cloud, opts.ply_format()),
         }
     };
     atomic_write(path, |w| {

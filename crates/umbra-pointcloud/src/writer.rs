@@ -8,7 +8,7 @@
 
 use crate::cloud::PointCloud;
 use crate::error::{Location, PointCloudError};
-use crate::io::{format_from_name, CloudFormat, TempFile, WriteOptions};
+use crate::io::{output_format, CloudFormat, TempFile, WriteOptions};
 use crate::ply::{header_text, write_ply_points, PlyFormat};
 use crate::ptc::{encode_points, ptc_header};
 use flate2::write::GzEncoder;
@@ -102,18 +102,8 @@ impl CloudWriter {
         opts: &WriteOptions,
     ) -> Result<CloudWriter, PointCloudError> {
         let path = path.as_ref();
-        let Some((format, gz)) = format_from_name(path) else {
-            return Err(PointCloudError::invalid(
-                path,
-                Location::File,
-                "unknown output format: the name must end in .ptc or .ply (optionally .gz)",
-            ));
-        };
-        let ply = if opts.ply_ascii {
-            PlyFormat::Ascii
-        } else {
-            PlyFormat::BinaryLittleEndian
-        };
+        let (format, gz) = output_format(path)?;
+        let ply = opts.ply_format();
         let header = match format {
             CloudFormat::Ptc => ptc_header(
                 template,

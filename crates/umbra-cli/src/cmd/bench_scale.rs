@@ -1,4 +1,4 @@
-//! `umbra bench scale [-sizes 1,5,10,50] [-receivers n] [-threads n]`: the growth of
+//! `umbra bench scale [-sizes 1,5,10,50] [-receivers n] [-threads n] [-keep file.ptc]`: the growth of
 //! `ptfilter`'s cost with the cloud (see `umbra_bench::scale`); prints a Markdown table.
 
 use crate::args::{self, list, number, opt};
@@ -15,7 +15,7 @@ const RECEIVERS: usize = 100_000;
 pub fn command() -> Command {
     args::command(
         "scale",
-        "umbra bench scale [-sizes m,m,...] [-receivers n] [-threads n]",
+        "umbra bench scale [-sizes m,m,...] [-receivers n] [-threads n] [-keep file.ptc]",
         "octree build time and rate, receivers/s and peak memory of ptfilter -filter occlusion for clouds \
          of millions of disks (copies of the bunny scan side by side)",
     )
@@ -30,6 +30,11 @@ pub fn command() -> Command {
         format!("receivers per size (default {RECEIVERS})"),
     ))
     .arg(opt("threads", "n", "worker threads (default: all cores)"))
+    .arg(opt(
+        "keep",
+        "file.ptc",
+        "keep the last size's cloud as this file (for ptfilter, ptinfo, ptconvert on it)",
+    ))
 }
 
 pub fn run(m: &ArgMatches) -> Result<()> {
@@ -50,12 +55,18 @@ pub fn run(m: &ArgMatches) -> Result<()> {
             ScaleRow::HEADER
         );
         let settings = umbra_engine::OcclusionSettings::default();
-        for millions in sizes {
-            let file = dir.path().join("scale.ptc");
+        let keep = m.get_one::<String>("keep");
+        for (k, &millions) in sizes.iter().enumerate() {
+            let file = match keep {
+                Some(f) if k + 1 == sizes.len() => f.into(),
+                _ => dir.path().join("scale.ptc"),
+            };
             write_tiled(&tile, (millions * 1e6) as usize, &file)?;
             let row = measure(&file, receivers, &settings)?;
             println!("{}", row.line());
-            std::fs::remove_file(&file)?;
+            if keep.is_none() || k + 1 < sizes.len() {
+                std::fs::remove_file(&file)?;
+            }
         }
         Ok(())
     })

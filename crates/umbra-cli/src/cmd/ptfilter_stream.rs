@@ -46,7 +46,7 @@ impl Streamed<'_> {
         let mut extent = Extent::default();
         let mut block = PointCloud::default();
         let mut at = 0u64;
-        while reader.next_block(&mut block, usize::MAX)? && at < range.end {
+        while at < range.end && reader.next_block(&mut block, usize::MAX)? {
             extent.add(&part(&block, at, range).unwrap_or_default());
             at += block.len() as u64;
         }

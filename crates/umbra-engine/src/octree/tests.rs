@@ -123,14 +123,7 @@ fn from_disks_is_build_of_the_same_disks() {
         ..Default::default()
     };
     let a = Octree::build(&d, &s).unwrap();
-    let own: Vec<LeafDisk> = (0..d.len())
-        .map(|i| LeafDisk {
-            position: d.positions[i],
-            area: d.areas[i],
-            normal: d.normals[i].normalize(),
-            radius: d.radius(i),
-        })
-        .collect();
+    let own: Vec<LeafDisk> = (0..d.len()).map(|i| LeafDisk::of(&d, i)).collect();
     let b = Octree::from_disks(own, &s).unwrap();
     assert_eq!(a.original_indices(), b.original_indices());
     for (x, y) in a.nodes().iter().zip(b.nodes()) {
