@@ -21,7 +21,7 @@ enum Points {
     /// A `.ptc` stream.
     Ptc(Box<PtcBlocks<'static>>),
     /// A cloud read whole, and how many of its points were handed out.
-    Whole(PointCloud, usize),
+    Whole(Box<PointCloud>, usize),
 }
 
 /// One open file.
@@ -68,7 +68,7 @@ impl CloudReader {
                     let (cloud, stats) = read_ply_with(&path, opts)?;
                     let t = cloud.select(0..0);
                     let n = cloud.len() as u64 + stats.skipped;
-                    (Points::Whole(cloud, 0), t, n)
+                    (Points::Whole(Box::new(cloud), 0), t, n)
                 }
             };
             match parts.first() {
@@ -144,7 +144,7 @@ impl CloudReader {
                 return Ok(true);
             }
             // This part is done: free it.
-            part.points = Points::Whole(PointCloud::default(), 0);
+            part.points = Points::Whole(Box::default(), 0);
             self.at += 1;
         }
         Ok(false)

@@ -102,9 +102,9 @@ impl StatsBuilder {
         let data = cloud.data();
         for i in 0..cloud.len() {
             let p = cloud.positions[i];
-            for k in 0..3 {
-                self.lo[k] = self.lo[k].min(p[k]);
-                self.hi[k] = self.hi[k].max(p[k]);
+            for (k, &v) in p.iter().enumerate() {
+                self.lo[k] = self.lo[k].min(v);
+                self.hi[k] = self.hi[k].max(v);
             }
             let r = cloud.radii[i];
             self.rmin = self.rmin.min(r);

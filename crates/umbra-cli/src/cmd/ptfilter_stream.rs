@@ -17,6 +17,9 @@ use umbra_pointcloud::{CloudReader, CloudWriter, Extent, PointCloud, ReadOptions
 /// Receivers computed per block.
 const BLOCK: usize = 1 << 18;
 
+/// What computes a block's receivers, given a progress callback (receivers done in the block).
+pub type Compute<'a> = dyn Fn(&[Receiver], &(dyn Fn(usize) + Sync)) -> Vec<OcclusionResult> + 'a;
+
 /// What a streamed filter needs of its receivers' files.
 pub struct Streamed<'a> {
     pub a: &'a PtfilterArgs,
@@ -55,10 +58,7 @@ impl Streamed<'_> {
 
     /// Computes `compute` for every receiver of the slice, block by block, and writes the
     /// output; returns the number of receivers.
-    pub fn run(
-        &self,
-        compute: &(dyn Fn(&[Receiver], &(dyn Fn(usize) + Sync)) -> Vec<OcclusionResult> + Sync),
-    ) -> Result<usize> {
+    pub fn run(&self, compute: &Compute) -> Result<usize> {
         let a = self.a;
         let name = self.files().join(", ");
         let mut reader = CloudReader::open_all(self.files(), &ReadOptions::default())?;
@@ -112,4 +112,26 @@ fn part(block: &PointCloud, first: u64, range: &Range<u64>) -> Option<PointCloud
     let lo = range.start.saturating_sub(first).min(n);
     let hi = range.end.saturating_sub(first).min(n);
     (lo < hi).then(|| block.select(lo as usize..hi as usize))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_block_is_cut_to_the_slice() {
+        let mut b = PointCloud::default();
+        for i in 0..10 {
+            b.push([i as f32, 0.0, 0.0], [0.0, 0.0, 1.0], 0.1, &[]);
+        }
+        let xs =
+            |c: Option<PointCloud>| c.map(|c| c.positions.iter().map(|p| p[0] as u32).collect::<Vec<_>>());
+        // The block holds points 20..30 of the input.
+        assert_eq!(xs(part(&b, 20, &(0..100))), Some((0..10).collect()));
+        assert_eq!(xs(part(&b, 20, &(25..27))), Some(vec![5, 6]));
+        assert_eq!(xs(part(&b, 20, &(0..23))), Some(vec![0, 1, 2]));
+        assert_eq!(xs(part(&b, 20, &(28..40))), Some(vec![8, 9]));
+        assert_eq!(xs(part(&b, 20, &(30..40))), None);
+        assert_eq!(xs(part(&b, 20, &(0..20))), None);
+    }
 }
