@@ -26,7 +26,7 @@ cleanup() {
     [ -n "$browser" ] && kill "$browser" 2>/dev/null
     [ -n "$server" ] && kill "$server" 2>/dev/null
     wait 2>/dev/null
-    rm -rf "$dir"
+    rm -rf "$dir" 2>/dev/null || { sleep 1; rm -rf "$dir"; }
 }
 trap cleanup EXIT INT TERM
 
@@ -55,9 +55,17 @@ echo "served after $(echo "$end - $start" | bc) s ($(grep octrees "$dir/err"))"
     "${url}?ui=0&bench=$frames&size=${BENCH_SIZE:-800,600}$extra" >/dev/null 2>&1 &
 browser=$!
 waited=0
-until grep -q 'ptviewer page:' "$dir/err"; do
+until grep -q 'ptviewer page: load' "$dir/err"; do
     sleep 1
     waited=$((waited + 1))
     [ "$waited" -lt "${BENCH_TIMEOUT:-900}" ] || { echo "no report from the page after $waited s"; cat "$dir/err"; exit 1; }
 done
-grep 'ptviewer page:' "$dir/err"
+grep 'ptviewer page: load' "$dir/err"
+# Then the view at rest, refined to what the page draws in about 1.5 s.
+waited=0
+until grep -q 'ptviewer page: refined' "$dir/err"; do
+    sleep 1
+    waited=$((waited + 1))
+    [ "$waited" -lt "${REFINE_TIMEOUT:-300}" ] || { echo "no refined view after $waited s more"; exit 0; }
+done
+grep 'ptviewer page: refined' "$dir/err"

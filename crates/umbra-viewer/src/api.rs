@@ -2,7 +2,7 @@
 //! the named clouds through a small API. Only these paths exist; nothing is read from disk
 //! after start-up, so no path can reach another file.
 //!
-//! - `/`, `/viewer.js`, `/vendor/three.module.min.js`, `/vendor/OrbitControls.js`,
+//! - `/`, `/viewer.js`, `/splats.js`, `/vendor/three.module.min.js`, `/vendor/OrbitControls.js`,
 //!   `/vendor/LICENSE`: the page.
 //! - `/api/files`: JSON of the view settings and, per file, its name and either its error or
 //!   its point count, bounds, channels (with per-component min and max) and octree cube.
@@ -41,6 +41,7 @@ pub type Reply = (u16, &'static str, Vec<u8>);
 
 const INDEX: &str = include_str!("../web/index.html");
 const VIEWER: &str = include_str!("../web/viewer.js");
+const SPLATS: &str = include_str!("../web/splats.js");
 const THREE: &str = include_str!("../web/vendor/three.module.min.js");
 const ORBIT: &str = include_str!("../web/vendor/OrbitControls.js");
 const LICENSE: &str = include_str!("../web/vendor/LICENSE");
@@ -292,6 +293,7 @@ impl Served {
         let r = match parts.as_slice() {
             [""] | ["index.html"] => Some((200, "text/html; charset=utf-8", INDEX.as_bytes().to_vec())),
             ["viewer.js"] => Some((200, js, VIEWER.as_bytes().to_vec())),
+            ["splats.js"] => Some((200, js, SPLATS.as_bytes().to_vec())),
             ["vendor", "three.module.min.js"] => Some((200, js, THREE.as_bytes().to_vec())),
             ["vendor", "OrbitControls.js"] => Some((200, js, ORBIT.as_bytes().to_vec())),
             ["vendor", "LICENSE"] => Some((200, "text/plain; charset=utf-8", LICENSE.as_bytes().to_vec())),

@@ -4,6 +4,7 @@
 // z, with the camera mirrored too, so pictures match `ptviewer -png` for the same camera.
 import * as THREE from 'three';
 import { OrbitControls } from '/vendor/OrbitControls.js';
+import { uniforms, updateUniforms, splats } from '/splats.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -35,8 +36,19 @@ const state = {
   pointsize: 2, shade: false, crop: null, budget: 2000000, adapt: true, linelength: null,
 };
 let files = [];            // {index, info, nodes, loaded: Map, pending: Set, children}
-let frameTimes = [];
-let lastAdapt = performance.now();
+// Level of detail. The budget of an interactive frame follows the measured cost of a drawn
+// point (the time of a draw until its pixels can be read back, so the real drawing, also in
+// software WebGL): as many points as fit in `targetMs`. When the view rests, the page refines
+// to what fits in `refineMs`. While nodes stream in, it draws at most every `drawEveryMs`.
+const LOD = {
+  targetMs: 100, refineMs: 1500, drawEveryMs: 300, restMs: 400, floor: 5000, cap: 8000000,
+  minMeasured: 2000,
+};
+let costPerPoint = null;   // ms per drawn point, smoothed
+let refineBudget = 0;      // the budget of a resting view (0: none yet)
+let lastChange = -1e9;     // when the camera last moved
+let lastDraw = -1e9;       // when the last frame was drawn
+let lastDrawMs = 0;        // and what it cost
 let pendingTotal = 0;
 let dirty = true;
 let readyAnnounced = false;
@@ -53,7 +65,15 @@ const camera = new THREE.PerspectiveCamera(30, 1, 0.01, 1000);
 const controls = new OrbitControls(camera, renderer.domElement);
 controls.enableDamping = false;
 controls.screenSpacePanning = true;
-controls.addEventListener('change', () => { dirty = true; requestFrame(); });
+let restTimer = null;
+controls.addEventListener('change', () => {
+  lastChange = performance.now();
+  dirty = true;
+  requestFrame();
+  // Once the view rests, draw it again to refine it.
+  clearTimeout(restTimer);
+  restTimer = setTimeout(requestFrame, LOD.restMs + 20);
+});
 let scheduled = false;
 function requestFrame() {
   if (!scheduled) { scheduled = true; requestAnimationFrame(frame); }
@@ -61,63 +81,14 @@ function requestFrame() {
 // While nodes arrive, draw at most a few times a second (software WebGL is slow to draw).
 let kickTimer = null;
 function kick() {
-  if (!kickTimer) kickTimer = setTimeout(() => { kickTimer = null; requestFrame(); }, 250);
+  if (kickTimer) return;
+  const wait = Math.max(0, lastDraw + LOD.drawEveryMs - performance.now());
+  kickTimer = setTimeout(() => { kickTimer = null; requestFrame(); }, wait);
 }
 const bench = { frames: Number(params.get('bench') || 0), times: [], start: 0 };
 
-const uniforms = {
-  mode: { value: 1 }, pointSize: { value: 2 }, viewport: { value: new THREE.Vector2(1, 1) },
-  cropLo: { value: new THREE.Vector3(-1e30, -1e30, -1e30) },
-  cropHi: { value: new THREE.Vector3(1e30, 1e30, 1e30) }, shade: { value: 0 },
-};
-const material = new THREE.ShaderMaterial({
-  uniforms,
-  side: THREE.DoubleSide,
-  vertexShader: `
-    attribute vec3 ipos; attribute vec3 inrm; attribute float irad; attribute vec3 icol;
-    uniform float mode; uniform float pointSize; uniform vec2 viewport; uniform float shade;
-    uniform vec3 cropLo; uniform vec3 cropHi;
-    varying vec2 vc; varying vec3 vcol;
-    void main() {
-      vcol = icol; vc = position.xy;
-      if (any(lessThan(ipos, cropLo)) || any(greaterThan(ipos, cropHi))) {
-        gl_Position = vec4(2.0, 2.0, 2.0, 1.0); return;
-      }
-      vec4 wc = modelMatrix * vec4(ipos, 1.0);
-      vec4 clip = projectionMatrix * viewMatrix * wc;
-      float pix = pointSize;
-      if (mode > 0.5 && irad > 0.0) {
-        vec3 n = mat3(modelMatrix) * inrm;
-        float l = length(n);
-        n = l > 0.0 ? n / l : normalize(cameraPosition - wc.xyz);
-        if (shade > 0.5) vcol *= 0.3 + 0.7 * abs(dot(n, normalize(wc.xyz - cameraPosition)));
-        float s = n.z >= 0.0 ? 1.0 : -1.0;
-        float a = -1.0 / (s + n.z);
-        float b = n.x * n.y * a;
-        vec3 t1 = vec3(1.0 + s * n.x * n.x * a, s * b, -s * n.x);
-        vec3 t2 = vec3(b, s + n.y * n.y * a, -n.y);
-        float h = mode < 1.5 ? irad : irad * 0.886226925;
-        float px = h * projectionMatrix[1][1] * viewport.y * 0.5 / clip.w;
-        if (px >= 0.5) {
-          vec3 p = wc.xyz + (position.x * t1 + position.y * t2) * h;
-          gl_Position = projectionMatrix * viewMatrix * vec4(p, 1.0);
-          return;
-        }
-        pix = 1.0; vc = vec2(0.0);
-      }
-      gl_Position = clip + vec4(position.xy * pix / viewport * clip.w, 0.0, 0.0);
-    }`,
-  fragmentShader: `
-    uniform float mode; varying vec2 vc; varying vec3 vcol;
-    void main() {
-      if (mode > 0.5 && mode < 1.5 && dot(vc, vc) > 1.0) discard;
-      gl_FragColor = vec4(vcol, 1.0);
-    }`,
-});
 const lineMaterial = new THREE.LineBasicMaterial({ vertexColors: true });
-const quad = new THREE.BufferGeometry();
-quad.setAttribute('position', new THREE.Float32BufferAttribute([-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0], 3));
-quad.setIndex([0, 1, 2, 0, 2, 3]);
+const maxPointSize = renderer.getContext().getParameter(renderer.getContext().ALIASED_POINT_SIZE_RANGE)[1] || 64;
 
 function showError(text) {
   const d = document.createElement('div');
@@ -200,24 +171,14 @@ function paint(f, node) {
 
 function buildObject(f, node) {
   const { col, lines } = paint(f, node);
-  const g = new THREE.InstancedBufferGeometry();
-  g.index = quad.index;
-  g.setAttribute('position', quad.getAttribute('position'));
-  g.setAttribute('ipos', new THREE.InstancedBufferAttribute(node.pos, 3));
-  g.setAttribute('inrm', new THREE.InstancedBufferAttribute(node.nrm, 3));
-  g.setAttribute('irad', new THREE.InstancedBufferAttribute(node.rad, 1));
-  g.setAttribute('icol', new THREE.InstancedBufferAttribute(col, 3));
-  g.instanceCount = node.count;
-  const mesh = new THREE.Mesh(g, material);
-  mesh.frustumCulled = false;
   const obj = new THREE.Group();
-  obj.add(mesh);
+  obj.add(splats(node, col));
   if (lines) obj.add(lines);
   return obj;
 }
 
 function dispose(obj) {
-  obj.traverse((o) => { if (o.geometry && o.geometry !== quad) o.geometry.dispose(); });
+  obj.traverse((o) => { if (o.geometry) o.geometry.dispose(); });
   world.remove(obj);
 }
 
@@ -277,12 +238,20 @@ function nodeBox(f, id) {
     new THREE.Vector3(lo[0] + side, lo[1] + side, -lo[2]));
 }
 
+// The point budget now: the interactive one while the camera moves (and until the first
+// complete view), the refining one when it rests.
+function budgetNow() {
+  const resting = readyAnnounced && !benchRunning() && performance.now() - lastChange > LOD.restMs;
+  return state.adapt && resting ? Math.max(state.budget, refineBudget) : state.budget;
+}
+
 // Chooses the nodes to draw: from the roots down, larger on screen first, inside the view,
 // until the point budget is spent; asks for the missing ones, most important first.
 function updateLod() {
   camera.updateMatrixWorld();
   const frustum = new THREE.Frustum().setFromProjectionMatrix(
     new THREE.Matrix4().multiplyMatrices(camera.projectionMatrix, camera.matrixWorldInverse));
+  const budget = budgetNow();
   const queue = [];
   const push = (f, id) => {
     const box = nodeBox(f, id);
@@ -302,7 +271,7 @@ function updateLod() {
     queue[best] = queue[queue.length - 1];
     queue.pop();
     const count = q.f.nodes.count[q.id];
-    if (used + count > state.budget && used > 0) break;
+    if (used + count > budget && used > 0) break;
     used += count;
     visible.add(q.f.index + ':' + q.id);
     const node = q.f.loaded.get(q.id);
@@ -320,19 +289,20 @@ function updateLod() {
   }
   for (const q of want.slice(0, Math.max(0, 6 - pendingTotal))) loadNode(q.f, q.id);
   // Forget the longest unused nodes beyond twice the budget.
-  if (loadedPoints > 2 * state.budget) {
+  const keep = Math.max(2 * budget, 2 * state.budget, 500000);
+  if (loadedPoints > keep) {
     const all = [];
     for (const f of files) for (const [id, node] of f.loaded) if (!node.obj.visible) all.push([f, id, node]);
     all.sort((a, b) => a[2].used - b[2].used);
     for (const [f, id, node] of all) {
-      if (loadedPoints <= 2 * state.budget) break;
+      if (loadedPoints <= keep) break;
       dispose(node.obj);
       f.loaded.delete(id);
       loadedPoints -= node.count;
     }
   }
   const ready = want.length === 0 && pendingTotal === 0;
-  return { drawn, ready };
+  return { drawn, ready, budget };
 }
 
 function bounds() {
@@ -452,32 +422,45 @@ async function showPick(x, y) {
 }
 window.ptvPick = showPick;
 
-// Draws a frame when something changed, and keeps drawing while nodes load; the frame time
-// between back-to-back frames sets the point budget (below 20 fps it shrinks, above 40 it grows).
+const clamp = (v, lo, hi) => Math.min(hi, Math.max(lo, v));
+
+// Learns the cost of a point from a drawn frame and sets the budgets from it (a change of less
+// than a fifth is ignored, so the drawn set does not flicker).
+function measure(ms, drawn) {
+  if (drawn < LOD.minMeasured) return;
+  const b = ms / drawn;
+  costPerPoint = costPerPoint === null ? b : 0.5 * costPerPoint + 0.5 * b;
+  if (!state.adapt) return;
+  const want = Math.round(clamp(LOD.targetMs / costPerPoint, LOD.floor, LOD.cap));
+  if (Math.abs(want - state.budget) > 0.2 * state.budget) state.budget = want;
+  refineBudget = Math.round(clamp(LOD.refineMs / costPerPoint, state.budget, LOD.cap));
+  $('budget').value = state.budget;
+}
+
+const benchRunning = () => bench.start > 0 && bench.times.length < bench.frames;
+const pixel = new Uint8Array(4);
+
+// Draws a frame: at once when the camera moves, at most every LOD.drawEveryMs while nodes
+// stream in, once more when the view rests (refining it).
 function frame(now) {
   scheduled = false;
-  const { drawn, ready } = updateLod();
+  const { drawn, ready, budget } = updateLod();
   uniforms.mode.value = { points: 0, disks: 1, facets: 2 }[state.mode];
   uniforms.pointSize.value = state.pointsize;
   uniforms.shade.value = state.shade ? 1 : 0;
+  updateUniforms(camera, width(), height(), maxPointSize);
   const t0 = performance.now();
   renderer.render(scene, camera);
-  if (bench.start) renderer.getContext().finish();
+  // Reading a pixel waits for the drawing to be done: the frame's real cost.
+  const gl = renderer.getContext();
+  gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
   const t1 = performance.now();
-  const last = frameTimes.length ? frameTimes[frameTimes.length - 1] : null;
-  if (last !== null && now - last[0] > 1000) frameTimes = [];
-  frameTimes.push([now, t1 - t0]);
-  if (frameTimes.length > 30) frameTimes.shift();
-  const n = frameTimes.length;
-  const dt = n > 1 ? (frameTimes[n - 1][0] - frameTimes[0][0]) / (n - 1) : 0;
-  if (state.adapt && now - lastAdapt > 1000 && n > 10) {
-    lastAdapt = now;
-    if (dt > 50 && state.budget > 100000) state.budget = Math.round(state.budget * 0.75);
-    else if (dt < 25 && ready && drawn >= 0.9 * state.budget) state.budget = Math.round(state.budget * 1.25);
-    $('budget').value = state.budget;
-  }
-  $('status').textContent = `${drawn.toLocaleString()} points drawn · ${dt ? (1000 / dt).toFixed(1) : '-'} fps` +
-    (ready ? '' : ' · loading');
+  lastDraw = t1;
+  lastDrawMs = t1 - t0;
+  measure(lastDrawMs, drawn);
+  const refining = budget > state.budget;
+  $('status').textContent = `${drawn.toLocaleString()} points drawn in ${lastDrawMs.toFixed(0)} ms` +
+    ` · budget ${state.budget.toLocaleString()}` + (refining ? ' (refining)' : '') + (ready ? '' : ' · loading');
   const busy = !ready || dirty;
   dirty = false;
   if (ready && !readyAnnounced) {
@@ -493,13 +476,26 @@ function frame(now) {
     if (pick) showPick(pick[0], pick[1]).then(() => { document.title = 'ptviewer picked'; });
     else document.title = 'ptviewer ready';
     if (bench.frames) { bench.start = now; bench.drawn = drawn; }
+    // Refine once the view has rested.
+    setTimeout(requestFrame, LOD.restMs + 20);
   }
-  if (bench.start && bench.times.length < bench.frames) {
-    bench.times.push([now, t1 - t0]);
+  const resting = performance.now() - lastChange > LOD.restMs;
+  if (ready && resting && bench.reported && !bench.refined) {
+    bench.refined = true;
+    fetch('/api/report?text=' + encodeURIComponent(
+      `refined view ${(performance.now() / 1000).toFixed(2)} s after the start: ${drawn} points drawn ` +
+      `in ${lastDrawMs.toFixed(0)} ms`));
+  }
+  if (benchRunning()) {
+    bench.times.push([now, lastDrawMs, drawn]);
     // Orbit a little each frame, so each frame is a new view of the same points.
     camera.position.sub(controls.target).applyAxisAngle(camera.up, 0.002).add(controls.target);
     camera.lookAt(controls.target);
-    if (bench.times.length === bench.frames) reportBench();
+    lastChange = performance.now();
+    if (bench.times.length === bench.frames) {
+      reportBench();
+      setTimeout(requestFrame, LOD.restMs + 20);
+    }
     requestFrame();
     return;
   }
@@ -512,8 +508,11 @@ function reportBench() {
   const t = bench.times, n = t.length;
   const fps = (n - 1) * 1000 / (t[n - 1][0] - t[0][0]);
   const render = t.reduce((a, b) => a + b[1], 0) / n;
+  const drawn = Math.round(t.reduce((a, b) => a + b[2], 0) / n);
   const text = `load ${(window.ptvReadyAt / 1000).toFixed(2)} s, ${bench.drawn} points drawn, ` +
-    `${fps.toFixed(2)} fps over ${n} frames (draw+finish ${render.toFixed(1)} ms)`;
+    `${fps.toFixed(2)} fps over ${n} frames orbiting (${drawn} points drawn a frame, ` +
+    `draw ${render.toFixed(1)} ms; budget ${state.budget})`;
+  bench.reported = true;
   document.title = 'ptviewer bench ' + text;
   fetch('/api/report?text=' + encodeURIComponent(text));
 }
