@@ -12,6 +12,9 @@ pub enum ViewerError {
     /// A point cloud could not be read.
     #[error(transparent)]
     Cloud(#[from] PointCloudError),
+    /// A brick map could not be read.
+    #[error(transparent)]
+    BrickMap(#[from] umbra_brickmap::BrickMapError),
     /// The picture could not be written.
     #[error(transparent)]
     Image(#[from] ImageError),

@@ -8,7 +8,7 @@ use crate::colormap::{normalise, viridis};
 use crate::error::ViewerError;
 use crate::scene::Scene;
 use crate::settings::{ColorBy, VectorStyle, ViewSettings};
-use umbra_pointcloud::{ChannelType, PointCloud};
+use umbra_pointcloud::{Channel, ChannelType, PointCloud};
 
 /// How the points of one cloud get their colour.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -71,12 +71,23 @@ impl Palette {
     /// The palette `s` asks for over `scene`. Errors name a channel no cloud has, or one of a
     /// type that cannot be shown (matrices).
     pub fn new(s: &ViewSettings, scene: &Scene) -> Result<Palette, ViewerError> {
-        let n = scene.clouds.len();
+        let clouds: Vec<&PointCloud> = scene.clouds.iter().collect();
+        Palette::with_ranges(s, &clouds, |k, c| scene.range(&scene.clouds[k], c))
+    }
+
+    /// The palette `s` asks for over clouds with the channels of `clouds` (their points are
+    /// not looked at), `range(k, channel)` giving the shown range of a float channel of cloud
+    /// `k` (its component 0, NaNs ignored; `None` without a finite value).
+    pub fn with_ranges(
+        s: &ViewSettings,
+        clouds: &[&PointCloud],
+        range: impl Fn(usize, &Channel) -> Option<(f32, f32)>,
+    ) -> Result<Palette, ViewerError> {
+        let n = clouds.len();
         let name = match &s.color {
             ColorBy::White => None,
             ColorBy::Channel(c) => Some(c.clone()),
-            ColorBy::First => scene
-                .clouds
+            ColorBy::First => clouds
                 .first()
                 .and_then(|c| c.channels().first())
                 .filter(|c| c.ty != ChannelType::Matrix)
@@ -90,10 +101,9 @@ impl Palette {
                 channel: "white".into(),
             });
         };
-        let found: Vec<_> = scene.clouds.iter().map(|c| c.channel(&name).cloned()).collect();
+        let found: Vec<_> = clouds.iter().map(|c| c.channel(&name).cloned()).collect();
         let Some(first) = found.iter().flatten().next() else {
-            let have: Vec<String> = scene
-                .clouds
+            let have: Vec<String> = clouds
                 .first()
                 .map(|c| c.channels().iter().map(|c| c.name.clone()).collect())
                 .unwrap_or_default();
@@ -126,11 +136,10 @@ impl Palette {
                 let (lo, hi) = match s.range {
                     Some(r) => r,
                     None => {
-                        let r = scene
-                            .clouds
+                        let r = found
                             .iter()
-                            .zip(&found)
-                            .filter_map(|(cl, ch)| scene.range(cl, ch.as_ref()?))
+                            .enumerate()
+                            .filter_map(|(k, ch)| range(k, ch.as_ref()?))
                             .fold((f32::INFINITY, f32::NEG_INFINITY), |a, b| {
                                 (a.0.min(b.0), a.1.max(b.1))
                             });

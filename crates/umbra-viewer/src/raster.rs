@@ -15,7 +15,7 @@
 //! with a strict depth test, so that equal depths keep the earlier point whatever the threads.
 
 use crate::camera::Camera;
-use crate::paint::{direction_rgb, Palette};
+use crate::paint::{direction_rgb, Paint, Palette};
 use crate::scene::{Scene, CHUNK};
 use crate::settings::{Mode, ViewSettings};
 use glam::Vec3;
@@ -290,29 +290,66 @@ impl Painter<'_> {
     }
 }
 
-/// Renders `scene` as `s` asks, seen by `cam`, coloured by `palette`.
-pub fn render(scene: &Scene, palette: &Palette, cam: &Camera, s: &ViewSettings) -> (Frame, RenderStats) {
-    let (w, h) = (cam.width as usize, cam.height as usize);
-    let diag = scene
-        .bounds()
+/// The default length of vector lines: 3 % of the diagonal of the shown points' bounds.
+pub fn line_length(s: &ViewSettings, bounds: Option<([f32; 3], [f32; 3])>) -> f32 {
+    let diag = bounds
         .map(|(lo, hi)| (Vec3::from(hi) - Vec3::from(lo)).length())
         .unwrap_or(1.0);
-    let painter = Painter {
-        cam,
-        mode: s.mode,
-        point_size: s.point_size as i64,
-        line_length: s.line_length.unwrap_or(0.03 * diag.max(1e-6)),
-        shade: s.shade,
-        w: w as i64,
-        h: h as i64,
-    };
-    let strips = h.div_ceil(STRIP);
-    // Bins: per cloud, per chunk of points, per strip, the points touching it.
-    let mut stats = RenderStats::default();
-    let mut bins: Vec<(usize, usize, Vec<Vec<u32>>)> = Vec::new();
-    for (ci, cloud) in scene.clouds.iter().enumerate() {
-        let line = palette.lines[ci];
-        let chunks: Vec<(usize, Vec<Vec<u32>>, usize, usize)> = (0..cloud.len().div_ceil(CHUNK))
+    s.line_length.unwrap_or(0.03 * diag.max(1e-6))
+}
+
+/// A picture being drawn: clouds (or chunks of one) are drawn into it one after another, in
+/// the order given, so that drawing a cloud chunk by chunk gives the picture drawing it whole
+/// gives.
+pub struct Canvas<'a> {
+    painter: Painter<'a>,
+    frame: Frame,
+    stats: RenderStats,
+}
+
+impl<'a> Canvas<'a> {
+    /// An empty (black, infinitely far) picture of `cam`'s size, drawn as `s` asks, with vector
+    /// lines `line_length` long.
+    pub fn new(cam: &'a Camera, s: &ViewSettings, line_length: f32) -> Canvas<'a> {
+        let (w, h) = (cam.width as usize, cam.height as usize);
+        Canvas {
+            painter: Painter {
+                cam,
+                mode: s.mode,
+                point_size: s.point_size as i64,
+                line_length,
+                shade: s.shade,
+                w: w as i64,
+                h: h as i64,
+            },
+            frame: Frame {
+                width: w,
+                height: h,
+                color: vec![[0.0; 3]; w * h],
+                depth: vec![f32::INFINITY; w * h],
+            },
+            stats: RenderStats::default(),
+        }
+    }
+
+    /// Draws the points of `cloud` inside `crop`, coloured by `paint`, with lines along the
+    /// 3-vector channel at `line` when given.
+    pub fn draw(
+        &mut self,
+        cloud: &PointCloud,
+        crop: Option<([f32; 3], [f32; 3])>,
+        paint: Paint,
+        line: Option<usize>,
+    ) {
+        let painter = &self.painter;
+        let scene = Scene {
+            clouds: std::slice::from_ref(cloud),
+            crop,
+        };
+        let (w, h) = (self.frame.width, self.frame.height);
+        let strips = h.div_ceil(STRIP);
+        // Bins: per chunk of points, per strip, the points touching it.
+        let bins: Vec<(Vec<Vec<u32>>, usize, usize)> = (0..cloud.len().div_ceil(CHUNK))
             .into_par_iter()
             .map(|k| {
                 let mut b = vec![Vec::new(); strips];
@@ -333,59 +370,63 @@ pub fn render(scene: &Scene, palette: &Palette, cam: &Camera, s: &ViewSettings) 
                         }
                     }
                 }
-                (k, b, shown, in_view)
+                (b, shown, in_view)
             })
             .collect();
-        for (k, b, shown, in_view) in chunks {
-            stats.points += shown;
-            stats.in_view += in_view;
-            bins.push((ci, k, b));
+        for (_, shown, in_view) in &bins {
+            self.stats.points += shown;
+            self.stats.in_view += in_view;
         }
-    }
-    let mut frame = Frame {
-        width: w,
-        height: h,
-        color: vec![[0.0; 3]; w * h],
-        depth: vec![f32::INFINITY; w * h],
-    };
-    frame
-        .color
-        .par_chunks_mut(STRIP * w.max(1))
-        .zip(frame.depth.par_chunks_mut(STRIP * w.max(1)))
-        .enumerate()
-        .for_each(|(si, (px, pz))| {
-            let rows = ((si * STRIP) as i64, ((si * STRIP) + px.len() / w) as i64);
-            for (ci, _, b) in &bins {
-                let cloud = &scene.clouds[*ci];
-                let paint = palette.paints[*ci];
-                let line = palette.lines[*ci];
-                for &i in &b[si] {
-                    let i = i as usize;
-                    if let Some(f) = painter.footprint(cloud, i) {
-                        let mut col = paint.color(cloud, i);
-                        if painter.shade && painter.mode != Mode::Points {
-                            let n = Vec3::from(cloud.normals[i]).normalize_or_zero();
-                            let v = (Vec3::from(cloud.positions[i]) - cam.eye).normalize_or_zero();
-                            let k = if n == Vec3::ZERO {
-                                1.0
-                            } else {
-                                0.3 + 0.7 * n.dot(v).abs()
-                            };
-                            col = col.map(|c| c * k);
+        let cam = painter.cam;
+        self.frame
+            .color
+            .par_chunks_mut(STRIP * w.max(1))
+            .zip(self.frame.depth.par_chunks_mut(STRIP * w.max(1)))
+            .enumerate()
+            .for_each(|(si, (px, pz))| {
+                let rows = ((si * STRIP) as i64, ((si * STRIP) + px.len() / w) as i64);
+                for (b, _, _) in &bins {
+                    for &i in &b[si] {
+                        let i = i as usize;
+                        if let Some(f) = painter.footprint(cloud, i) {
+                            let mut col = paint.color(cloud, i);
+                            if painter.shade && painter.mode != Mode::Points {
+                                let n = Vec3::from(cloud.normals[i]).normalize_or_zero();
+                                let v = (Vec3::from(cloud.positions[i]) - cam.eye).normalize_or_zero();
+                                let k = if n == Vec3::ZERO {
+                                    1.0
+                                } else {
+                                    0.3 + 0.7 * n.dot(v).abs()
+                                };
+                                col = col.map(|c| c * k);
+                            }
+                            painter.draw(&f, col, rows, px, pz);
                         }
-                        painter.draw(&f, col, rows, px, pz);
-                    }
-                    if let Some(o) = line {
-                        if let Some(e) = painter.line(cloud, i, o) {
-                            let col = direction_rgb(&cloud.point_data(i)[o..o + 3]);
-                            painter.draw_line(&e, col, rows, px, pz);
+                        if let Some(o) = line {
+                            if let Some(e) = painter.line(cloud, i, o) {
+                                let col = direction_rgb(&cloud.point_data(i)[o..o + 3]);
+                                painter.draw_line(&e, col, rows, px, pz);
+                            }
                         }
                     }
                 }
-            }
-        });
-    stats.covered_pixels = frame.depth.par_iter().filter(|z| z.is_finite()).count();
-    (frame, stats)
+            });
+    }
+
+    /// The picture and what was drawn.
+    pub fn finish(mut self) -> (Frame, RenderStats) {
+        self.stats.covered_pixels = self.frame.depth.par_iter().filter(|z| z.is_finite()).count();
+        (self.frame, self.stats)
+    }
+}
+
+/// Renders `scene` as `s` asks, seen by `cam`, coloured by `palette`.
+pub fn render(scene: &Scene, palette: &Palette, cam: &Camera, s: &ViewSettings) -> (Frame, RenderStats) {
+    let mut canvas = Canvas::new(cam, s, line_length(s, scene.bounds()));
+    for (ci, cloud) in scene.clouds.iter().enumerate() {
+        canvas.draw(cloud, scene.crop, palette.paints[ci], palette.lines[ci]);
+    }
+    canvas.finish()
 }
 
 #[cfg(test)]

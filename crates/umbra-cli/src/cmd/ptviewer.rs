@@ -41,6 +41,7 @@ pub fn command() -> Command {
     .arg(opt("pointsize", "pixels", "side of a point in points mode (default 2)"))
     .arg(opt("legend", "0|1", "draw the colour scale of a float channel (default 1)"))
     .arg(opt("shade", "0|1", "shade disks and facets by a light at the eye, so shapes show in white (default 0)"))
+    .arg(opt("level", "n", "brick maps (.bkm): show the voxels of this level as points (default the deepest)"))
     .arg(opt("port", "n", "serve the page on this port (default: a free one)"))
     .arg(opt("threads", "n", "worker threads (default: all cores)"))
     .arg(switch("info", "print each file's statistics (as ptinfo) first"))
@@ -102,6 +103,18 @@ pub fn settings(m: &ArgMatches) -> Result<ViewSettings> {
     Ok(s)
 }
 
+fn report_picture(out: &str, p: &umbra_viewer::Picture, s: &ViewSettings, t: std::time::Instant) {
+    let (w, h) = s.window;
+    eprintln!(
+        "{out}: {w}×{h}, {} of {} points in view, {} ({}), {:.2} s",
+        p.stats.in_view,
+        p.stats.points,
+        s.mode.name(),
+        p.palette.channel,
+        t.elapsed().as_secs_f64()
+    );
+}
+
 pub fn run(m: &ArgMatches) -> Result<()> {
     let files = texts(m, "files");
     if files.is_empty() {
@@ -113,9 +126,17 @@ pub fn run(m: &ArgMatches) -> Result<()> {
     pool.install(|| {
         let png = text(m, "png");
         let info = m.get_flag("info") || m.get_flag("onlyinfo");
+        let level: Option<u32> = number(m, "level")?;
+        if let (Some(out), false) = (png, info) {
+            // Plain .ptc files are read in chunks: memory does not grow with the clouds.
+            let t = std::time::Instant::now();
+            let p = umbra_viewer::write_picture_of_files(out, &files, level, &s)?;
+            report_picture(out, &p, &s, t);
+            return Ok(());
+        }
         let mut clouds = Vec::new();
         for path in &files {
-            match umbra_pointcloud::read_cloud(path) {
+            match umbra_viewer::read_any(std::path::Path::new(path), level) {
                 Ok(c) => clouds.push(Ok(c)),
                 // The page shows a file that cannot be read with its error; a picture needs all.
                 Err(e) if png.is_none() && !info => {
@@ -142,15 +163,7 @@ pub fn run(m: &ArgMatches) -> Result<()> {
                 let clouds: Vec<_> = clouds.into_iter().filter_map(Result::ok).collect();
                 let t = std::time::Instant::now();
                 let p = umbra_viewer::write_picture(out, &clouds, &s)?;
-                let (w, h) = s.window;
-                eprintln!(
-                    "{out}: {w}×{h}, {} of {} points in view, {} ({}), {:.2} s",
-                    p.stats.in_view,
-                    p.stats.points,
-                    s.mode.name(),
-                    p.palette.channel,
-                    t.elapsed().as_secs_f64()
-                );
+                report_picture(out, &p, &s, t);
                 Ok(())
             }
             None => {
