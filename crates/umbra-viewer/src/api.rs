@@ -120,7 +120,7 @@ impl Served {
             .unwrap_or_else(|| "null".into());
         format!(
             "{{\"mode\":{},\"channel\":{},\"multiply\":{},\"range\":{range},\"vectors\":{},\
-             \"linelength\":{},\"fov\":{},\"pointsize\":{},\"legend\":{},\"shade\":{},\"crop\":{crop},{camera}}}",
+             \"linelength\":{},\"fov\":{},\"pointsize\":{},\"legend\":{},\"shade\":{},\"normals\":{},\"crop\":{crop},{camera}}}",
             json_str(s.mode.name()),
             json_str(&channel),
             json_num(s.multiply as f64),
@@ -133,6 +133,7 @@ impl Served {
             s.point_size,
             s.legend,
             s.shade,
+            s.normals,
         )
     }
 

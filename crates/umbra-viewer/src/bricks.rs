@@ -135,5 +135,16 @@ mod tests {
         let e = read_level(&path, Some(40)).unwrap_err().to_string();
         assert!(e.starts_with("-level 40:") && e.contains("levels 0 to"), "{e}");
         assert_eq!(read_any(&path, Some(0)).unwrap(), root);
+        // The PNG view of level 1: the plane's voxels, seen from the front, fill the picture's middle.
+        let s = crate::ViewSettings {
+            color: crate::ColorBy::parse("v"),
+            window: (64, 48),
+            ..Default::default()
+        };
+        let out = dir.path().join("level1.png");
+        let p = crate::write_picture_of_files(&out, &[&path], Some(1), &s).unwrap();
+        assert_eq!(p.stats.points, read_level(&path, Some(1)).unwrap().len());
+        assert!(p.stats.covered_pixels > 64 * 48 / 4, "{:?}", p.stats);
+        assert!(out.exists());
     }
 }

@@ -10,7 +10,7 @@ use crate::camera::Camera;
 use crate::error::ViewerError;
 use crate::legend::draw_legend;
 use crate::paint::Palette;
-use crate::raster::{line_length, Canvas, RenderStats};
+use crate::raster::{line_length, Canvas, LineOf, RenderStats};
 use crate::scene::Scene;
 use crate::settings::{CameraSpec, ViewSettings};
 use crate::stream::CloudSource;
@@ -107,7 +107,7 @@ pub fn picture_of(sources: &[CloudSource], s: &ViewSettings) -> Result<Picture, 
     let mut canvas = Canvas::new(&camera, s, line_length(s, bounds));
     for (k, src) in sources.iter().enumerate() {
         src.for_each(|cloud| {
-            canvas.draw(cloud, s.crop, palette.paints[k], palette.lines[k]);
+            canvas.draw(cloud, s.crop, palette.paints[k], LineOf::of(&palette, k, s));
             Ok(())
         })?;
     }

@@ -228,11 +228,10 @@ impl Painter<'_> {
         }
     }
 
-    /// The line from point `i` along its vector at `offset`: endpoints in raster space.
+    /// The line from point `i` along its vector `of`: endpoints in raster space.
     #[inline]
-    fn line(&self, cloud: &PointCloud, i: usize, offset: usize) -> Option<[(f32, f32, f32); 2]> {
-        let v = &cloud.point_data(i)[offset..offset + 3];
-        let d = Vec3::from_slice(v);
+    fn line(&self, cloud: &PointCloud, i: usize, of: LineOf) -> Option<[(f32, f32, f32); 2]> {
+        let d = Vec3::from_slice(of.vector(cloud, i));
         let l = d.length();
         if !(l > 0.0 && l.is_finite()) {
             return None;
@@ -274,7 +273,7 @@ impl Painter<'_> {
     }
 
     /// The rows (first, last) point `i` touches, when any.
-    fn rows(&self, cloud: &PointCloud, i: usize, line: Option<usize>) -> Option<(i64, i64)> {
+    fn rows(&self, cloud: &PointCloud, i: usize, line: Option<LineOf>) -> Option<(i64, i64)> {
         let mut r = self.footprint(cloud, i).map(|f| (f.y0, f.y1));
         if let Some(e) = line.and_then(|o| self.line(cloud, i, o)) {
             let (a, b) = (
@@ -287,6 +286,34 @@ impl Painter<'_> {
             }
         }
         r
+    }
+}
+
+/// What a point's line follows: a 3-vector channel, or the point's normal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LineOf {
+    /// The channel at this offset of the point's floats.
+    Channel(usize),
+    /// The disk's normal `N`.
+    Normal,
+}
+
+impl LineOf {
+    /// The line of cloud `k`'s points: its vector channel's with `-vectors lines`, else the
+    /// normal's with `-normals 1`, else none.
+    pub fn of(palette: &Palette, k: usize, s: &ViewSettings) -> Option<LineOf> {
+        palette.lines[k]
+            .map(LineOf::Channel)
+            .or(s.normals.then_some(LineOf::Normal))
+    }
+
+    /// The vector of point `i` of `cloud`.
+    #[inline]
+    pub fn vector(self, cloud: &PointCloud, i: usize) -> &[f32] {
+        match self {
+            LineOf::Channel(o) => &cloud.point_data(i)[o..o + 3],
+            LineOf::Normal => &cloud.normals[i],
+        }
     }
 }
 
@@ -332,14 +359,14 @@ impl<'a> Canvas<'a> {
         }
     }
 
-    /// Draws the points of `cloud` inside `crop`, coloured by `paint`, with lines along the
-    /// 3-vector channel at `line` when given.
+    /// Draws the points of `cloud` inside `crop`, coloured by `paint`, with a line along
+    /// each point's vector `line` when given.
     pub fn draw(
         &mut self,
         cloud: &PointCloud,
         crop: Option<([f32; 3], [f32; 3])>,
         paint: Paint,
-        line: Option<usize>,
+        line: Option<LineOf>,
     ) {
         let painter = &self.painter;
         let scene = Scene {
@@ -404,7 +431,7 @@ impl<'a> Canvas<'a> {
                         }
                         if let Some(o) = line {
                             if let Some(e) = painter.line(cloud, i, o) {
-                                let col = direction_rgb(&cloud.point_data(i)[o..o + 3]);
+                                let col = direction_rgb(o.vector(cloud, i));
                                 painter.draw_line(&e, col, rows, px, pz);
                             }
                         }
@@ -424,7 +451,7 @@ impl<'a> Canvas<'a> {
 pub fn render(scene: &Scene, palette: &Palette, cam: &Camera, s: &ViewSettings) -> (Frame, RenderStats) {
     let mut canvas = Canvas::new(cam, s, line_length(s, scene.bounds()));
     for (ci, cloud) in scene.clouds.iter().enumerate() {
-        canvas.draw(cloud, scene.crop, palette.paints[ci], palette.lines[ci]);
+        canvas.draw(cloud, scene.crop, palette.paints[ci], LineOf::of(palette, ci, s));
     }
     canvas.finish()
 }

@@ -154,7 +154,7 @@ pub enum CameraSpec {
 /// A view of point clouds. Defaults ([`ViewSettings::default`]): disks, the first channel, 640×480,
 /// the front view framing the bounds with a 30° vertical field of view, 2-pixel points, no crop
 /// box, multiply 1, range from the data, vectors as RGB with lines 3 % of the bounds' diagonal,
-/// legend on, no shading.
+/// legend on, no shading, no normals.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ViewSettings {
     /// How points are drawn (`-mode`). Default disks.
@@ -185,6 +185,10 @@ pub struct ViewSettings {
     /// Shade disks and facets by a light at the eye, `0.3 + 0.7·|n·v|` (`-shade 0|1`), so that
     /// shapes show in white. Default off: colours as they are, as PRMan's ptviewer shows them.
     pub shade: bool,
+    /// Draw each point's normal `N` as a line ([`ViewSettings::line_length`] long, coloured as
+    /// [`VectorStyle::Rgb`]) where no vector channel is drawn as lines (`-normals 0|1`).
+    /// Default off.
+    pub normals: bool,
 }
 
 impl Default for ViewSettings {
@@ -203,6 +207,7 @@ impl Default for ViewSettings {
             point_size: 2,
             legend: true,
             shade: false,
+            normals: false,
         }
     }
 }

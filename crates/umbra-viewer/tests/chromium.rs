@@ -7,7 +7,7 @@
 mod common;
 
 use glam::Vec3;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 use umbra_viewer::server::{prepare, start};
@@ -70,6 +70,64 @@ fn json_array(text: &str, key: &str) -> Vec<f32> {
         .collect()
 }
 
+/// The page at `url` after it has loaded, as headless Chromium dumps it.
+fn dump_dom(chromium: &Path, url: &str) -> String {
+    let profile = tempfile::tempdir().unwrap();
+    let t = Instant::now();
+    let mut child = Command::new(&chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--enable-unsafe-swiftshader",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--window-size=640,480",
+            "--virtual-time-budget=600000",
+            "--dump-dom",
+        ])
+        .arg(format!("--user-data-dir={}", profile.path().display()))
+        .arg(&url)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("starts chromium");
+    let mut stdout = child.stdout.take().unwrap();
+    let reader = std::thread::spawn(move || {
+        let mut s = String::new();
+        std::io::Read::read_to_string(&mut stdout, &mut s).map(|_| s)
+    });
+    while child.try_wait().unwrap().is_none() {
+        if t.elapsed() > Duration::from_secs(240) {
+            let _ = child.kill();
+            panic!("chromium took more than 240 s");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let dom = reader.join().unwrap().unwrap();
+    eprintln!("chromium: {:.1} s", t.elapsed().as_secs_f64());
+    assert!(
+        dom.contains("data-ready=\"1\""),
+        "the page did not finish loading:\n{}",
+        &dom[..dom.len().min(3000)]
+    );
+    dom
+}
+
+/// The picture the page put in its `shot` element.
+fn shot(dom: &str, file: &Path) -> umbra_image::Image {
+    let shot = element(dom, "shot").expect("a picture in the page");
+    let bytes = base64(
+        shot.strip_prefix("data:image/png;base64,")
+            .expect("a PNG data URL"),
+    );
+    std::fs::write(file, bytes).unwrap();
+    umbra_image::read_image(file).unwrap()
+}
+
 #[test]
 fn page_draws_the_view_of_the_png_and_picks_a_point() {
     let Some(chromium) = find_chromium() else {
@@ -114,59 +172,10 @@ fn page_draws_the_view_of_the_png_and_picks_a_point() {
         v(target),
         v(up)
     );
-    let profile = tempfile::tempdir().unwrap();
-    let t = Instant::now();
-    let mut child = Command::new(&chromium)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--enable-unsafe-swiftshader",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--window-size=640,480",
-            "--virtual-time-budget=600000",
-            "--dump-dom",
-        ])
-        .arg(format!("--user-data-dir={}", profile.path().display()))
-        .arg(&url)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("starts chromium");
-    let mut stdout = child.stdout.take().unwrap();
-    let reader = std::thread::spawn(move || {
-        let mut s = String::new();
-        std::io::Read::read_to_string(&mut stdout, &mut s).map(|_| s)
-    });
-    while child.try_wait().unwrap().is_none() {
-        if t.elapsed() > Duration::from_secs(240) {
-            let _ = child.kill();
-            panic!("chromium took more than 240 s");
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    let dom = reader.join().unwrap().unwrap();
-    eprintln!("chromium: {:.1} s", t.elapsed().as_secs_f64());
-    server.stop();
-    assert!(
-        dom.contains("data-ready=\"1\""),
-        "the page did not finish loading:\n{}",
-        &dom[..dom.len().min(3000)]
-    );
+    let dom = dump_dom(&chromium, &url);
 
     // The silhouettes: pixels that show a point, in the page's picture and the PNG view.
-    let shot = element(&dom, "shot").expect("a picture in the page");
-    let bytes = base64(
-        shot.strip_prefix("data:image/png;base64,")
-            .expect("a PNG data URL"),
-    );
-    let file = dir.path().join("page.png");
-    std::fs::write(&file, bytes).unwrap();
-    let page = umbra_image::read_image(&file).unwrap();
+    let page = shot(&dom, &dir.path().join("page.png"));
     assert_eq!((page.width, page.height), (w as usize, h as usize));
     let lit = |im: &umbra_image::Image, x: usize, y: usize| im.pixel(x, y)[..3].iter().any(|&c| c > 0.1);
     let (mut both, mut either, mut in_png) = (0usize, 0usize, 0usize);
@@ -201,4 +210,29 @@ fn page_draws_the_view_of_the_png_and_picks_a_point() {
         "not on the sphere: {p}"
     );
     assert!((p - front).length() < 0.15, "picked {p}, the front is {front}");
+
+    // Normals as lines (the N key's setting): white disks, and lines coloured by direction
+    // (0.5 + 0.5·n̂, never white) in about as many pixels as the PNG view has them.
+    let dom = dump_dom(&chromium, &format!("{url}&normals=1"));
+    server.stop();
+    let page = shot(&dom, &dir.path().join("normals.png"));
+    let png = picture(&clouds, &ViewSettings { normals: true, ..s }).unwrap();
+    let line = |im: &umbra_image::Image, x: usize, y: usize| {
+        let c = &im.pixel(x, y)[..3];
+        c.iter().any(|&v| v > 0.1) && c.iter().any(|&v| v < 0.9)
+    };
+    let count = |im: &umbra_image::Image| {
+        (0..h as usize)
+            .flat_map(|y| (0..w as usize).map(move |x| (x, y)))
+            .filter(|&(x, y)| line(im, x, y))
+            .count()
+    };
+    let (in_page, in_png) = (count(&page), count(&png.image));
+    eprintln!("normal lines: {in_page} pixels in the page, {in_png} in the PNG view");
+    assert!(in_png > 200, "the PNG view draws normals: {in_png} pixels");
+    let ratio = in_page as f64 / in_png as f64;
+    assert!(
+        (0.6..1.6).contains(&ratio),
+        "{in_page} line pixels in the page, {in_png} in the PNG view"
+    );
 }

@@ -34,6 +34,7 @@ const flip = (v) => new THREE.Vector3(v[0], v[1], -v[2]);
 const state = {
   mode: 'disks', channel: 'white', multiply: 1, range: null, vectors: 'rgb', fov: 30,
   pointsize: 2, shade: false, crop: null, budget: 2000000, adapt: true, linelength: null,
+  normals: false,
 };
 let files = [];            // {index, info, nodes, loaded: Map, pending: Set, children}
 // Level of detail. The budget of an interactive frame follows the measured cost of a drawn
@@ -147,26 +148,34 @@ function paint(f, node) {
     }
     if (state.vectors === 'lines') {
       col.fill(0.5);
-      const len = state.linelength || 0.03 * diag();
-      const pos = new Float32Array(6 * n), lc = new Float32Array(6 * n);
-      for (let i = 0; i < n; i++) {
-        const x = v[3 * i], y = v[3 * i + 1], z = v[3 * i + 2], l = Math.hypot(x, y, z) || 1;
-        for (let k = 0; k < 3; k++) {
-          pos[6 * i + k] = node.pos[3 * i + k];
-          pos[6 * i + 3 + k] = node.pos[3 * i + k] + v[3 * i + k] * len / l;
-          lc[6 * i + k] = lc[6 * i + 3 + k] = rgb[3 * i + k];
-        }
-      }
-      const g = new THREE.BufferGeometry();
-      g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
-      g.setAttribute('color', new THREE.BufferAttribute(lc, 3));
-      lines = new THREE.LineSegments(g, lineMaterial);
-      lines.frustumCulled = false;
+      lines = lineSegments(node, v);
     } else {
       col.set(rgb);
     }
   }
+  if (!lines && state.normals) lines = lineSegments(node, node.nrm);
   return { col, lines };
+}
+
+// A line from each point of `node` along its vector in `v` (3 floats a point), coloured by
+// the vector's direction (0.5 + 0.5·v̂), as the PNG renderer draws them.
+function lineSegments(node, v) {
+  const n = node.count, len = state.linelength || 0.03 * diag();
+  const pos = new Float32Array(6 * n), lc = new Float32Array(6 * n);
+  for (let i = 0; i < n; i++) {
+    const x = v[3 * i], y = v[3 * i + 1], z = v[3 * i + 2], l = Math.hypot(x, y, z);
+    for (let k = 0; k < 3; k++) {
+      pos[6 * i + k] = node.pos[3 * i + k];
+      pos[6 * i + 3 + k] = node.pos[3 * i + k] + (l > 0 ? v[3 * i + k] * len / l : 0);
+      lc[6 * i + k] = lc[6 * i + 3 + k] = l > 0 ? 0.5 + 0.5 * v[3 * i + k] / l : 0.5;
+    }
+  }
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+  g.setAttribute('color', new THREE.BufferAttribute(lc, 3));
+  const lines = new THREE.LineSegments(g, lineMaterial);
+  lines.frustumCulled = false;
+  return lines;
 }
 
 function buildObject(f, node) {
@@ -529,6 +538,7 @@ function fillControls() {
   $('multiply').value = state.multiply;
   $('vectors').value = state.vectors;
   $('shade').checked = state.shade;
+  $('normals').checked = state.normals;
   $('pointsize').value = state.pointsize;
   $('budget').value = state.budget;
   const refetch = () => {
@@ -543,6 +553,14 @@ function fillControls() {
   $('multiply').onchange = () => { state.multiply = Number($('multiply').value) || 0; repaint(); };
   $('vectors').onchange = () => { state.vectors = $('vectors').value; repaint(); };
   $('shade').onchange = () => { state.shade = $('shade').checked; requestFrame(); };
+  $('normals').onchange = () => { state.normals = $('normals').checked; repaint(); };
+  // N: normals as lines on or off.
+  window.addEventListener('keydown', (e) => {
+    if (e.key !== 'n' && e.key !== 'N') return;
+    if (e.target instanceof HTMLInputElement || e.target instanceof HTMLSelectElement) return;
+    $('normals').checked = state.normals = !state.normals;
+    repaint();
+  });
   $('pointsize').onchange = () => { state.pointsize = Math.max(1, Number($('pointsize').value) || 1); requestFrame(); };
   $('budget').onchange = () => {
     state.budget = Math.max(1000, Number($('budget').value) || 1000); state.adapt = false; requestFrame();
@@ -582,6 +600,7 @@ async function main() {
   Object.assign(state, {
     mode: s.mode, channel: s.channel, multiply: s.multiply, range: s.range, vectors: s.vectors,
     fov: s.fov, pointsize: s.pointsize, shade: s.shade, crop: s.crop, linelength: s.linelength,
+    normals: s.normals,
   });
   for (const k of ['mode', 'channel', 'vectors']) if (params.has(k)) state[k] = params.get(k);
   for (const k of ['multiply', 'fov', 'pointsize', 'budget', 'linelength']) {
@@ -589,6 +608,7 @@ async function main() {
   }
   if (params.has('range')) state.range = num3(params.get('range'));
   if (params.has('shade')) state.shade = params.get('shade') === '1';
+  if (params.has('normals')) state.normals = params.get('normals') === '1';
   if (params.get('adapt') === '0') state.adapt = false;
   if (state.crop) {
     uniforms.cropLo.value.set(...state.crop[0]);

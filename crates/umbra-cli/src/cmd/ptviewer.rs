@@ -41,6 +41,7 @@ pub fn command() -> Command {
     .arg(opt("pointsize", "pixels", "side of a point in points mode (default 2)"))
     .arg(opt("legend", "0|1", "draw the colour scale of a float channel (default 1)"))
     .arg(opt("shade", "0|1", "shade disks and facets by a light at the eye, so shapes show in white (default 0)"))
+    .arg(opt("normals", "0|1", "draw each point's normal as a short line (default 0)"))
     .arg(opt("level", "n", "brick maps (.bkm): show the voxels of this level as points (default the deepest)"))
     .arg(opt("port", "n", "serve the page on this port (default: a free one)"))
     .arg(opt("threads", "n", "worker threads (default: all cores)"))
@@ -99,6 +100,7 @@ pub fn settings(m: &ArgMatches) -> Result<ViewSettings> {
     s.point_size = number(m, "pointsize")?.unwrap_or(s.point_size);
     s.legend = args::flag(m, "legend")?.unwrap_or(s.legend);
     s.shade = args::flag(m, "shade")?.unwrap_or(s.shade);
+    s.normals = args::flag(m, "normals")?.unwrap_or(s.normals);
     s.validate()?;
     Ok(s)
 }
