@@ -109,7 +109,7 @@ mod tests {
         let file = File::open(&path).unwrap();
         let header = read_header(&path, &file).unwrap();
         let h = header.geometry.spacing(0) as f32;
-        assert!(root.len() > 0 && root.len() <= 2 * SAMPLES);
+        assert!(!root.is_empty() && root.len() <= 2 * SAMPLES);
         let v = root.channel("v").unwrap().clone();
         let w = root.channel(WEIGHT).unwrap().clone();
         for i in 0..root.len() {
