@@ -2,16 +2,27 @@
 //! of bounded size (PRMan's `Option "limits" "brickmemory"`, in KB), the least recently used
 //! brick evicted first.
 //!
-//! The cache is split into shards by key, each with a share of the limit and its own lock, so
-//! that threads seldom wait on each other; a shard evicts in least-recently-used order
-//! (a tick per use). A brick that is being used when it is evicted lives until its user lets
-//! go of it, so memory stays within the limit plus one brick per thread. What a lookup returns
-//! does not depend on what was cached.
+//! Two tiers:
+//! - **Shared**: split into shards by key, each with a share of the limit and its own lock;
+//!   a shard evicts in least-recently-used order. Uses are stamped lazily: every brick holds
+//!   the clock of its last use (an atomic), and the shard's use order is corrected only when
+//!   it is about to evict (a brick whose stamp is newer than its place in the order goes back
+//!   in at its stamp), so that a use does not have to reorder anything.
+//! - **Per thread** ([`crate::front`]): each thread keeps weak handles on the bricks it used
+//!   last, found without a lock; a use there only stamps the brick with the clock (which
+//!   moves on with each use of the shared tier) and counts a hit in the thread's own counter.
+//!   A weak handle does not keep a brick alive, so an evicted brick is freed as soon as no
+//!   lookup is using it.
+//!
+//! Memory stays within the limit plus the bricks in use by lookups in flight (one or two per
+//! thread) and a small fixed table per thread. What a lookup returns does not depend on what
+//! was cached.
 
 use crate::brick::Brick;
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeSet, HashMap};
+use std::ops::Deref;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, Weak};
 
 /// The default limit: 10240 KB, as PRMan's.
 pub const DEFAULT_KB: usize = 10240;
@@ -20,21 +31,74 @@ pub const DEFAULT_KB: usize = 10240;
 const SHARDS: usize = 16;
 const SHARD_BYTES: usize = 256 << 10;
 
+/// Hit counters, one per thread slot (threads beyond share them).
+const COUNTERS: usize = 16;
+
+/// A brick in the cache and the clock of its last use.
+pub(crate) struct Held {
+    brick: Brick,
+    used: AtomicU64,
+}
+
+/// A brick held from the cache (it stays in memory while held, evicted or not).
+#[derive(Clone)]
+pub struct CachedBrick(Arc<Held>);
+
+impl Deref for CachedBrick {
+    type Target = Brick;
+
+    #[inline]
+    fn deref(&self) -> &Brick {
+        &self.0.brick
+    }
+}
+
+impl CachedBrick {
+    /// A brick held outside any cache.
+    pub fn new(brick: Brick) -> CachedBrick {
+        CachedBrick(Arc::new(Held {
+            brick,
+            used: AtomicU64::new(0),
+        }))
+    }
+
+    /// A handle that does not keep the brick in memory.
+    pub(crate) fn downgrade(&self) -> Weak<Held> {
+        Arc::downgrade(&self.0)
+    }
+
+    /// The brick of a weak handle, if it is still in memory.
+    #[inline]
+    pub(crate) fn upgrade(w: &Weak<Held>) -> Option<CachedBrick> {
+        w.upgrade().map(CachedBrick)
+    }
+
+    fn bytes(&self) -> usize {
+        self.0.brick.memory_bytes() + std::mem::size_of::<AtomicU64>()
+    }
+}
+
 #[derive(Default)]
 struct Shard {
-    bricks: HashMap<u64, (Arc<Brick>, u64)>,
-    by_use: BTreeMap<u64, u64>,
+    bricks: HashMap<u64, CachedBrick>,
+    /// (stamp when last ordered, key): the use order, corrected lazily.
+    by_use: BTreeSet<(u64, u64)>,
     bytes: usize,
-    tick: u64,
 }
+
+/// A counter on its own cache line, so that threads counting do not slow each other.
+#[repr(align(128))]
+#[derive(Default)]
+struct Counter(AtomicU64);
 
 /// A bounded least-recently-used cache of bricks.
 pub struct BrickCache {
     shards: Vec<Mutex<Shard>>,
     limit: usize,
+    clock: AtomicU64,
     bytes: AtomicUsize,
     peak: AtomicUsize,
-    hits: AtomicU64,
+    hits: Box<[Counter]>,
     misses: AtomicU64,
     evictions: AtomicU64,
     next_map: AtomicU64,
@@ -69,6 +133,15 @@ impl CacheStats {
     }
 }
 
+/// This thread's counter slot.
+fn counter_slot() -> usize {
+    static NEXT: AtomicUsize = AtomicUsize::new(0);
+    thread_local! {
+        static SLOT: usize = NEXT.fetch_add(1, Ordering::Relaxed) % COUNTERS;
+    }
+    SLOT.with(|s| *s)
+}
+
 impl BrickCache {
     /// A cache of at most `limit_bytes` bytes of bricks.
     pub fn new(limit_bytes: usize) -> BrickCache {
@@ -77,9 +150,10 @@ impl BrickCache {
                 .map(|_| Mutex::new(Shard::default()))
                 .collect(),
             limit: limit_bytes,
+            clock: AtomicU64::new(0),
             bytes: AtomicUsize::new(0),
             peak: AtomicUsize::new(0),
-            hits: AtomicU64::new(0),
+            hits: (0..COUNTERS).map(|_| Counter::default()).collect(),
             misses: AtomicU64::new(0),
             evictions: AtomicU64::new(0),
             next_map: AtomicU64::new(0),
@@ -96,44 +170,68 @@ impl BrickCache {
         self.next_map.fetch_add(1, Ordering::Relaxed)
     }
 
+    #[inline]
+    fn count_hit(&self) {
+        self.hits[counter_slot()].0.fetch_add(1, Ordering::Relaxed);
+    }
+
+    /// Records a use of `b` found without the cache's locks (in a thread's front): a hit,
+    /// stamped with the clock so that the shard does not evict it first.
+    #[inline]
+    pub(crate) fn touch(&self, b: &CachedBrick) {
+        let now = self.clock.load(Ordering::Relaxed);
+        if b.0.used.load(Ordering::Relaxed) < now {
+            b.0.used.store(now, Ordering::Relaxed);
+        }
+        self.count_hit();
+    }
+
     /// The brick of `key` (map number × 2³² + brick number): from the cache, or from `load`
     /// (run under the shard's lock, so a brick is read once however many threads want it).
-    pub fn get<E>(&self, key: u64, load: impl FnOnce() -> Result<Brick, E>) -> Result<Arc<Brick>, E> {
+    pub fn get<E>(&self, key: u64, load: impl FnOnce() -> Result<Brick, E>) -> Result<CachedBrick, E> {
         let mix = key.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 32;
         let mut shard = self.shards[mix as usize % self.shards.len()]
             .lock()
             .unwrap_or_else(|e| e.into_inner());
-        shard.tick += 1;
-        let tick = shard.tick;
-        if let Some((b, used)) = shard.bricks.get_mut(&key) {
-            let (b, old) = (b.clone(), std::mem::replace(used, tick));
-            shard.by_use.remove(&old);
-            shard.by_use.insert(tick, key);
-            self.hits.fetch_add(1, Ordering::Relaxed);
+        let now = self.clock.fetch_add(1, Ordering::Relaxed) + 1;
+        if let Some(b) = shard.bricks.get(&key) {
+            b.0.used.store(now, Ordering::Relaxed);
+            let b = b.clone();
+            drop(shard);
+            self.count_hit();
             return Ok(b);
         }
-        let brick = Arc::new(load()?);
+        let brick = CachedBrick::new(load()?);
+        brick.0.used.store(now, Ordering::Relaxed);
         self.misses.fetch_add(1, Ordering::Relaxed);
-        let size = brick.memory_bytes();
+        let size = brick.bytes();
         let share = self.limit / self.shards.len();
         while shard.bytes + size > share {
-            let Some((_, old)) = shard.by_use.pop_first() else {
+            let Some((stamp, old)) = shard.by_use.pop_first() else {
                 break;
             };
-            if let Some((b, _)) = shard.bricks.remove(&old) {
-                let n = b.memory_bytes();
-                shard.bytes -= n;
-                self.bytes.fetch_sub(n, Ordering::Relaxed);
-                self.evictions.fetch_add(1, Ordering::Relaxed);
+            let Some(b) = shard.bricks.get(&old) else {
+                continue;
+            };
+            let used = b.0.used.load(Ordering::Relaxed);
+            if used > stamp {
+                // Used since it was ordered: back in at its last use.
+                shard.by_use.insert((used, old));
+                continue;
             }
+            let n = b.bytes();
+            shard.bricks.remove(&old);
+            shard.bytes -= n;
+            self.bytes.fetch_sub(n, Ordering::Relaxed);
+            self.evictions.fetch_add(1, Ordering::Relaxed);
         }
         // A brick larger than the shard's share is used but not kept.
         if size <= share {
             shard.bytes += size;
-            shard.bricks.insert(key, (brick.clone(), tick));
-            shard.by_use.insert(tick, key);
-            let now = self.bytes.fetch_add(size, Ordering::Relaxed) + size;
-            self.peak.fetch_max(now, Ordering::Relaxed);
+            shard.bricks.insert(key, brick.clone());
+            shard.by_use.insert((now, key));
+            let held = self.bytes.fetch_add(size, Ordering::Relaxed) + size;
+            self.peak.fetch_max(held, Ordering::Relaxed);
         }
         Ok(brick)
     }
@@ -142,7 +240,7 @@ impl BrickCache {
     pub fn stats(&self) -> CacheStats {
         CacheStats {
             limit: self.limit,
-            hits: self.hits.load(Ordering::Relaxed),
+            hits: self.hits.iter().map(|c| c.0.load(Ordering::Relaxed)).sum(),
             reads: self.misses.load(Ordering::Relaxed),
             evictions: self.evictions.load(Ordering::Relaxed),
             bytes: self.bytes.load(Ordering::Relaxed),
@@ -166,7 +264,7 @@ mod tests {
 
     #[test]
     fn least_recently_used_bricks_go_first_and_memory_stays_bounded() {
-        let size = brick(0.0).memory_bytes();
+        let size = CachedBrick::new(brick(0.0)).bytes();
         // Room for 20 bricks (one shard).
         let c = BrickCache::new(20 * size);
         let mut reads = 0;
@@ -190,5 +288,25 @@ mod tests {
         let before = c.stats().hits;
         c.get(7, || -> Result<Brick, ()> { panic!("cached") }).unwrap();
         assert_eq!(c.stats().hits, before + 1);
+    }
+
+    #[test]
+    fn a_brick_touched_outside_the_locks_is_not_evicted_first() {
+        let size = CachedBrick::new(brick(0.0)).bytes();
+        let c = BrickCache::new(4 * size);
+        let first = c.get(0, || Ok::<_, ()>(brick(0.0))).unwrap();
+        for k in 1..4u64 {
+            c.get(k, || Ok::<_, ()>(brick(k as f32))).unwrap();
+        }
+        // Brick 0 is the oldest in the shard's order, but used since (as a front would).
+        c.touch(&first);
+        let weak = first.downgrade();
+        drop(first);
+        c.get(4, || Ok::<_, ()>(brick(4.0))).unwrap();
+        assert!(CachedBrick::upgrade(&weak).is_some(), "brick 0 was evicted");
+        // Brick 1 went instead.
+        c.get(1, || Ok::<_, ()>(brick(1.0))).unwrap();
+        assert_eq!(c.stats().reads, 6);
+        assert_eq!(c.stats().hits, 1);
     }
 }

@@ -14,7 +14,9 @@
 //! - [`mod@build`]: point clouds to a brick map ([`build()`]), splatting and filtering up.
 //! - [`mod@format`]: the `.bkm` file (documented there), written atomically.
 //! - [`map`]: a `.bkm` file opened for lookups, its bricks read on demand.
-//! - [`cache`]: the least-recently-used brick cache of bounded size shared by threads.
+//! - [`cache`]: the least-recently-used brick cache of bounded size shared by threads, and
+//!   `front`: each thread's lock-free table of the bricks it used last, in front of it.
+//! - [`nodes`]: the node table hashed.
 //! - [`lookup`]: lookups by position, normal and filter radius, and the [`Lookup3d`] API
 //!   that brick maps and point clouds ([`kdtree`]) share.
 //! - [`info`]: what `ptinfo` prints about a brick map.
@@ -26,16 +28,18 @@ pub mod build;
 pub mod cache;
 pub mod error;
 pub mod format;
+mod front;
 pub mod grid;
 pub mod info;
 pub mod kdtree;
 pub mod lookup;
 pub mod map;
+pub mod nodes;
 pub mod settings;
 mod splat;
 
 pub use build::{build, make_brickmap, BuiltMap};
-pub use cache::{BrickCache, CacheStats};
+pub use cache::{BrickCache, CacheStats, CachedBrick};
 pub use error::BrickMapError;
 pub use info::MapInfo;
 pub use kdtree::PointLookup;

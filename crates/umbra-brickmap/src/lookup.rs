@@ -163,6 +163,6 @@ impl Lookup3d for BrickMap {
     }
 
     fn memory_bytes(&self) -> usize {
-        self.header().levels.iter().map(|l| l.keys.len() * 32).sum()
+        BrickMap::memory_bytes(self)
     }
 }

@@ -1,12 +1,15 @@
-//! A `.bkm` file opened for lookups: its header and node table in memory, its bricks read on
-//! demand through a [`BrickCache`] (each brick read on its own, with one positioned read).
+//! A `.bkm` file opened for lookups: its header and node table in memory (the table also
+//! hashed, [`crate::nodes`]), its bricks read on demand through a [`BrickCache`] (each brick
+//! read on its own, with one positioned read) behind each thread's front ([`crate::front`]).
 //! A brick that cannot be read during lookups counts as empty and its error is kept
 //! ([`BrickMap::error`]) for the caller to report; [`BrickMap::verify`] reads every brick.
 
 use crate::brick::Brick;
-use crate::cache::BrickCache;
+use crate::cache::{BrickCache, CachedBrick};
 use crate::error::BrickMapError;
 use crate::format::{read_brick, read_header, Header};
+use crate::front::{self, Found};
+use crate::nodes::{tag, NodeTable};
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
@@ -18,8 +21,11 @@ pub struct BrickMap {
     header: Header,
     /// The number of the first brick of each level (bricks are numbered level by level).
     first: Vec<u64>,
+    nodes: NodeTable,
     cache: Arc<BrickCache>,
     id: u64,
+    /// Its number in the threads' fronts.
+    number: u64,
     error: OnceLock<String>,
 }
 
@@ -40,10 +46,12 @@ impl BrickMap {
         Ok(BrickMap {
             path,
             file,
+            nodes: NodeTable::new(&header.levels),
             header,
             first,
             cache,
             id,
+            number: front::new_map_number(),
             error: OnceLock::new(),
         })
     }
@@ -68,23 +76,48 @@ impl BrickMap {
         &self.cache
     }
 
-    /// The brick of node `key` of `level`, through the cache; `None` when there is no such
-    /// node (or its brick cannot be read: see [`BrickMap::error`]).
+    /// The brick of node `key` of `level`: from this thread's front, else through the node
+    /// table and the cache; `None` when there is no such node (or its brick cannot be read:
+    /// see [`BrickMap::error`]).
     #[inline]
-    pub fn brick(&self, level: u32, key: u64) -> Option<Arc<Brick>> {
-        let li = self.header.levels.get(level as usize)?;
-        let i = li.keys.binary_search(&key).ok()?;
+    pub fn brick(&self, level: u32, key: u64) -> Option<CachedBrick> {
+        if level as usize >= self.header.levels.len() {
+            return None;
+        }
+        let t = tag(level, key);
+        match front::find(self.number, t) {
+            Found::Brick(b) => {
+                self.cache.touch(&b);
+                return Some(b);
+            }
+            Found::NoNode => return None,
+            Found::Unknown => {}
+        }
+        let Some(i) = self.nodes.find(t) else {
+            front::remember(self.number, t, None);
+            return None;
+        };
         let n = self.first[level as usize] + i as u64;
-        let node = &li.nodes[i];
+        let node = &self.header.levels[level as usize].nodes[i];
         match self.cache.get(self.id << 32 | n, || {
             read_brick(&self.path, &self.file, &self.header, node)
         }) {
-            Ok(b) => Some(b),
+            Ok(b) => {
+                front::remember(self.number, t, Some(&b));
+                Some(b)
+            }
             Err(e) => {
                 let _ = self.error.set(e.to_string());
                 None
             }
         }
+    }
+
+    /// Bytes of the node table (as read and hashed) in memory.
+    pub fn memory_bytes(&self) -> usize {
+        let nodes: usize = self.header.levels.iter().map(|l| l.keys.len()).sum();
+        nodes * (std::mem::size_of::<u64>() + std::mem::size_of::<crate::format::NodeEntry>())
+            + self.nodes.memory_bytes()
     }
 
     /// The first error reading a brick during lookups, if any.

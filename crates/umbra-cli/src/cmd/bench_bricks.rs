@@ -4,6 +4,8 @@
 //! - `brickmake`: build points/s, and the map's size against the point cloud's `.ptc`;
 //! - lookups in render order (the disks' order, each at its own radius) through a cache a
 //!   quarter of the map's bricks: lookups/s, bricks read and hit rate;
+//! - `-cloudlookups` of the same lookups, evenly spread (fewer: they are slow), in the point
+//!   cloud;
 //! - memory for lookups: the brick map's (cache peak + node table) against the point cloud's
 //!   (the cloud and its k-d tree, as the `.ptc` lookups hold it).
 
@@ -18,15 +20,21 @@ use umbra_pointcloud::ChannelType;
 
 const POINTS: usize = 10_000_000;
 const LOOKUPS: usize = 2_000_000;
+const CLOUD_LOOKUPS: usize = 200_000;
 
 pub fn command() -> Command {
     args::command(
         "bricks",
-        "umbra bench bricks [-points n] [-lookups n] [-maxerror e] [-threads n]",
+        "umbra bench bricks [-points n] [-lookups n] [-cloudlookups n] [-maxerror e] [-threads n]",
         "brickmake and brick-map lookup throughput and memory against the point cloud, on the bundled bunny",
     )
     .arg(opt("points", "n", format!("disks (default {POINTS})")))
     .arg(opt("lookups", "n", format!("lookups (default {LOOKUPS})")))
+    .arg(opt(
+        "cloudlookups",
+        "n",
+        format!("n of the lookups (evenly spread, in order) made in the point cloud too (default {CLOUD_LOOKUPS})"),
+    ))
     .arg(opt("maxerror", "e", "brickmake's -maxerror (default 0.002)"))
     .arg(opt("threads", "n", "worker threads (default: all cores)"))
 }
@@ -34,6 +42,7 @@ pub fn command() -> Command {
 pub fn run(m: &ArgMatches) -> Result<()> {
     let points = number(m, "points")?.unwrap_or(POINTS);
     let lookups: usize = number(m, "lookups")?.unwrap_or(LOOKUPS);
+    let cloud_lookups: usize = number(m, "cloudlookups")?.unwrap_or(CLOUD_LOOKUPS);
     let settings = BrickSettings {
         maxerror: number(m, "maxerror")?.unwrap_or(BrickSettings::default().maxerror),
         ..Default::default()
@@ -43,10 +52,10 @@ pub fn run(m: &ArgMatches) -> Result<()> {
         .num_threads(threads)
         .build()
         .context("thread pool")?;
-    pool.install(|| bench(points, lookups, &settings))
+    pool.install(|| bench(points, lookups, cloud_lookups, &settings))
 }
 
-fn bench(points: usize, lookups: usize, settings: &BrickSettings) -> Result<()> {
+fn bench(points: usize, lookups: usize, cloud_lookups: usize, settings: &BrickSettings) -> Result<()> {
     let dir = tempfile_dir()?;
     let mesh = &umbra_input::examples::BUNDLED_MESHES[0];
     let t = Instant::now();
@@ -97,7 +106,7 @@ fn bench(points: usize, lookups: usize, settings: &BrickSettings) -> Result<()> 
             maxdepth: None,
         })
         .collect();
-    let time_lookups = |l: &dyn Lookup3d| {
+    let time_lookups = |l: &dyn Lookup3d, queries: &[Query]| {
         let t = Instant::now();
         let found: usize = queries
             .par_chunks(4096)
@@ -108,7 +117,7 @@ fn bench(points: usize, lookups: usize, settings: &BrickSettings) -> Result<()> 
             .sum();
         (t.elapsed().as_secs_f64(), found)
     };
-    let (secs, found) = time_lookups(&bm);
+    let (secs, found) = time_lookups(&bm, &queries);
     let c = cache.stats();
     let map_memory = c.peak + bm.memory_bytes();
     println!(
@@ -125,11 +134,18 @@ fn bench(points: usize, lookups: usize, settings: &BrickSettings) -> Result<()> 
     let t = Instant::now();
     let pl = PointLookup::new(&cloud);
     let build_s = t.elapsed().as_secs_f64();
-    let (secs, found) = time_lookups(&pl);
+    let stride = (queries.len() / cloud_lookups.max(1)).max(1);
+    let some: Vec<Query> = queries
+        .iter()
+        .step_by(stride)
+        .take(cloud_lookups)
+        .copied()
+        .collect();
+    let (secs, found) = time_lookups(&pl, &some);
     println!(
         "point cloud lookups: {} in {secs:.2} s, {:.0}/s ({found} with data; k-d tree {build_s:.2} s)",
-        queries.len(),
-        queries.len() as f64 / secs
+        some.len(),
+        some.len() as f64 / secs
     );
     println!(
         "memory for lookups: brick map {} KB (cache peak + node table), point cloud {} KB (its points + k-d tree)",
