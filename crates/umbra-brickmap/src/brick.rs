@@ -37,7 +37,8 @@ const SIDE_DIR: [f32; 3] = [0.420_155, 0.546_202, 0.724_659];
 pub fn side_of(n: [f32; 3]) -> usize {
     usize::from(n[0] * SIDE_DIR[0] + n[1] * SIDE_DIR[1] + n[2] * SIDE_DIR[2] < 0.0)
 }
-use std::io::{Read, Write};
+use std::cell::RefCell;
+use std::io::Write;
 
 /// What each sample of a map holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -74,6 +75,8 @@ impl Layout {
 pub struct Brick {
     mask: [u64; WORDS],
     rank: [u32; WORDS],
+    /// Which sides have data (bit 0: side 0, bit 1: side 1).
+    sides: u8,
     layout: Layout,
     data: Vec<f32>,
 }
@@ -108,9 +111,13 @@ impl Brick {
             *r = n;
             n += w.count_ones();
         }
+        let half = WORDS / 2;
+        let sides = u8::from(mask[..half].iter().any(|&w| w != 0))
+            | u8::from(mask[half..].iter().any(|&w| w != 0)) << 1;
         Brick {
             mask,
             rank,
+            sides,
             layout,
             data,
         }
@@ -182,34 +189,36 @@ impl Brick {
         out: &mut [f32],
     ) -> f32 {
         let nf = self.layout.normal_floats();
-        let mut i0 = [0usize; 3];
-        let mut f = [0.0f32; 3];
+        let mut base = 0;
+        let mut f = [[0.0f32; 2]; 3];
         for k in 0..3 {
             let l = local[k].clamp(0.0, (BRICK - 1) as f32);
             let i = (l.floor() as usize).min(BRICK - 2);
-            i0[k] = i;
-            f[k] = l - i as f32;
+            base += i * [1, BRICK, BRICK * BRICK][k];
+            let t = l - i as f32;
+            f[k] = [1.0 - t, t];
         }
+        let q = if nf == 3 { normal } else { None };
         let mut total = 0.0f64;
         for corner in 0..8 {
             let (dx, dy, dz) = (corner & 1, corner >> 1 & 1, corner >> 2 & 1);
-            let t = [dx, dy, dz]
-                .iter()
-                .enumerate()
-                .map(|(k, &d)| if d == 1 { f[k] } else { 1.0 - f[k] })
-                .product::<f32>();
+            let t = f[0][dx] * f[1][dy] * f[2][dz];
             if t <= 0.0 {
                 continue;
             }
-            let s = sample_index(i0[0] + dx, i0[1] + dy, i0[2] + dz);
+            let s0 = base + sample_index(dx, dy, dz);
             for side in 0..2 {
-                let Some(d) = self.sample(side * SAMPLES + s) else {
+                if self.sides >> side & 1 == 0 {
+                    continue;
+                }
+                let s = side * SAMPLES + s0;
+                let Some(d) = self.sample(s) else {
                     continue;
                 };
-                let mut wt = t;
-                if let (Some(q), 3) = (normal, nf) {
-                    wt *= (d[1] * q[0] + d[2] * q[1] + d[3] * q[2]).max(0.0);
-                }
+                let wt = match q {
+                    Some(q) => t * (d[1] * q[0] + d[2] * q[1] + d[3] * q[2]).max(0.0),
+                    None => t,
+                };
                 if wt <= 0.0 {
                     continue;
                 }
@@ -269,12 +278,7 @@ impl Brick {
         let want = MASK_BYTES + occupied * fb;
         let inflated;
         let raw = if compressed {
-            let mut out = Vec::with_capacity(want);
-            flate2::read::ZlibDecoder::new(bytes)
-                .take(want as u64 + 1)
-                .read_to_end(&mut out)
-                .map_err(|e| (0, format!("brick does not decompress: {e}")))?;
-            inflated = out;
+            inflated = inflate(bytes, want)?;
             &inflated[..]
         } else {
             bytes
@@ -330,6 +334,33 @@ impl Brick {
         }
         Ok(Brick::with_mask(mask, layout, data))
     }
+}
+
+/// The zlib stream `bytes` decompressed, when it holds at most `want` bytes (more comes back
+/// as `want + 1` bytes). Each thread keeps its decompressor, so that reading a brick does not
+/// set up a new one.
+fn inflate(bytes: &[u8], want: usize) -> Result<Vec<u8>, (u64, String)> {
+    thread_local! {
+        static INFLATE: RefCell<flate2::Decompress> = RefCell::new(flate2::Decompress::new(true));
+    }
+    let mut out = vec![0u8; want + 1];
+    INFLATE.with(|d| {
+        let mut d = d.borrow_mut();
+        d.reset(true);
+        let status = d
+            .decompress(bytes, &mut out, flate2::FlushDecompress::Finish)
+            .map_err(|e| (0, format!("brick does not decompress: {e}")))?;
+        let n = d.total_out() as usize;
+        if n <= want && status != flate2::Status::StreamEnd {
+            return Err((
+                d.total_in(),
+                "brick does not decompress: its compressed data end early".to_string(),
+            ));
+        }
+        out.truncate(n);
+        Ok(())
+    })?;
+    Ok(out)
 }
 
 /// A unit (or zero) vector as two u16: the octahedral map (Meyer et al., "On Floating-Point

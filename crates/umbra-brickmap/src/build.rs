@@ -3,19 +3,21 @@
 //! 1. the cube around the points (grown by the largest radius) is the root;
 //! 2. every point is splatted at the level whose voxel spacing matches its size (the disk's
 //!    diameter, the radius times `radiusscale`, at most `maxdepth`) into the bricks whose
-//!    samples it reaches (`splat.rs`);
+//!    samples it reaches (`splat.rs`), the points of each level sorted once by the node
+//!    that holds their splat and which neighbours share it (`homes.rs`);
 //! 3. from the deepest level up, each node's brick is its own splats plus its children
 //!    filtered; a child is dropped when it has no children left and its parent represents
 //!    every voxel of it within `maxerror × range` of each channel float (the parent
 //!    interpolated at the child's voxels, as a lookup would), so the tree is refined only
 //!    where the data vary.
 //!
-//! Every brick is made by one task (rayon) from sorted inputs, so the map does not depend on
-//! the thread count.
+//! Every brick is made by one task (rayon) from its points in a fixed order, so the map does
+//! not depend on the thread count.
 
 use crate::brick::{Brick, Layout};
 use crate::error::BrickMapError;
-use crate::grid::{morton, unmorton, Geometry, BRICK, CELLS, SAMPLES};
+use crate::grid::{unmorton, Geometry, BRICK, CELLS, SAMPLES};
+use crate::homes::LevelPoints;
 use crate::settings::{BrickSettings, BuildStats};
 use crate::splat::Accum;
 use rayon::prelude::*;
@@ -148,19 +150,21 @@ pub fn build(cloud: &PointCloud, settings: &BrickSettings) -> Result<BuiltMap, B
     };
     let levels_of: Vec<u8> = good.par_iter().map(|&i| level_of(i) as u8).collect();
     let deepest = *levels_of.iter().max().expect("points") as u32;
-    let mut splats: Vec<Vec<(u64, u32)>> = (0..=deepest)
+    let mut splats: Vec<Option<LevelPoints>> = (0..=deepest)
         .into_par_iter()
         .map(|d| {
-            let mut recs: Vec<(u64, u32)> = good
+            let mine: Vec<u32> = good
                 .par_iter()
                 .zip(&levels_of)
                 .filter(|(_, &l)| l as u32 == d)
-                .flat_map_iter(|(&i, _)| {
-                    nodes_reached(&geometry, cloud.positions[i as usize], d).map(move |k| (k, i))
-                })
+                .map(|(&i, _)| i)
                 .collect();
-            recs.par_sort_unstable();
-            recs
+            Some(LevelPoints::new(
+                &geometry,
+                &cloud.positions,
+                mine.into_par_iter(),
+                d,
+            ))
         })
         .collect();
 
@@ -169,10 +173,10 @@ pub fn build(cloud: &PointCloud, settings: &BrickSettings) -> Result<BuiltMap, B
         .filter(|c| c.ty == ChannelType::Float)
         .map(|c| c.offset);
     let point = |i: u32| -> (&[f32], [f32; 3]) { (cloud.point_data(i as usize), cloud.normals[i as usize]) };
-    let splat_group = |acc: &mut Accum, d: u32, key: u64, recs: &[(u64, u32)], vals: &mut Vec<f32>| {
+    let splat_node = |acc: &mut Accum, d: u32, key: u64, points: &LevelPoints, vals: &mut Vec<f32>| {
         let h = geometry.spacing(d);
         let node = unmorton(key);
-        for &(_, i) in recs {
+        points.each_reaching(key, |i| {
             let u = geometry.lattice(cloud.positions[i as usize], d);
             let local: [f64; 3] = std::array::from_fn(|k| u[k] - (node[k] as u64 * CELLS as u64) as f64);
             let r = (cloud.radii[i as usize] * scale) as f64;
@@ -185,7 +189,7 @@ pub fn build(cloud: &PointCloud, settings: &BrickSettings) -> Result<BuiltMap, B
             vals.extend(offsets.iter().map(|&o| data[o]));
             let n = if layout.normals { n } else { [0.0; 3] };
             acc.splat(local, area / (h * h), n, vals);
-        }
+        });
     };
 
     let mut stats = BuildStats {
@@ -198,9 +202,9 @@ pub fn build(cloud: &PointCloud, settings: &BrickSettings) -> Result<BuiltMap, B
     // The current level's bricks (key, brick, whether it keeps children).
     let mut cur: Vec<(u64, Brick, bool)> = Vec::new();
     for d in (0..=deepest).rev() {
-        let recs = std::mem::take(&mut splats[d as usize]);
+        let points = splats[d as usize].take().expect("each level once");
         // The nodes of level d: those with splats, and the parents of the level below.
-        let mut keys: Vec<u64> = group_keys(&recs);
+        let mut keys: Vec<u64> = points.nodes();
         keys.extend(cur.iter().map(|(k, _, _)| k >> 3));
         keys.sort_unstable();
         keys.dedup();
@@ -211,8 +215,7 @@ pub fn build(cloud: &PointCloud, settings: &BrickSettings) -> Result<BuiltMap, B
                 || (Accum::new(layout), Vec::new()),
                 |(acc, vals), &key| {
                     acc.clear();
-                    let r = range_of(&recs, key, |r| r.0);
-                    splat_group(acc, d, key, &recs[r], vals);
+                    splat_node(acc, d, key, &points, vals);
                     let kids = range_of(&children, key, |c| c.0 >> 3);
                     for (ck, cb, _) in &children[kids.clone()] {
                         acc.add_child(cb, (ck & 7) as u32);
@@ -295,37 +298,11 @@ fn tolerances(cloud: &PointCloud, good: &[u32], offsets: &[usize], maxerror: f32
         .collect()
 }
 
-/// The distinct keys of sorted records.
-fn group_keys(recs: &[(u64, u32)]) -> Vec<u64> {
-    let mut keys: Vec<u64> = recs.iter().map(|r| r.0).collect();
-    keys.dedup();
-    keys
-}
-
 /// The range of sorted `items` whose key (by `key`) is `k`.
 fn range_of<T>(items: &[T], k: u64, key: impl Fn(&T) -> u64) -> std::ops::Range<usize> {
     let start = items.partition_point(|x| key(x) < k);
     let end = start + items[start..].partition_point(|x| key(x) == k);
     start..end
-}
-
-/// The keys of the nodes of level `d` whose samples a splat at `p` reaches (1 to 8: samples on
-/// a node's boundary belong to its neighbour too).
-fn nodes_reached(g: &Geometry, p: [f32; 3], d: u32) -> impl Iterator<Item = u64> {
-    let u = g.lattice(p, d);
-    let n = 1u64 << d;
-    let last = n * CELLS as u64;
-    let axes: [(u64, u64); 3] = std::array::from_fn(|k| {
-        let g0 = (u[k].floor().max(0.0) as u64).min(last - 1);
-        let (a, within) = (g0 / CELLS as u64, g0 % CELLS as u64);
-        let lo = if within == 0 && g0 > 0 { a - 1 } else { a };
-        let hi = ((g0 + 1) / CELLS as u64).min(n - 1);
-        (lo, hi)
-    });
-    let [(x0, x1), (y0, y1), (z0, z1)] = axes;
-    (z0..=z1).flat_map(move |z| {
-        (y0..=y1).flat_map(move |y| (x0..=x1).map(move |x| morton([x as u32, y as u32, z as u32])))
-    })
 }
 
 /// Whether `parent` represents `child` (in `octant`) within `tol`: at every voxel of the

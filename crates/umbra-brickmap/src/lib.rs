@@ -30,6 +30,7 @@ pub mod error;
 pub mod format;
 mod front;
 pub mod grid;
+mod homes;
 pub mod info;
 pub mod kdtree;
 pub mod lookup;

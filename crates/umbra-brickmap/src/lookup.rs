@@ -92,6 +92,15 @@ pub(crate) fn unit(n: [f32; 3]) -> Option<[f32; 3]> {
 }
 
 impl BrickMap {
+    /// The value at `level` alone into `out`: false where it has no node or no data there.
+    fn value_in(&self, p: [f32; 3], n: Option<[f32; 3]>, level: u32, out: &mut [f32]) -> bool {
+        let Some((key, local)) = self.header().geometry.locate(p, level) else {
+            return false;
+        };
+        self.brick(level, key)
+            .is_some_and(|b| Brick::interpolate(&b, local, n, out) > 0.0)
+    }
+
     /// The value at `level` or, where it has none, the nearest coarser level that has one:
     /// the level used, and the values in `out`.
     fn value_at(&self, p: [f32; 3], n: Option<[f32; 3]>, level: u32, out: &mut [f32]) -> Option<u32> {
@@ -145,7 +154,7 @@ impl Lookup3d for BrickMap {
                 big.resize(nf, 0.0);
                 &mut big
             };
-            if self.value_at(q.position, n, d0 + 1, fine) == Some(d0 + 1) {
+            if self.value_in(q.position, n, d0 + 1, fine) {
                 for (o, f) in out[..nf].iter_mut().zip(fine.iter()) {
                     *o += t * (f - *o);
                 }
