@@ -16,30 +16,54 @@
 use crate::brick::{side_of, Brick, Layout, SLOTS};
 use crate::grid::{sample_index, BRICK, SAMPLES};
 
-/// Dense sums of one brick's samples: Σw, Σw·n, Σw·v.
+/// Dense sums of one brick's samples, each slot's together: Σw, Σw·n, Σw·v; and which slots
+/// were touched, so that clearing and reading visit only those.
 pub(crate) struct Accum {
     layout: Layout,
-    w: Vec<f64>,
-    n: Vec<f64>,
-    v: Vec<f64>,
+    stride: usize,
+    sums: Vec<f64>,
+    touched: [u64; SLOTS / 64],
+}
+
+/// The set bits of `mask`, increasing.
+fn bits(mask: [u64; SLOTS / 64]) -> impl Iterator<Item = usize> {
+    mask.into_iter().enumerate().flat_map(|(i, mut w)| {
+        std::iter::from_fn(move || {
+            (w != 0).then(|| {
+                let b = w.trailing_zeros() as usize;
+                w &= w - 1;
+                64 * i + b
+            })
+        })
+    })
+}
+
+/// `⌊x⌋` (as `x.floor() as i64`, without a call to `floor`).
+#[inline]
+fn floor(x: f64) -> i64 {
+    let t = x as i64;
+    t.saturating_sub(i64::from(t as f64 > x))
 }
 
 impl Accum {
     /// Empty sums for bricks of `layout`.
     pub(crate) fn new(layout: Layout) -> Accum {
+        let stride = 4 + layout.floats;
         Accum {
             layout,
-            w: vec![0.0; SLOTS],
-            n: vec![0.0; 3 * SLOTS],
-            v: vec![0.0; layout.floats * SLOTS],
+            stride,
+            sums: vec![0.0; stride * SLOTS],
+            touched: [0; SLOTS / 64],
         }
     }
 
     /// Back to empty.
     pub(crate) fn clear(&mut self) {
-        self.w.fill(0.0);
-        self.n.fill(0.0);
-        self.v.fill(0.0);
+        let st = self.stride;
+        for s in bits(self.touched) {
+            self.sums[st * s..st * (s + 1)].fill(0.0);
+        }
+        self.touched = [0; SLOTS / 64];
     }
 
     /// Adds weight `wt` of normal `n` and values `vals` to slot `s` (side·512 + sample).
@@ -48,12 +72,14 @@ impl Accum {
         if wt <= 0.0 {
             return;
         }
-        self.w[s] += wt;
-        for (acc, &x) in self.n[3 * s..3 * s + 3].iter_mut().zip(&n) {
-            *acc += wt * x as f64;
-        }
-        let nf = self.layout.floats;
-        for (acc, &x) in self.v[nf * s..nf * (s + 1)].iter_mut().zip(vals) {
+        self.touched[s >> 6] |= 1 << (s & 63);
+        let st = self.stride;
+        let a = &mut self.sums[st * s..st * (s + 1)];
+        a[0] += wt;
+        a[1] += wt * n[0] as f64;
+        a[2] += wt * n[1] as f64;
+        a[3] += wt * n[2] as f64;
+        for (acc, &x) in a[4..].iter_mut().zip(vals) {
             *acc += wt * x as f64;
         }
     }
@@ -61,13 +87,15 @@ impl Accum {
     /// Splats a point at voxel position `local` (0..=7 per axis, relative to this brick) with
     /// weight `wt`: trilinear weights to the 2×2×2 samples around it, those inside the brick,
     /// on the side of its normal.
+    #[inline]
     pub(crate) fn splat(&mut self, local: [f64; 3], wt: f64, n: [f32; 3], vals: &[f32]) {
         let side = side_of(n) * SAMPLES;
         let mut lo = [0i64; 3];
-        let mut f = [0.0f64; 3];
+        let mut f = [[0.0f64; 2]; 3];
         for k in 0..3 {
-            lo[k] = local[k].floor() as i64;
-            f[k] = local[k] - lo[k] as f64;
+            lo[k] = floor(local[k]);
+            let t = local[k] - lo[k] as f64;
+            f[k] = [1.0 - t, t];
         }
         for corner in 0..8 {
             let d = [corner & 1, corner >> 1 & 1, corner >> 2 & 1];
@@ -78,7 +106,7 @@ impl Accum {
                 let i = lo[k] + d[k] as i64;
                 inside &= (0..BRICK as i64).contains(&i);
                 idx[k] = i.clamp(0, BRICK as i64 - 1) as usize;
-                t *= if d[k] == 1 { f[k] } else { 1.0 - f[k] };
+                t *= f[k][d[k]];
             }
             if inside && t > 0.0 {
                 self.add(side + sample_index(idx[0], idx[1], idx[2]), t, n, vals);
@@ -114,28 +142,31 @@ impl Accum {
     /// once, so that a constant stays exactly that constant); `None` when nothing was added.
     pub(crate) fn to_brick(&self) -> Option<Brick> {
         let nf = self.layout.floats;
-        let mut vals = vec![0.0f32; nf];
+        let st = self.stride;
         let mut samples = Vec::new();
-        for s in 0..SLOTS {
-            let w = self.w[s];
+        let mut vals = Vec::new();
+        for s in bits(self.touched) {
+            let a = &self.sums[st * s..st * (s + 1)];
+            let w = a[0];
             if w.is_nan() || w <= 0.0 {
                 continue;
             }
-            let n = &self.n[3 * s..3 * s + 3];
+            let n = &a[1..4];
             let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
             let n = if len > 1e-9 * w {
                 [(n[0] / len) as f32, (n[1] / len) as f32, (n[2] / len) as f32]
             } else {
                 [0.0; 3]
             };
-            for (o, &x) in vals.iter_mut().zip(&self.v[nf * s..nf * (s + 1)]) {
-                *o = (x / w) as f32;
-            }
-            samples.push((s, w as f32, n, vals.clone()));
+            vals.extend(a[4..4 + nf].iter().map(|&x| (x / w) as f32));
+            samples.push((s, w as f32, n));
         }
         Brick::from_samples(
             self.layout,
-            samples.iter().map(|(s, w, n, v)| (*s, *w, *n, &v[..])),
+            samples
+                .iter()
+                .enumerate()
+                .map(|(j, &(s, w, n))| (s, w, n, &vals[nf * j..nf * (j + 1)])),
         )
     }
 }
@@ -172,7 +203,7 @@ mod tests {
     fn a_splat_is_a_partition_of_unity() {
         let mut a = Accum::new(L);
         a.splat([2.25, 3.5, 0.75], 1.0, [0.0; 3], &[5.0]);
-        let total: f64 = a.w.iter().sum();
+        let total: f64 = a.sums.iter().step_by(a.stride).sum();
         assert!((total - 1.0).abs() < 1e-12);
         let b = a.to_brick().unwrap();
         assert_eq!(b.occupied(), 8);

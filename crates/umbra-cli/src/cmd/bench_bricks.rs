@@ -1,7 +1,8 @@
 //! `umbra bench bricks`: brick-map throughput and memory, on the bundled bunny on its ground
 //! plane as about `-points` disks (default 10 million) with a smooth synthetic `_occlusion`
 //! (a function of position, so that no occlusion has to be computed first):
-//! - `brickmake`: build points/s, and the map's size against the point cloud's `.ptc`;
+//! - `brickmake`: build points/s, the whole of `brickmake` (reading the `.ptc`, building,
+//!   writing the `.bkm`), and the map's size against the point cloud's `.ptc`;
 //! - lookups in render order (the disks' order, each at its own radius) through a cache a
 //!   quarter of the map's bricks: lookups/s, bricks read and hit rate;
 //! - `-cloudlookups` of the same lookups, evenly spread (fewer: they are slow), in the point
@@ -77,12 +78,16 @@ fn bench(points: usize, lookups: usize, cloud_lookups: usize, settings: &BrickSe
     umbra_pointcloud::write_cloud(&ptc, &cloud)?;
     let ptc_bytes = std::fs::metadata(&ptc)?.len();
 
-    let map = umbra_brickmap::build(&cloud, settings)?;
+    // As `brickmake bench.ptc bench.bkm` runs: read, build, write.
     let bkm = dir.join("bench.bkm");
-    let bkm_bytes = umbra_brickmap::format::write(&bkm, &map)?;
+    let t = Instant::now();
+    let map = umbra_brickmap::make_brickmap(&[&ptc], &bkm, settings)?;
+    let total = t.elapsed().as_secs_f64();
+    let bkm_bytes = std::fs::metadata(&bkm)?.len();
     let st = &map.stats;
     println!(
-        "brickmake: {:.2} s, {:.0} points/s; {} bricks in {} levels; map {bkm_bytes} bytes, cloud {ptc_bytes} bytes ({:.2}×)",
+        "brickmake: {:.2} s, {:.0} points/s; {} bricks in {} levels; map {bkm_bytes} bytes, cloud {ptc_bytes} bytes ({:.2}×); \
+         {total:.2} s with reading the .ptc and writing the .bkm",
         st.seconds,
         st.points as f64 / st.seconds,
         st.bricks(),
