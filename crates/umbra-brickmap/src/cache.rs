@@ -8,7 +8,7 @@
 //!   the clock of its last use (an atomic), and the shard's use order is corrected only when
 //!   it is about to evict (a brick whose stamp is newer than its place in the order goes back
 //!   in at its stamp), so that a use does not have to reorder anything.
-//! - **Per thread** ([`crate::front`]): each thread keeps weak handles on the bricks it used
+//! - **Per thread** (`front.rs`): each thread keeps weak handles on the bricks it used
 //!   last, found without a lock; a use there only stamps the brick with the clock (which
 //!   moves on with each use of the shared tier) and counts a hit in the thread's own counter.
 //!   A weak handle does not keep a brick alive, so an evicted brick is freed as soon as no

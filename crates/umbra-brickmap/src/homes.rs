@@ -171,9 +171,8 @@ mod tests {
                     let node = [x, y, z];
                     let hit = (0..3).all(|k| {
                         let g0 = (u[k].floor().max(0.0) as i64).min(n * CELLS as i64 - 1);
-                        let first = node[k] * CELLS as i64;
-                        (g0 >= first && g0 <= first + CELLS as i64)
-                            || (g0 + 1 >= first && g0 + 1 <= first + CELLS as i64)
+                        let samples = node[k] * CELLS as i64..=(node[k] + 1) * CELLS as i64;
+                        samples.contains(&g0) || samples.contains(&(g0 + 1))
                     });
                     if hit {
                         keys.push(morton(node.map(|v| v as u32)));

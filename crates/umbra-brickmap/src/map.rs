@@ -1,6 +1,6 @@
 //! A `.bkm` file opened for lookups: its header and node table in memory (the table also
 //! hashed, [`crate::nodes`]), its bricks read on demand through a [`BrickCache`] (each brick
-//! read on its own, with one positioned read) behind each thread's front ([`crate::front`]).
+//! read on its own, with one positioned read) behind each thread's front (`front.rs`).
 //! A brick that cannot be read during lookups counts as empty and its error is kept
 //! ([`BrickMap::error`]) for the caller to report; [`BrickMap::verify`] reads every brick.
 
