@@ -132,6 +132,49 @@ fn a_cache_four_times_smaller_than_the_map_gives_the_same_values_in_bounded_memo
 }
 
 #[test]
+fn threads_sharing_a_small_cache_get_the_values_one_thread_gets() {
+    let cloud = plane(120, |x, y| (7.0 * x).cos() + (4.0 * y).sin());
+    let s = BrickSettings {
+        maxerror: 0.0005,
+        ..Default::default()
+    };
+    let (_d, path) = write_map(&cloud, &s);
+    let full = BrickMap::open(&path, Arc::new(BrickCache::new(usize::MAX / 2))).unwrap();
+    let limit = umbra_brickmap::MapInfo::of(&full).unwrap().memory_bytes / 4;
+    let small = BrickMap::open(&path, Arc::new(BrickCache::new(limit))).unwrap();
+    let query = |k: u32| {
+        let h = k.wrapping_mul(2654435761);
+        let p = [(h & 0xffff) as f32 / 65535.0, (h >> 16) as f32 / 65535.0, 0.0];
+        q(p, 0.001 * (1 + k % 5) as f32, None)
+    };
+    let want: Vec<[u32; 4]> = (0..4000u32)
+        .map(|k| {
+            let mut out = [0.0f32; 4];
+            assert!(full.lookup(&query(k), &mut out));
+            out.map(f32::to_bits)
+        })
+        .collect();
+    // Four threads, each in its own order, so that their fronts and the shared cache's
+    // evictions interleave.
+    std::thread::scope(|sc| {
+        for t in 0..4u32 {
+            let (small, want) = (&small, &want);
+            sc.spawn(move || {
+                let mut out = [0.0f32; 4];
+                for j in 0..4000u32 {
+                    let k = (j * (2 * t + 1) + 977 * t) % 4000;
+                    assert!(small.lookup(&query(k), &mut out));
+                    assert_eq!(out.map(f32::to_bits), want[k as usize], "thread {t} lookup {k}");
+                }
+            });
+        }
+    });
+    let st = small.cache().stats();
+    assert!(st.evictions > 0, "{st:?}");
+    assert!(st.hits + st.reads >= 16_000, "{st:?}");
+}
+
+#[test]
 fn the_two_sides_of_a_thin_wall_do_not_mix() {
     let mut c = PointCloud::with_channels([("v", ChannelType::Float)]);
     for j in 0..40 {
