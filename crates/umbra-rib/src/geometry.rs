@@ -11,7 +11,7 @@
 use crate::error::{ErrorKind, RibError};
 use crate::location::Location;
 use crate::params::{ParamList, ParamValue, StorageClass};
-use crate::target::{NuAxis, PatchAxis};
+use crate::target::{NuAxis, PatchAxis, SubdivTag};
 
 /// How many values (elements) each storage class needs on one primitive.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -212,14 +212,65 @@ pub(crate) fn points_general_polygons(
     faces(req, nloops.len(), nverts, verts, params, loc)
 }
 
-/// `SubdivisionMesh`: faces, indices and tag argument counts.
+/// `SubdivisionMesh`: faces, indices and the arguments of the known tags (RI spec 3.2 §5.3;
+/// DeRose, Kass and Truong 1998 for `crease` and `corner`): `hole` face indices;
+/// `crease` a chain of at least two vertices and one sharpness (or one per edge);
+/// `corner` vertices and one sharpness (or one per vertex); `interpolateboundary` at most
+/// one integer (0, 1 or 2). Sharpness is a non-negative number. Other tags are left to the
+/// target to report.
 pub(crate) fn subdivision_mesh(
     nverts: &[i32],
     verts: &[i32],
+    tags: &[SubdivTag],
     params: &ParamList,
     loc: &Location,
 ) -> Result<(), RibError> {
-    faces("SubdivisionMesh", nverts.len(), nverts, verts, params, loc)
+    let req = "SubdivisionMesh";
+    faces(req, nverts.len(), nverts, verts, params, loc)?;
+    let npts = positions(req, params, loc, false)?;
+    for (k, t) in tags.iter().enumerate() {
+        let bad = |m: String| Err(geo(loc, format!("{req}: tag {k} \"{}\" {m}", t.name)));
+        let (ni, nf) = (t.ints.len(), t.floats.len());
+        let in_range = |what: &str, n: usize| -> Result<(), RibError> {
+            match t.ints.iter().find(|&&i| i < 0 || i as usize >= n) {
+                Some(i) => bad(format!("names {what} {i}, but there are {n}")),
+                None => Ok(()),
+            }
+        };
+        match t.name.as_str() {
+            "hole" => {
+                in_range("face", nverts.len())?;
+                if nf != 0 {
+                    return bad(format!("takes no floats, got {nf}"));
+                }
+            }
+            "crease" | "corner" => {
+                let crease = t.name == "crease";
+                let per = if crease { ni.saturating_sub(1) } else { ni };
+                if crease && ni < 2 {
+                    return bad(format!("needs a chain of at least 2 vertices, got {ni}"));
+                }
+                if !crease && ni < 1 {
+                    return bad("needs at least 1 vertex".into());
+                }
+                if nf != 1 && nf != per {
+                    let each = if crease { "edge" } else { "vertex" };
+                    return bad(format!("needs 1 sharpness (or one per {each}: {per}), got {nf}"));
+                }
+                in_range("vertex", npts)?;
+                if let Some(s) = t.floats.iter().find(|s| !(**s >= 0.0)) {
+                    return bad(format!("has sharpness {s} (must be 0 or more)"));
+                }
+            }
+            "interpolateboundary" => {
+                if ni > 1 || t.ints.iter().any(|&i| !(0..=2).contains(&i)) {
+                    return bad(format!("takes at most one integer, 0, 1 or 2, got {:?}", t.ints));
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 /// Quadrics: no positions; varying/vertex variables have 4 values (the parametric corners).
@@ -317,28 +368,15 @@ pub(crate) fn patch_mesh(
     )
 }
 
-/// `NuPatch`: knot vector lengths and order; `P`/`Pw` has nu·nv points.
+/// `NuPatch`: knot vectors ([`crate::knots::spline`]), `P`/`Pw` has nu·nv points, `Pw`
+/// weights positive; `uniform` has one value per segment, `varying` one per segment corner
+/// (`(nu − uorder + 1)·(nv − vorder + 1)` and `(nu − uorder + 2)·(nv − vorder + 2)`).
 pub(crate) fn nu_patch(u: &NuAxis, v: &NuAxis, params: &ParamList, loc: &Location) -> Result<(), RibError> {
     let req = "NuPatch";
-    let (nu, uorder, nv, vorder) = (u.n, u.order, v.n, v.order);
-    for (dir, n, order, knot) in [('u', nu, uorder, &u.knot), ('v', nv, vorder, &v.knot)] {
-        if order < 1 || n < order {
-            return Err(geo(
-                loc,
-                format!("{req}: {dir}order {order} must be between 1 and n{dir} {n}"),
-            ));
-        }
-        let want = i64::from(n) + i64::from(order);
-        if knot.len() as i64 != want {
-            return Err(geo(
-                loc,
-                format!("{req}: {dir}knot needs {want} values, got {}", knot.len()),
-            ));
-        }
-        if knot.windows(2).any(|w| w[1] < w[0]) {
-            return Err(geo(loc, format!("{req}: {dir}knot is decreasing")));
-        }
+    for (dir, a) in [("u", u), ("v", v)] {
+        crate::knots::spline(req, dir, a.n, a.order, &a.knot, (a.min, a.max), loc)?;
     }
+    let (nu, uorder, nv, vorder) = (u.n, u.order, v.n, v.order);
     let verts = nu as usize * nv as usize;
     let n = positions(req, params, loc, false)?;
     if n != verts {
@@ -346,6 +384,19 @@ pub(crate) fn nu_patch(u: &NuAxis, v: &NuAxis, params: &ParamList, loc: &Locatio
             loc,
             format!("{req}: nu × nv = {verts} but \"P\" has {n} points"),
         ));
+    }
+    if params.get("P").is_none() {
+        if let Some(ParamValue::Floats(pw)) = params.get("Pw").map(|p| &p.values) {
+            if let Some(i) = pw.chunks_exact(4).position(|c| !(c[3] > 0.0 && c[3].is_finite())) {
+                return Err(geo(
+                    loc,
+                    format!(
+                        "{req}: \"Pw\" point {i} has weight {} (weights must be positive)",
+                        pw[4 * i + 3]
+                    ),
+                ));
+            }
+        }
     }
     let (nus, nvs) = ((nu - uorder + 1) as usize, (nv - vorder + 1) as usize);
     let varying = (nus + 1) * (nvs + 1);

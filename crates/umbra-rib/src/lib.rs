@@ -30,6 +30,7 @@ mod args;
 pub mod basis;
 pub mod error;
 mod geometry;
+mod knots;
 pub mod lexer;
 pub mod location;
 pub mod lookup;
@@ -49,4 +50,6 @@ pub use params::{
 };
 pub use parser::{parse_bytes, parse_file, parse_str};
 pub use searchpath::{SearchKind, SearchPaths};
-pub use target::{Call, Handle, Matrix, NuAxis, PatchAxis, Recorded, Recorder, RibTarget, SubdivTag};
+pub use target::{
+    Call, Handle, Matrix, NuAxis, PatchAxis, Recorded, Recorder, RibTarget, SubdivTag, TrimCurves,
+};

@@ -15,7 +15,7 @@ use crate::location::Location;
 use crate::params::{resolve_params, Declaration, ParamContext, ParamList};
 use crate::parser::{BlockKind, Parser};
 use crate::searchpath::SearchKind;
-use crate::target::{NuAxis, PatchAxis, SubdivTag};
+use crate::target::{NuAxis, PatchAxis, SubdivTag, TrimCurves};
 
 impl Parser<'_> {
     fn plist(&mut self, args: Args, ctx: ParamContext<'_>) -> Result<ParamList, RibError> {
@@ -582,6 +582,22 @@ impl Parser<'_> {
                 geo::nu_patch(&u, &v, &params, loc)?;
                 self.target.nu_patch(u, v, params, loc);
             }
+            "TrimCurve" => {
+                let t = TrimCurves {
+                    ncurves: a.int_array("ncurves")?,
+                    order: a.int_array("order")?,
+                    knot: a.float_array("knot")?,
+                    min: a.float_array("min")?,
+                    max: a.float_array("max")?,
+                    n: a.int_array("n")?,
+                    u: a.float_array("u")?,
+                    v: a.float_array("v")?,
+                    w: a.float_array("w")?,
+                };
+                a.done()?;
+                crate::knots::trim_curve(&t, loc)?;
+                self.target.trim_curve(t, loc);
+            }
             "SubdivisionMesh" => {
                 let scheme = a.string("scheme")?;
                 let nverts = a.int_array("nvertices")?;
@@ -596,7 +612,7 @@ impl Parser<'_> {
                     Vec::new()
                 };
                 let params = self.geometry(a)?;
-                geo::subdivision_mesh(&nverts, &verts, &params, loc)?;
+                geo::subdivision_mesh(&nverts, &verts, &tags, &params, loc)?;
                 self.target
                     .subdivision_mesh(scheme, nverts, verts, tags, params, loc);
             }

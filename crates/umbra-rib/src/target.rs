@@ -64,6 +64,33 @@ pub struct NuAxis {
     pub max: f32,
 }
 
+/// `TrimCurve [ncurves] [order] [knot] [min] [max] [n] [u] [v] [w]` (RI spec 3.2 §5.2.1):
+/// loops of rational NURBS curves in the (u, v) parameter space of the `NuPatch`es that follow.
+/// The arrays are as in the RIB binding: one `ncurves` entry per loop; one `order`, `min`,
+/// `max` and `n` per curve; the curves' knot vectors and homogeneous control points (u, v, w)
+/// one after the other.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct TrimCurves {
+    /// Curves per loop.
+    pub ncurves: Vec<i32>,
+    /// Order of each curve.
+    pub order: Vec<i32>,
+    /// Knots of every curve, curve after curve (`n + order` each).
+    pub knot: Vec<f32>,
+    /// Start of each curve's parameter range.
+    pub min: Vec<f32>,
+    /// End of each curve's parameter range.
+    pub max: Vec<f32>,
+    /// Control points of each curve.
+    pub n: Vec<i32>,
+    /// Control point u coordinates (homogeneous).
+    pub u: Vec<f32>,
+    /// Control point v coordinates (homogeneous).
+    pub v: Vec<f32>,
+    /// Control point weights.
+    pub w: Vec<f32>,
+}
+
 /// One tag of a `SubdivisionMesh` (`"crease"`, `"corner"`, `"hole"`, `"interpolateboundary"`,
 /// ...) with its integer and float arguments (split according to `nargs`).
 #[derive(Clone, Debug, PartialEq)]
@@ -335,6 +362,9 @@ requests! {
     PatchMesh => fn patch_mesh(ty: String, u: PatchAxis, v: PatchAxis, params: ParamList);
     /// `NuPatch nu uorder [uknot] umin umax nv vorder [vknot] vmin vmax params`
     NuPatch => fn nu_patch(u: NuAxis, v: NuAxis, params: ParamList);
+    /// `TrimCurve [ncurves] [order] [knot] [min] [max] [n] [u] [v] [w]` (an attribute: the
+    /// trim loops of the `NuPatch`es that follow).
+    TrimCurve => fn trim_curve(trim: TrimCurves);
     /// `SubdivisionMesh scheme [nvertices] [vertices] [tags] [nargs] [intargs] [floatargs] params`
     SubdivisionMesh => fn subdivision_mesh(
         scheme: String, nverts: Vec<i32>, verts: Vec<i32>, tags: Vec<SubdivTag>, params: ParamList

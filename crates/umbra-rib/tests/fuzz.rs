@@ -60,6 +60,8 @@ proptest! {
         "SubdivisionMesh", "\"crease\"", "Declare", "\"uniform float[2]\"", "\"varying color Cs\"", "1e-3",
         "ObjectInstance", "ObjectBegin", "ObjectEnd", "Curves", "NuPatch", "\"\\101\"", "#c\n", "color",
         "2147483647", "-2147483648", "4294967295", "[2147483647]", "\"linear\"", "\"nonperiodic\"", "\"Pw\"",
+        "TrimCurve", "[1]", "[2]", "[0 0 1 1]", "[0 1]", "\"corner\"", "\"interpolateboundary\"", "\"hole\"",
+        "[\"crease\" \"corner\"]", "[2 1 1 1]", "[0 1 2]", "[10 0.5]", "\"width\"", "\"constantwidth\"", "\"cubic\"",
     ]), 0..80)) {
         run(words.join(" ").into_bytes());
     }
@@ -112,6 +114,11 @@ fn extreme_integers() {
         "Surface \"s\" \"float[4000000000] y\" [1]",
         "Format 2147483647 2147483647 1e999",
         "Sphere 1e999 -1e999 1e-999 -0",
+        "TrimCurve [2147483647] [1] [0 1] [0] [1] [1] [0] [0] [1]",
+        "TrimCurve [1] [2147483647] [0 1] [0] [1] [2147483647] [0] [0] [1]",
+        "TrimCurve [1 -2147483648] [2] [0 0 1 1] [0] [1] [2] [0 1] [0 1] [1 1]",
+        "NuPatch 2 2 [0 0 1e999 1e999] 0 1 2 2 [0 0 1 1] 0 1 \"P\" [0 0 0 1 0 0 0 1 0 1 1 0]",
+        "SubdivisionMesh \"catmull-clark\" [3] [0 1 2] [\"crease\"] [2 1] [0 2147483647] [1e999] \"P\" [0 0 0 1 0 0 1 1 0]",
     ] {
         run(text.as_bytes().to_vec());
     }
