@@ -7,9 +7,15 @@
 //!   patch (this file);
 //! - polygons of every kind ([`polygon`]): a convex quad is one bilinear piece, anything else
 //!   is triangulated (ear clipping, holes bridged) and each triangle split into three quads;
-//! - `SubdivisionMesh "catmull-clark"` ([`subdiv`]): refined a few levels, vertices moved to
-//!   their limit positions, then each quad is a bilinear piece.
+//! - `SubdivisionMesh "catmull-clark"` ([`subdiv`], with the sharpness rules of [`crease`]):
+//!   refined a few levels, vertices moved to their limit positions, then each quad is a
+//!   bilinear piece;
+//! - `Curves` ([`curves`]): one ribbon piece per curve segment;
+//! - `NuPatch` ([`nupatch`]): one exact rational B-spline piece per knot span pair.
 
+pub mod crease;
+pub mod curves;
+pub mod nupatch;
 pub mod piece;
 pub mod polygon;
 pub mod primvar;
@@ -17,8 +23,9 @@ pub mod quadric;
 pub mod subdiv;
 
 use glam::Vec3;
-use umbra_rib::{Basis, ParamList, SubdivTag};
+use umbra_rib::{Basis, NuAxis, ParamList, SubdivTag};
 
+pub use curves::{CurvesSpec, Facing};
 pub use piece::{Corner, Interp, Piece, Surface, Vars, MAX_PIECES};
 use primvar::{Ix, StdVars};
 pub use quadric::Quadric;
@@ -68,8 +75,24 @@ pub enum Shape {
         nverts: Vec<u32>,
         /// Point indices.
         verts: Vec<u32>,
-        /// Tags (`hole`, `interpolateboundary` honoured; creases and corners ignored).
+        /// Tags (`hole`, `crease`, `corner`, `interpolateboundary`).
         tags: Vec<SubdivTag>,
+        /// Primitive variables.
+        params: ParamList,
+    },
+    /// `Curves`, with what the builder knew (basis, camera, orientation).
+    Curves {
+        /// The curves.
+        spec: Box<CurvesSpec>,
+        /// Primitive variables.
+        params: ParamList,
+    },
+    /// `NuPatch`.
+    NuPatch {
+        /// Along u.
+        u: NuAxis,
+        /// Along v.
+        v: NuAxis,
         /// Primitive variables.
         params: ParamList,
     },
@@ -118,6 +141,8 @@ impl Shape {
                 tags,
                 params,
             } => subdiv::pieces(nverts, verts, tags, params),
+            Shape::Curves { spec, params } => curves::pieces(spec, params),
+            Shape::NuPatch { u, v, params } => nupatch::pieces(u, v, params),
         }
     }
 }

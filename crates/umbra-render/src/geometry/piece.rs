@@ -1,12 +1,15 @@
 //! Pieces: what every primitive is reduced to before dicing. A [`Piece`] is a parametric
 //! surface over (u, v) ∈ \[0,1\]² — a quadric (RI spec 3.2 §5.4), a bilinear quad or a bicubic
-//! patch with its basis matrices (§5.2) — with its primitive variables as interpolants
+//! patch with its basis matrices (§5.2), a curve segment's ribbon ([`super::curves`]) or a
+//! knot span of a NURBS patch ([`super::nupatch`]) — with its primitive variables as interpolants
 //! ([`Interp`]: constant, bilinear over the four corners as `varying` is, or bicubic through
 //! the basis as `vertex` is on a bicubic patch; §5.1).
 
 use glam::{Vec2, Vec3};
 use umbra_rib::BasisMatrix;
 
+use super::curves::Ribbon;
+use super::nupatch::NurbsSpan;
 use super::quadric::Quadric;
 
 /// Most pieces one primitive may produce (a clear error beyond).
@@ -39,6 +42,10 @@ pub enum Surface {
         /// v basis.
         mv: BasisMatrix,
     },
+    /// One segment of a curve as a ribbon (u across, v along).
+    Ribbon(Box<Ribbon>),
+    /// One knot span pair of a NURBS patch.
+    Nurbs(NurbsSpan),
 }
 
 impl Surface {
@@ -49,6 +56,8 @@ impl Surface {
             Surface::Quadric(q) => q.eval(u, v),
             Surface::Bilinear(c) => bilerp(c, u, v),
             Surface::Bicubic { cp, mu, mv } => bicubic(cp, mu, mv, u, v),
+            Surface::Ribbon(r) => r.eval(u, v),
+            Surface::Nurbs(n) => n.eval(u, v),
         }
     }
 }

@@ -16,7 +16,8 @@
 //! - `builder.rs`: its own operations (stacks, warnings, adding primitives);
 //! - `requests.rs`: the RIB requests (`RibTarget`);
 //! - `view.rs`: whether a `Procedural`'s bound is in view;
-//! - `points.rs`: `Points` as disks.
+//! - `points.rs`: `Points` as disks;
+//! - `curves.rs`: `Curves` (camera facing), `NuPatch` and `TrimCurve`.
 
 use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
@@ -28,6 +29,7 @@ use crate::geometry::Shape;
 use crate::scene::{Attributes, Light, Options, Primitive, Scene};
 
 mod builder;
+mod curves;
 mod options;
 mod points;
 mod requests;

@@ -10,7 +10,6 @@ use umbra_rib::{Location, ParamList};
 
 use super::SceneBuilder;
 use crate::geometry::Quadric;
-use crate::scene::Projection;
 
 impl SceneBuilder {
     /// Adds the disks of a `Points` request.
@@ -23,10 +22,7 @@ impl SceneBuilder {
         let constant = params.get_float("constantwidth").unwrap_or(1.0);
         let normals = params.get_floats("N").filter(|v| v.len() == 3 * n);
         let ctm = self.ctm;
-        let to_object = self.object_to_camera().inverse();
-        let eye = to_object.transform_point3(Vec3::ZERO);
-        let toward_eye_ortho = to_object.transform_vector3(-Vec3::Z).normalize_or(Vec3::Z);
-        let ortho = matches!(self.opts.projection, Projection::Orthographic);
+        let camera = self.camera_facing();
         for i in 0..n {
             let c = Vec3::new(p[3 * i], p[3 * i + 1], p[3 * i + 2]);
             let w = widths.map_or(constant, |w| w[i]);
@@ -35,8 +31,7 @@ impl SceneBuilder {
             }
             let facing = match normals {
                 Some(nv) => Vec3::new(nv[3 * i], nv[3 * i + 1], nv[3 * i + 2]).normalize_or(Vec3::Z),
-                None if ortho => toward_eye_ortho,
-                None => (eye - c).normalize_or(Vec3::Z),
+                None => camera.toward(c).normalize_or(Vec3::Z),
             };
             let local = Mat4::from_translation(c) * Mat4::from_quat(Quat::from_rotation_arc(Vec3::Z, facing));
             self.ctm = ctm * local;

@@ -7,6 +7,7 @@ use std::sync::Arc;
 use glam::{Mat4, Vec3};
 use umbra_rib::{
     Basis, Declaration, Handle, Location, NuAxis, ParamList, ParamValue, PatchAxis, RibTarget, SubdivTag,
+    TrimCurves,
 };
 
 use super::builder::{rib_matrix, to_u32};
@@ -633,12 +634,18 @@ impl RibTarget for SceneBuilder {
             return self.warn(loc, "SubdivisionMesh: negative count or index");
         };
         for t in &tags {
-            if t.name != "hole" && t.name != "interpolateboundary" {
+            if !matches!(
+                t.name.as_str(),
+                "hole" | "interpolateboundary" | "crease" | "corner"
+            ) {
                 self.warn(
                     loc,
                     format!("SubdivisionMesh tag \"{}\" is not supported; ignored", t.name),
                 );
             }
+        }
+        for msg in crate::geometry::subdiv::tag_problems(&nverts, &verts, &tags) {
+            self.warn(loc, msg);
         }
         self.add_shape(
             Shape::Subdiv {
@@ -651,22 +658,19 @@ impl RibTarget for SceneBuilder {
         );
     }
 
-    fn nu_patch(&mut self, _u: NuAxis, _v: NuAxis, _params: ParamList, loc: &Location) {
-        self.warn(loc, "NuPatch is not diced yet; ignored");
+    fn nu_patch(&mut self, u: NuAxis, v: NuAxis, params: ParamList, loc: &Location) {
+        self.add_nu_patch(u, v, params, loc);
+    }
+
+    fn trim_curve(&mut self, trim: TrimCurves, loc: &Location) {
+        self.trim_curve(&trim, loc);
     }
 
     fn points(&mut self, params: ParamList, loc: &Location) {
         self.add_points(params, loc);
     }
 
-    fn curves(
-        &mut self,
-        _ty: String,
-        _nverts: Vec<i32>,
-        _periodic: bool,
-        _params: ParamList,
-        loc: &Location,
-    ) {
-        self.warn(loc, "Curves are not diced yet; ignored");
+    fn curves(&mut self, ty: String, nverts: Vec<i32>, periodic: bool, params: ParamList, loc: &Location) {
+        self.add_curves(&ty, &nverts, periodic, params, loc);
     }
 }
