@@ -258,14 +258,12 @@ pub(crate) fn subdivision_mesh(
                     return bad(format!("needs 1 sharpness (or one per {each}: {per}), got {nf}"));
                 }
                 in_range("vertex", npts)?;
-                if let Some(s) = t.floats.iter().find(|s| !(**s >= 0.0)) {
+                if let Some(s) = t.floats.iter().find(|s| s.is_nan() || **s < 0.0) {
                     return bad(format!("has sharpness {s} (must be 0 or more)"));
                 }
             }
-            "interpolateboundary" => {
-                if ni > 1 || t.ints.iter().any(|&i| !(0..=2).contains(&i)) {
-                    return bad(format!("takes at most one integer, 0, 1 or 2, got {:?}", t.ints));
-                }
+            "interpolateboundary" if ni > 1 || t.ints.iter().any(|&i| !(0..=2).contains(&i)) => {
+                return bad(format!("takes at most one integer, 0, 1 or 2, got {:?}", t.ints));
             }
             _ => {}
         }

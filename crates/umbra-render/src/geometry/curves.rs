@@ -152,8 +152,8 @@ fn segments(cubic: bool, periodic: bool, k: usize, step: usize) -> Option<usize>
     match (cubic, periodic) {
         (false, true) if k >= 2 => Some(k),
         (false, false) if k >= 2 => Some(k - 1),
-        (true, true) if k >= 4 && k % step == 0 => Some(k / step),
-        (true, false) if k >= 4 && (k - 4) % step == 0 => Some((k - 4) / step + 1),
+        (true, true) if k >= 4 && k.is_multiple_of(step) => Some(k / step),
+        (true, false) if k >= 4 && (k - 4).is_multiple_of(step) => Some((k - 4) / step + 1),
         _ => None,
     }
 }

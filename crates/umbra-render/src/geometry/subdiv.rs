@@ -518,7 +518,7 @@ mod tests {
     /// The cube with every edge creased at `s`.
     fn cube(s: f32) -> Vec<Piece> {
         let idx: Vec<String> = CUBE_F.iter().flatten().map(|i| i.to_string()).collect();
-        let names = vec!["\"crease\""; 12].join(" ");
+        let names = ["\"crease\""; 12].join(" ");
         let nargs = "2 1 ".repeat(12);
         let ints: Vec<String> = CUBE_EDGES.iter().map(|(a, b)| format!("{a} {b}")).collect();
         let text = format!(
