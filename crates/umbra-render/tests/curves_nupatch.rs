@@ -46,6 +46,17 @@ fn linear_curves_of_constant_and_varying_width() {
     assert!(warnings.is_empty(), "{warnings:?}");
     near(baked, 0.4, 1e-3, "baked");
     near(cover, 0.4, 0.03, "silhouette");
+    // A closed square loop of side 1 (linear, periodic: four segments), 0.1 wide: 0.4 baked.
+    let (baked, _, _) = bake_and_render(
+        "Curves \"linear\" [4] \"periodic\" \"P\" [-0.5 -0.5 0  0.5 -0.5 0  0.5 0.5 0  -0.5 0.5 0] \"constantwidth\" 0.1",
+    );
+    near(baked, 0.4, 1e-3, "square loop");
+    // A vertex width through the Bézier basis on a straight segment 1 long: widths 0, 0.3,
+    // 0.3, 0 give w(v) = 0.9·v·(1 − v), area ∫w = 0.15.
+    let (baked, _, _) = bake_and_render(
+        "Curves \"cubic\" [4] \"nonperiodic\" \"P\" [-0.5 0 0  -0.1666667 0 0  0.1666667 0 0  0.5 0 0] \"vertex float width\" [0 0.3 0.3 0]",
+    );
+    near(baked, 0.15, 2e-3, "vertex width");
 }
 
 /// The length of the uniform cubic B-spline through the periodic control polygon `p`
@@ -108,6 +119,12 @@ fn a_ribbon_oriented_by_n_edge_on_covers_nothing_but_bakes_its_area() {
         "Curves \"linear\" [2] \"nonperiodic\" \"P\" [-0.5 0 0  0.5 0 0] \"constantwidth\" 0.2",
     );
     near(cover, 0.2, 0.03, "facing");
+    // An instance faces the camera from where it is put (rotated 90° about x, defined edge-on).
+    let (_, cover, _) = bake_and_render(
+        "ObjectBegin 1 Curves \"linear\" [2] \"nonperiodic\" \"P\" [-0.5 0 0  0.5 0 0] \"constantwidth\" 0.2 ObjectEnd\n\
+         Rotate 90 1 0 0 ObjectInstance 1",
+    );
+    near(cover, 0.2, 0.03, "instance");
 }
 
 #[test]

@@ -289,7 +289,7 @@ pub fn pieces(spec: &CurvesSpec, params: &ParamList) -> Result<Vec<Piece>, Strin
 #[cfg(test)]
 mod tests {
     use super::*;
-    use umbra_rib::basis::{BEZIER, B_SPLINE, CATMULL_ROM};
+    use umbra_rib::basis::{BEZIER, B_SPLINE, CATMULL_ROM, HERMITE, POWER};
 
     fn straight(orient: Orient) -> Ribbon {
         Ribbon {
@@ -339,7 +339,7 @@ mod tests {
             Vec3::new(3.0, -1.0, 1.0),
             Vec3::new(4.0, 0.0, 2.0),
         ];
-        for m in [BEZIER, B_SPLINE, CATMULL_ROM] {
+        for m in [BEZIER, B_SPLINE, CATMULL_ROM, HERMITE, POWER] {
             let c = power(&m, &g);
             for t in [0.0, 0.3, 1.0] {
                 let w = super::super::piece::cubic_weights(&m, t);

@@ -121,8 +121,12 @@ impl RibTarget for SceneBuilder {
             return;
         };
         let base = self.ctm;
-        for (shape, local, _) in def.prims {
+        for (mut shape, local, _) in def.prims {
             self.ctm = base * local;
+            // Camera-facing ribbons face the camera from where the instance puts them.
+            if let Shape::Curves { spec, .. } = &mut shape {
+                spec.facing = self.camera_facing();
+            }
             self.add_shape(shape, loc);
         }
         self.ctm = base;
