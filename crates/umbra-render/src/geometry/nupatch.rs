@@ -267,6 +267,7 @@ pub fn pieces(u: &NuAxis, v: &NuAxis, params: &ParamList) -> Result<Vec<Piece>, 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
 
     /// The pieces of a `NuPatch` request given as RIB text.
     fn nupatch(text: &str) -> Vec<Piece> {
@@ -369,6 +370,60 @@ mod tests {
         ));
         for t in [0.0, 0.1, 0.5, 0.77, 1.0] {
             assert!((pieces[0].surf.eval(t, t).x - 6.0 * t).abs() < 1e-5);
+        }
+    }
+
+    fn knots(n: usize, order: usize) -> impl Strategy<Value = Vec<f32>> {
+        proptest::collection::vec(0u8..3, n + order).prop_map(move |steps| {
+            let mut t = 0.0;
+            let mut k: Vec<f32> = steps
+                .iter()
+                .map(|&s| {
+                    t += f32::from(s);
+                    t
+                })
+                .collect();
+            if k[order - 1] >= k[n] {
+                k[n..].iter_mut().for_each(|x| *x += 1.0);
+            }
+            k
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+        /// Any order, any knots, any positive weights: every point is finite and inside the
+        /// control points' bounding box (the convex hull property of positive weights).
+        #[test]
+        fn points_stay_in_the_control_hull(
+            (uo, nu, uk) in (1usize..7).prop_flat_map(|o| (o..o + 4).prop_flat_map(move |n| (Just(o), Just(n), knots(n, o)))),
+            (vo, nv, vk) in (1usize..5).prop_flat_map(|o| (o..o + 3).prop_flat_map(move |n| (Just(o), Just(n), knots(n, o)))),
+            seed in 0u32..1000,
+        ) {
+            let cp: Vec<Vec4> = (0..nu * nv)
+                .map(|i| {
+                    let h = |k: u32| crate::hash::hash_unit(seed, i as u32, k);
+                    let w = 0.1 + 2.0 * h(3);
+                    Vec4::new(h(0) * w, h(1) * w, h(2) * w, w)
+                })
+                .collect();
+            let patch = Arc::new(Nurbs {
+                u: Axis { n: nu, order: uo, knot: uk.clone() },
+                v: Axis { n: nv, order: vo, knot: vk.clone() },
+                cp,
+            });
+            let (us, vs) = (patch.u.spans(f32::MIN, f32::MAX), patch.v.spans(f32::MIN, f32::MAX));
+            prop_assert!(!us.is_empty() && !vs.is_empty());
+            for &(i, ur) in &us {
+                for &(j, vr) in &vs {
+                    let span = NurbsSpan { patch: patch.clone(), spans: (i, j), u: ur, v: vr };
+                    for (a, b) in [(0.0, 0.0), (0.5, 0.3), (1.0, 1.0), (0.9, 0.1)] {
+                        let p = span.eval(a, b);
+                        prop_assert!(p.is_finite() && p.min_element() >= -1e-4 && p.max_element() <= 1.0 + 1e-4, "{}", p);
+                    }
+                }
+            }
         }
     }
 }
