@@ -1,42 +1,41 @@
 //! Writing an image at the sample depth and with the compression asked for (RenderMan's
-//! `Quantize` and a display's `"quantize"` and `"compression"` parameters):
+//! `Quantize` and a display's `"quantize"` and `"compression"` parameters), whole
+//! ([`write_image_with`]) or as it is made, strip by strip ([`write_image_strips`]), so that
+//! an image larger than memory can be written:
 //!
-//! - **TIFF** (through the `tiff` crate): 8- or 16-bit unsigned or 32-bit float samples, 1, 3
-//!   or 4 channels (2 are written as grey, grey, grey, alpha), compression `none` (the
-//!   default), `lzw`, `deflate` (`zip`) or `packbits`.
-//! - **PNG** (through `image`): 8 or 16 bits; PNG has no float samples, which is an error.
-//! - **OpenEXR** (through `exr`): 32-bit float, one channel per image channel, named as given
-//!   (by default `Y`; `R G B`; `R G B A`), so a single-channel AOV is one channel; compression
-//!   `zip` (the default), `none`, `rle`, `zips`, `piz`, `pxr24`, `b44` or `b44a`.
+//! - **TIFF** (through the `tiff` crate, [`to_tiff`]): 8- or 16-bit unsigned or 32-bit float
+//!   samples, 1, 3 or 4 channels (2 are written as grey, grey, grey, alpha), compression
+//!   `none` (the default), `lzw`, `deflate` (`zip`) or `packbits`; classic TIFF, so at most
+//!   4 GiB.
+//! - **PNG** (through `png`, [`to_png`]): 8 or 16 bits; PNG has no float samples, which is an
+//!   error.
+//! - **OpenEXR** (through `exr`, [`to_exr`]): 32-bit float scan lines, one channel per image
+//!   channel, named as given (by default `Y`; `R G B`; `R G B A`), so a single-channel AOV is
+//!   one channel; compression `zip` (the default), `none`, `rle`, `zips`, `piz`, `pxr24`,
+//!   `b44` or `b44a`.
 //!
-//! Unsigned samples are `round(clamp(v, 0, 1)·max)`; the caller quantises (and dithers) first.
+//! Each format's encoder takes the rows in its own blocks (a TIFF strip of about 1 MB, an
+//! OpenEXR block of 1 to 32 lines, PNG rows as they come) and writes each block as soon as its
+//! rows have arrived; what the caller's strips give beyond a block waits in a buffer of at most
+//! a strip and a block ([`rows::RowFeed`]). [`check_write`] says before any work whether a
+//! format can hold an image. Unsigned samples are `round(clamp(v, 0, 1)·max)`; the caller
+//! quantises (and dithers) first. Files are written to a temporary name beside the target and
+//! renamed when complete; on an error the temporary file is removed.
 
-use std::io::Cursor;
-use std::path::Path;
+use std::fs::{self, File, OpenOptions};
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::{Image, ImageError, ImageFileFormat};
 
-/// Sample depth of a written file.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Depth {
-    /// 8-bit unsigned.
-    U8,
-    /// 16-bit unsigned.
-    U16,
-    /// 32-bit float.
-    F32,
-}
+mod options;
+mod rows;
+mod to_exr;
+mod to_png;
+mod to_tiff;
 
-/// How to write an image file.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct WriteOptions {
-    /// Sample depth (`None`: 8 bit for TIFF and PNG, float for OpenEXR).
-    pub depth: Option<Depth>,
-    /// Compression by name (`None`: the format's default).
-    pub compression: Option<String>,
-    /// OpenEXR channel names, one per channel (empty: the defaults of the module notes).
-    pub channel_names: Vec<String>,
-}
+pub use options::{check_write, stored_channels, Depth, Shape, WriteOptions};
 
 /// Writes `im` to `path` as `format` with `opts` (atomically: a temporary name, then renamed).
 pub fn write_image_with(
@@ -46,202 +45,113 @@ pub fn write_image_with(
     opts: &WriteOptions,
 ) -> Result<(), ImageError> {
     let path = path.as_ref();
+    if im.data.len() != im.width * im.height * im.channels {
+        return Err(ImageError::Write {
+            path: path.display().to_string(),
+            message: "bad image size".into(),
+        });
+    }
+    let shape = Shape {
+        width: im.width,
+        height: im.height,
+        channels: im.channels,
+    };
+    write_image_strips(path, format, shape, opts, std::iter::once(&im.data[..]))
+}
+
+/// Writes an image of `shape` to `path` as `format` with `opts` from `strips`: whole rows of
+/// `width × channels` floats, top to bottom, any number of rows each (the module notes), as
+/// they are made. Atomic: a temporary name, renamed once every row is written; an error (a
+/// format that cannot hold the image, strips that end early or are not whole rows, a failed
+/// write) leaves `path` as it was.
+pub fn write_image_strips<I, S>(
+    path: impl AsRef<Path>,
+    format: ImageFileFormat,
+    shape: Shape,
+    opts: &WriteOptions,
+    strips: I,
+) -> Result<(), ImageError>
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<[f32]>,
+{
+    let path = path.as_ref();
     let werr = |m: String| ImageError::Write {
         path: path.display().to_string(),
         message: m,
     };
-    if im.data.len() != im.width * im.height * im.channels
-        || im.channels == 0
-        || im.width == 0
-        || im.height == 0
+    check_write(format, shape, opts).map_err(werr)?;
+    let mut tmp = TempFile::beside(path).map_err(|e| werr(format!("cannot create a temporary file: {e}")))?;
+    let strips = strips.into_iter();
     {
-        return Err(werr("bad image size".into()));
-    }
-    let bytes = match format {
-        ImageFileFormat::Tiff => tiff_bytes(im, opts).map_err(werr)?,
-        ImageFileFormat::Png => png_bytes(im, opts).map_err(werr)?,
-        ImageFileFormat::OpenExr => exr_bytes(im, opts).map_err(werr)?,
-    };
-    umbra_pointcloud::atomic_write(path, |w| w.write_all(&bytes)).map_err(|e| werr(e.to_string()))
-}
-
-/// `im` with 1, 3 or 4 channels: 2 become grey, grey, grey, alpha; more than 4 the first 4.
-fn one_three_or_four(im: &Image) -> std::borrow::Cow<'_, Image> {
-    match im.channels {
-        1 | 3 | 4 => std::borrow::Cow::Borrowed(im),
-        n => {
-            let mut o = Image::new(im.width, im.height, 4);
-            for (d, s) in o.data.chunks_exact_mut(4).zip(im.data.chunks_exact(n)) {
-                if n == 2 {
-                    d.copy_from_slice(&[s[0], s[0], s[0], s[1]]);
-                } else {
-                    d.copy_from_slice(&s[..4]);
-                }
+        let mut w = BufWriter::with_capacity(1 << 20, &mut tmp.file);
+        let depth = opts.depth_for(format);
+        match format {
+            ImageFileFormat::Tiff => {
+                to_tiff::write(&mut w, shape, depth, opts.compression.as_deref(), strips)
             }
-            std::borrow::Cow::Owned(o)
+            ImageFileFormat::Png => to_png::write(&mut w, shape, depth, strips),
+            ImageFileFormat::OpenExr => to_exr::write(&mut w, shape, opts, strips),
         }
+        .map_err(werr)?;
+        w.flush().map_err(|e| werr(e.to_string()))?;
     }
+    tmp.rename_to(path)
+        .map_err(|e| werr(format!("cannot move the temporary file into place: {e}")))?;
+    Ok(())
 }
 
-fn u8s(data: &[f32]) -> Vec<u8> {
-    data.iter()
-        .map(|v| (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8)
-        .collect()
+/// A file being written under a temporary name beside its target (`.NAME.tmp.PID.N`), removed
+/// when dropped unless renamed into place.
+struct TempFile {
+    file: File,
+    path: Option<PathBuf>,
 }
 
-fn u16s(data: &[f32]) -> Vec<u16> {
-    data.iter()
-        .map(|v| (v.clamp(0.0, 1.0) * 65535.0 + 0.5) as u16)
-        .collect()
-}
-
-fn tiff_bytes(im: &Image, opts: &WriteOptions) -> Result<Vec<u8>, String> {
-    use tiff::encoder::{colortype, Compression, DeflateLevel, TiffEncoder};
-    let compression = match opts.compression.as_deref().unwrap_or("none") {
-        "none" => Compression::Uncompressed,
-        "lzw" => Compression::Lzw,
-        "deflate" | "zip" => Compression::Deflate(DeflateLevel::Balanced),
-        "packbits" => Compression::Packbits,
-        other => {
-            return Err(format!(
-                "unknown TIFF compression \"{other}\" (none, lzw, deflate, packbits)"
-            ))
-        }
-    };
-    let im = one_three_or_four(im);
-    let (w, h) = (im.width as u32, im.height as u32);
-    let mut out = Cursor::new(Vec::new());
-    let mut enc = TiffEncoder::new(&mut out)
-        .map_err(|e| e.to_string())?
-        .with_compression(compression);
-    let depth = opts.depth.unwrap_or(Depth::U8);
-    let r = match (im.channels, depth) {
-        (1, Depth::U8) => enc.write_image::<colortype::Gray8>(w, h, &u8s(&im.data)),
-        (1, Depth::U16) => enc.write_image::<colortype::Gray16>(w, h, &u16s(&im.data)),
-        (1, Depth::F32) => enc.write_image::<colortype::Gray32Float>(w, h, &im.data),
-        (3, Depth::U8) => enc.write_image::<colortype::RGB8>(w, h, &u8s(&im.data)),
-        (3, Depth::U16) => enc.write_image::<colortype::RGB16>(w, h, &u16s(&im.data)),
-        (3, Depth::F32) => enc.write_image::<colortype::RGB32Float>(w, h, &im.data),
-        (_, Depth::U8) => enc.write_image::<colortype::RGBA8>(w, h, &u8s(&im.data)),
-        (_, Depth::U16) => enc.write_image::<colortype::RGBA16>(w, h, &u16s(&im.data)),
-        (_, Depth::F32) => enc.write_image::<colortype::RGBA32Float>(w, h, &im.data),
-    };
-    r.map_err(|e| e.to_string())?;
-    Ok(out.into_inner())
-}
-
-fn png_bytes(im: &Image, opts: &WriteOptions) -> Result<Vec<u8>, String> {
-    if let Some(c) = opts
-        .compression
-        .as_deref()
-        .filter(|c| !matches!(*c, "deflate" | "zip" | "none"))
-    {
-        return Err(format!(
-            "PNG is always deflate-compressed; compression \"{c}\" is not possible"
+impl TempFile {
+    /// Creates the temporary file for `target`.
+    fn beside(target: &Path) -> std::io::Result<TempFile> {
+        static COUNTER: AtomicU64 = AtomicU64::new(0);
+        let name = target
+            .file_name()
+            .ok_or_else(|| std::io::Error::other("not a file name"))?;
+        let dir = match target.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let path = dir.join(format!(
+            ".{}.tmp.{}.{n}",
+            name.to_string_lossy(),
+            std::process::id()
         ));
-    }
-    let im = one_three_or_four(im);
-    let (w, h) = (im.width as u32, im.height as u32);
-    let bad = || "bad image size".to_string();
-    let dynamic = match (im.channels, opts.depth.unwrap_or(Depth::U8)) {
-        (_, Depth::F32) => {
-            return Err("PNG has no float samples (use 8 or 16 bits, or TIFF or OpenEXR)".into())
-        }
-        (1, Depth::U8) => {
-            image::DynamicImage::ImageLuma8(image::GrayImage::from_raw(w, h, u8s(&im.data)).ok_or_else(bad)?)
-        }
-        (3, Depth::U8) => {
-            image::DynamicImage::ImageRgb8(image::RgbImage::from_raw(w, h, u8s(&im.data)).ok_or_else(bad)?)
-        }
-        (_, Depth::U8) => {
-            image::DynamicImage::ImageRgba8(image::RgbaImage::from_raw(w, h, u8s(&im.data)).ok_or_else(bad)?)
-        }
-        (1, Depth::U16) => image::DynamicImage::ImageLuma16(
-            image::ImageBuffer::from_raw(w, h, u16s(&im.data)).ok_or_else(bad)?,
-        ),
-        (3, Depth::U16) => image::DynamicImage::ImageRgb16(
-            image::ImageBuffer::from_raw(w, h, u16s(&im.data)).ok_or_else(bad)?,
-        ),
-        (_, Depth::U16) => image::DynamicImage::ImageRgba16(
-            image::ImageBuffer::from_raw(w, h, u16s(&im.data)).ok_or_else(bad)?,
-        ),
-    };
-    let mut out = Cursor::new(Vec::new());
-    dynamic
-        .write_to(&mut out, image::ImageFormat::Png)
-        .map_err(|e| e.to_string())?;
-    Ok(out.into_inner())
-}
-
-/// The default OpenEXR channel names for `n` channels.
-fn default_names(n: usize) -> Vec<String> {
-    let base: &[&str] = match n {
-        1 => &["Y"],
-        2 => &["Y", "A"],
-        _ => &["R", "G", "B", "A"],
-    };
-    (0..n)
-        .map(|k| base.get(k).map_or_else(|| format!("C{k}"), |s| s.to_string()))
-        .collect()
-}
-
-fn exr_bytes(im: &Image, opts: &WriteOptions) -> Result<Vec<u8>, String> {
-    use exr::compression::Compression as C;
-    use exr::prelude::{
-        AnyChannel, AnyChannels, Encoding, FlatSamples, Layer, LayerAttributes, SmallVec, WritableImage,
-    };
-    if opts.depth.is_some_and(|d| d != Depth::F32) {
-        return Err("OpenEXR is written as 32-bit float".into());
-    }
-    let compression = match opts.compression.as_deref().unwrap_or("zip") {
-        "none" => C::Uncompressed,
-        "rle" => C::RLE,
-        "zips" => C::ZIP1,
-        "zip" => C::ZIP16,
-        "piz" => C::PIZ,
-        "pxr24" => C::PXR24,
-        "b44" => C::B44,
-        "b44a" => C::B44A,
-        other => {
-            return Err(format!(
-                "unknown OpenEXR compression \"{other}\" (none, rle, zips, zip, piz, pxr24, b44, b44a)"
-            ))
-        }
-    };
-    let n = im.channels;
-    let names = if opts.channel_names.len() == n {
-        opts.channel_names.clone()
-    } else {
-        default_names(n)
-    };
-    let mut seen = std::collections::HashSet::new();
-    if let Some(dup) = names.iter().find(|s| !seen.insert(s.as_str())) {
-        return Err(format!("OpenEXR channel \"{dup}\" is named twice"));
-    }
-    let channels: SmallVec<[AnyChannel<FlatSamples>; 4]> = names
-        .iter()
-        .enumerate()
-        .map(|(c, name)| {
-            let v: Vec<f32> = im.data.iter().skip(c).step_by(n).copied().collect();
-            AnyChannel::new(name.as_str(), FlatSamples::F32(v))
+        let file = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create_new(true)
+            .open(&path)?;
+        Ok(TempFile {
+            file,
+            path: Some(path),
         })
-        .collect();
-    let encoding = Encoding {
-        compression,
-        ..Encoding::default()
-    };
-    let layer = Layer::new(
-        (im.width, im.height),
-        LayerAttributes::default(),
-        encoding,
-        AnyChannels::sort(channels),
-    );
-    let mut out = Cursor::new(Vec::new());
-    exr::prelude::Image::from_layer(layer)
-        .write()
-        .to_buffered(&mut out)
-        .map_err(|e| e.to_string())?;
-    Ok(out.into_inner())
+    }
+
+    /// Renames the file to `target`.
+    fn rename_to(mut self, target: &Path) -> std::io::Result<()> {
+        if let Some(p) = &self.path {
+            fs::rename(p, target)?;
+        }
+        self.path = None;
+        Ok(())
+    }
+}
+
+impl Drop for TempFile {
+    fn drop(&mut self) {
+        if let Some(p) = self.path.take() {
+            let _ = fs::remove_file(p);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -323,5 +233,107 @@ mod tests {
             e.to_string().contains("unknown OpenEXR compression \"lzw\""),
             "{e}"
         );
+    }
+
+    fn default_names_for_test(n: usize) -> Vec<String> {
+        options::exr_names(&WriteOptions::default(), n).unwrap()
+    }
+
+    /// Writes `im` as `format` with `o`, in strips of the row counts `cuts` gives in turn
+    /// (cycled), and returns the file's bytes.
+    fn strip_bytes(
+        d: &Path,
+        im: &Image,
+        format: ImageFileFormat,
+        o: &WriteOptions,
+        cuts: &[usize],
+    ) -> Vec<u8> {
+        let row = im.width * im.channels;
+        let mut strips = Vec::new();
+        let (mut y, mut k) = (0, 0);
+        while y < im.height {
+            let n = cuts[k % cuts.len()].min(im.height - y);
+            strips.push(&im.data[y * row..(y + n) * row]);
+            y += n;
+            k += 1;
+        }
+        let p = d.join("strips");
+        let shape = Shape {
+            width: im.width,
+            height: im.height,
+            channels: im.channels,
+        };
+        write_image_strips(&p, format, shape, o, strips).unwrap();
+        std::fs::read(&p).unwrap()
+    }
+
+    #[test]
+    fn a_failed_strip_write_leaves_no_file_and_no_temporary() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("short.exr");
+        let shape = Shape {
+            width: 4,
+            height: 3,
+            channels: 3,
+        };
+        let rows = vec![0.5f32; 4 * 3 * 2];
+        for f in [
+            ImageFileFormat::OpenExr,
+            ImageFileFormat::Tiff,
+            ImageFileFormat::Png,
+        ] {
+            let e = write_image_strips(&p, f, shape, &WriteOptions::default(), std::iter::once(&rows[..]))
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("short.exr") && e.contains("after 2 of its 3 rows"),
+                "{f:?}: {e}"
+            );
+            assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 0, "{f:?}");
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+        /// Strips of any heights make the same file as the whole image at once.
+        #[test]
+        fn strips_of_any_heights_make_the_same_file(
+            w in 1usize..40,
+            h in 1usize..70,
+            ch in 1usize..6,
+            cuts in proptest::collection::vec(1usize..40, 1..6),
+            case in 0usize..9,
+        ) {
+            let d = tempfile::tempdir().unwrap();
+            let mut im = Image::new(w, h, ch);
+            for (k, v) in im.data.iter_mut().enumerate() {
+                *v = ((k * 7919) % 1009) as f32 / 1000.0;
+            }
+            let (format, o) = match case {
+                0 => (ImageFileFormat::Tiff, opts(None, None)),
+                1 => (ImageFileFormat::Tiff, opts(Some(Depth::U16), Some("lzw"))),
+                2 => (ImageFileFormat::Tiff, opts(Some(Depth::F32), Some("packbits"))),
+                3 => (ImageFileFormat::Png, opts(None, None)),
+                4 => (ImageFileFormat::Png, opts(Some(Depth::U16), None)),
+                5 => (ImageFileFormat::OpenExr, opts(None, None)),
+                6 => (ImageFileFormat::OpenExr, opts(None, Some("piz"))),
+                7 => (ImageFileFormat::OpenExr, opts(None, Some("none"))),
+                _ => (ImageFileFormat::OpenExr, opts(None, Some("b44"))),
+            };
+            let whole = strip_bytes(d.path(), &im, format, &o, &[h]);
+            proptest::prop_assert_eq!(&whole, &strip_bytes(d.path(), &im, format, &o, &cuts));
+            if case == 5 || case == 6 || case == 7 {
+                // Lossless: every channel's floats back as they were, under its name.
+                let back = exr::prelude::read_first_flat_layer_from_file(d.path().join("strips")).unwrap();
+                let layer = &back.layer_data;
+                proptest::prop_assert_eq!((layer.size.0, layer.size.1), (w, h));
+                let names = default_names_for_test(ch);
+                for c in &layer.channel_data.list {
+                    let k = names.iter().position(|n| c.name.to_string() == *n).unwrap();
+                    let want: Vec<f32> = im.data.iter().skip(k).step_by(ch).copied().collect();
+                    proptest::prop_assert_eq!(c.sample_data.values_as_f32().collect::<Vec<f32>>(), want);
+                }
+            }
+        }
     }
 }

@@ -6,14 +6,17 @@
 //! quantisation writes them); [`write_image`] writes by extension: `.exr` as 32-bit float,
 //! `.tif`/`.tiff` and `.png` as 8-bit (values clamped to [0, 1] and rounded, like
 //! `Quantize "rgba" 255 0 255 0.5`); [`write_image_with`] at 8 or 16 bits or float, with a
-//! compression and named OpenEXR channels ([`encode`](WriteOptions)). Every output is written
-//! to a temporary name and renamed.
+//! compression and named OpenEXR channels ([`encode`](WriteOptions)), and
+//! [`write_image_strips`] the same strip by strip as an image is made, for images larger than
+//! memory. Every output is written to a temporary name and renamed.
 
 use std::path::Path;
 
 mod encode;
 
-pub use encode::{write_image_with, Depth, WriteOptions};
+pub use encode::{
+    check_write, stored_channels, write_image_strips, write_image_with, Depth, Shape, WriteOptions,
+};
 
 /// A float image: `data.len() == width * height * channels`, rows from the top.
 #[derive(Debug, Clone, PartialEq)]
