@@ -1,33 +1,40 @@
-//! Rendering a frame's image: the diced grids are projected and hidden ([`crate::hider`]),
-//! the grids that some sample sees are shaded once at the vertices that samples use ([`shade`]), each sample
-//! takes its value from the vertices of the triangle it hit (`ShadingInterpolation "smooth"`:
-//! barycentric, Gouraud; `"constant"`: the mean of the micropolygon's four vertices, flat), and
-//! the samples are filtered into pixels and written by the displays ([`crate::display`]).
+//! Rendering a frame's image in buckets (Cook, Carpenter and Catmull 1987, "The Reyes image
+//! rendering architecture"; PRMan's `Option "limits" "bucketsize"`): the diced grids are
+//! projected and binned into the buckets their raster bounds meet ([`crate::buckets`]); then,
+//! a batch of bucket rows at a time, every bucket of the batch is hidden with its grids
+//! ([`crate::hider`]), the vertices its hits use are shaded, once each ([`crate::shade_cache`]),
+//! its samples are composited ([`crate::composite`]) into the window of rows that the filter
+//! reads ([`crate::sample_window`]), and the pixel rows whose filter footprint is complete are
+//! filtered ([`crate::pixel_filter`]) and handed to the displays' writers, which write them as
+//! they come ([`crate::display_writer`]).
 //!
-//! Opacity (RI spec 3.2 §4.1.2, `Ci` and `Oi` premultiplied as the shaders compute them): the
-//! layers of a sample, front to back and ending with its nearest opaque hit, are composited
-//! "over" per colour channel, `C += T·Ciₖ`, `T ·= (1 − Oiₖ)` from `T = 1`, stopping once `T`
-//! is below 1/4096 in every channel; the sample's alpha is `1 − mean(T)`. AOVs are composited
-//! the same way: `Ci` and `Oi` as premultiplied values, the others weighted by `mean(T·Oiₖ)`
-//! (so one opaque surface gives its value). Only the layers' vertices are shaded (a surface
-//! hidden by an opaque one is not). Depth is the nearest layer's.
+//! So the memory of the image pass is the scene's (grids and their shaded vertices in flight)
+//! and a batch of bucket rows (hits, composited samples, a strip of pixels), not the frame's:
+//! [`BucketStats`] counts the samples held at once. Every sample, vertex and pixel is computed
+//! as it would be for the frame at once, in a fixed order, so the image does not depend on the
+//! bucket size or the thread count, bit for bit. Only the layers' vertices are shaded (a
+//! surface hidden by an opaque one is not).
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
 use glam::Vec3;
 use rayon::prelude::*;
-use umbra_image::Image;
 
+use crate::buckets::Buckets;
+use crate::composite::{fill_rows, BatchHits, SampleValues};
 use crate::diagnostics::Diagnostics;
 use crate::dice::{DiceContext, Grid};
 use crate::display::{self, Source};
+use crate::display_writer::{self, PixelStrip};
 use crate::geometry::{Interp, Piece};
-use crate::hider::{self, Filter, Hit, Hits, RasterGrid, SampleLayout};
+use crate::hider::{self, RasterGrid, SampleLayout};
+use crate::pixel_filter::{filter_rows, Filter, FilterKind};
+use crate::sample_window::SampleWindow;
 use crate::scene::{Options, Projection, Scene};
 use crate::shade::{self, Aov, AovKind, ShadeEnv};
+use crate::shade_cache::ShadeCache;
 use crate::shaders::SurfaceShader;
 use crate::RenderError;
 
@@ -55,17 +62,38 @@ pub struct ImageOutput {
     pub channels: usize,
 }
 
-/// Wall-clock seconds of each stage of the image pass.
+/// Wall-clock seconds of each stage of the image pass (summed over the batches of buckets).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StageSeconds {
-    /// Projecting and hiding the grids.
+    /// Projecting and binning the grids, hiding the buckets.
     pub hide: f64,
     /// Shading the vertices that samples use.
     pub shade: f64,
-    /// Interpolating the sample values and filtering them into pixels.
+    /// Compositing the samples and filtering them into pixels.
     pub filter: f64,
-    /// Writing the displays.
+    /// Handing the pixels to the displays' writers and waiting for them to finish (they
+    /// compress and write while the next batch renders).
     pub write: f64,
+}
+
+/// How the image pass was cut into buckets and what it held at once.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BucketStats {
+    /// Bucket width and height in pixels.
+    pub size: [usize; 2],
+    /// Buckets in the frame.
+    pub buckets: usize,
+    /// Batches of bucket rows.
+    pub batches: usize,
+    /// Bucket rows per batch.
+    pub rows_per_batch: usize,
+    /// Samples of the frame (`Format` × `PixelSamples` with the filter's margin).
+    pub frame_samples: u64,
+    /// Most samples held at once: the hits of a batch and the composited samples kept for the
+    /// filter.
+    pub peak_samples: usize,
+    /// Most grids with shaded vertices held at once.
+    pub peak_grids: usize,
 }
 
 /// How many grids some sample sees, of all.
@@ -88,6 +116,8 @@ pub struct ImageReport {
     pub vertices_shaded: usize,
     /// Seconds of each stage.
     pub seconds: StageSeconds,
+    /// The buckets.
+    pub buckets: BucketStats,
     /// What the baked shaders' lookups did (when there are any).
     pub baked: Option<crate::baked_inputs::BakedStats>,
 }
@@ -211,99 +241,207 @@ pub struct ImageInputs<'a> {
     pub progress: &'a (dyn Fn(&str, usize, usize) + Sync),
 }
 
-/// Checks, before any work, that the frame's image fits: its samples (`Format` ×
-/// `PixelSamples` with the filter's margin) at most `max_samples`, and each TIFF display under
-/// classic TIFF's 4 GiB.
-pub fn check_size(scene: &Scene, max_samples: usize) -> Result<(), RenderError> {
+/// Checks, before any work, that every display of the frame can be written: its file format
+/// holds an image of the frame's size with its channels and depth (classic TIFF's 4 GiB, PNG's
+/// side, OpenEXR's float) and its compression is known ([`display_writer::plan`]).
+pub fn check_outputs(scene: &Scene) -> Result<(), RenderError> {
     let mut diag = Diagnostics::default();
-    let filter = pixel_filter(&scene.options, &mut diag);
-    let l = sample_layout(scene, &filter);
-    let samples = (l.width() as u128) * (l.height() as u128) * (l.spp() as u128);
-    if samples > max_samples as u128 {
-        return Err(RenderError::Limit(format!(
-            "Format {}×{} with PixelSamples {}×{} is {samples} samples, more than the {max_samples} an image pass holds at once (images are not rendered in buckets)",
-            l.xres, l.yres, l.nx, l.ny
-        )));
-    }
-    for d in &scene.options.displays {
-        let chs = display::mode_channels(&d.mode, &|n| {
-            Aov::named(n, &scene.options.display_channels).map(|a| a.floats())
-        })
-        .map_or(4, |c| c.len().max(1));
-        let q = display::display_quantize(d, scene.options.quantize);
-        let (depth, _) = display::file_depth(display::file_format(d), &q);
-        let bytes = match depth {
-            umbra_image::Depth::U8 => 1u128,
-            umbra_image::Depth::U16 => 2,
-            umbra_image::Depth::F32 => 4,
-        };
-        let size = (l.xres as u128) * (l.yres as u128) * (chs as u128) * bytes;
-        if display::file_format(d) == umbra_image::ImageFileFormat::Tiff && size >= 1u128 << 32 {
-            return Err(RenderError::Image(format!(
-                "display \"{}\": {}×{} pixels of {chs} channels is {size} bytes, more than a TIFF file can hold (4 GiB); use OpenEXR",
-                d.name, l.xres, l.yres
-            )));
-        }
-    }
-    Ok(())
+    let aovs = requested_aovs(scene, &mut diag);
+    display_writer::plan(scene, &aovs, None, &mut diag).map(|_| ())
 }
 
-/// Renders the image of `scene` from its diced grids and writes its displays: hide, shade the
-/// vertices that samples use, interpolate and filter the samples, write.
+/// Renders the image of `scene` from its diced grids and writes its displays, in buckets (the
+/// module notes).
 pub fn render_image(inp: &ImageInputs, diag: &mut Diagnostics) -> Result<ImageReport, RenderError> {
-    let mut rep = ImageReport::default();
     let scene = inp.scene;
-    let t0 = Instant::now();
     let filter = pixel_filter(&scene.options, diag);
     let layout = sample_layout(scene, &filter);
-    let raster = project_grids(scene, inp.grids, &layout);
-    let hits = hider::hide(&layout, &raster, scene.camera.clipping, &|d, n| {
-        (inp.progress)("hiding", d, n)
-    });
-    rep.seconds.hide = t0.elapsed().as_secs_f64();
-
-    let t1 = Instant::now();
-    let needed = needed_vertices(inp.grids, &hits);
     let aovs = requested_aovs(scene, diag);
-    rep.grids = GridCount {
-        shaded: needed.iter().filter(|m| !m.is_empty()).count(),
-        total: inp.grids.len(),
-    };
-    rep.vertices_shaded = needed.iter().flatten().filter(|&&b| b).count();
-    let values = shade_grids(inp, &needed, &aovs);
-    rep.seconds.shade = t1.elapsed().as_secs_f64();
-
-    let t2 = Instant::now();
+    let plans = display_writer::plan(scene, &aovs, inp.output_dir, diag)?;
+    let t0 = Instant::now();
+    let raster = project_grids(scene, inp.grids, &layout);
+    let buckets = Buckets::new(&layout, scene.options.bucket_size);
+    let binned = buckets.bin_rows(&raster);
     let stride = shade::BASE + aovs.iter().map(|a| a.floats()).sum::<usize>();
     let premultiplied: Vec<bool> = aovs
         .iter()
         .flat_map(|a| std::iter::repeat_n(matches!(a.kind, AovKind::Ci | AovKind::Oi), a.floats()))
         .collect();
-    let samples = SampleValues {
-        grids: inp.grids,
+    let mut pass = BucketPass {
+        inp,
+        layout,
+        filter,
+        buckets,
         raster: &raster,
-        values: &values,
-        scene,
-        stride,
-        premultiplied: &premultiplied,
-    };
-    let nch = 4 + (stride - shade::BASE);
-    let svals = samples.all(&hits, nch);
-    let pixels = hider::reconstruct(&layout, &filter, &svals, nch);
-    let depth = pixel_depth(&layout, &hits);
-    rep.seconds.filter = t2.elapsed().as_secs_f64();
-
-    let t3 = Instant::now();
-    let frame = FramePixels {
-        layout: &layout,
+        binned: &binned,
         aovs: &aovs,
-        pixels: &pixels,
-        depth: &depth,
-        nch,
+        premultiplied: &premultiplied,
+        stride,
+        nch: 4 + (stride - shade::BASE),
+        rep: ImageReport::default(),
     };
-    rep.outputs = write_displays(scene, &frame, inp.output_dir, diag)?;
-    rep.seconds.write = t3.elapsed().as_secs_f64();
+    pass.rep.seconds.hide = t0.elapsed().as_secs_f64();
+    let size = (layout.xres, layout.yres);
+    let (mut rep, outputs) = display_writer::write_displays(&plans, size, pass.nch, |emit| {
+        pass.run(emit)?;
+        Ok(pass.rep)
+    })?;
+    rep.grids.total = inp.grids.len();
+    rep.outputs = outputs;
+    for p in plans.iter() {
+        if let Some(ty) = &p.viewer {
+            diag.once(
+                format!("viewer:{}", p.name),
+                format!(
+                    "note: display \"{}\" of type \"{ty}\": no display is attached (there is no interactive viewer); the image was written to {}",
+                    p.name,
+                    p.path.display()
+                ),
+            );
+        }
+    }
     Ok(rep)
+}
+
+/// The image pass of a frame in progress: what it reads, the buckets, and what it has done.
+struct BucketPass<'a> {
+    inp: &'a ImageInputs<'a>,
+    layout: SampleLayout,
+    filter: Filter,
+    buckets: Buckets,
+    raster: &'a [RasterGrid],
+    /// Per bucket row, the grids that meet it.
+    binned: &'a [Vec<u32>],
+    aovs: &'a [Aov],
+    premultiplied: &'a [bool],
+    /// Floats per shaded vertex.
+    stride: usize,
+    /// Floats per sample and pixel.
+    nch: usize,
+    rep: ImageReport,
+}
+
+impl BucketPass<'_> {
+    /// Renders the buckets a batch of rows at a time, handing each strip of pixels that is
+    /// complete to `emit` (which returns false when the pixels cannot be written: the pass
+    /// stops).
+    fn run(&mut self, emit: &mut dyn FnMut(PixelStrip) -> bool) -> Result<(), RenderError> {
+        let (l, b) = (self.layout, self.buckets);
+        let per_batch = b.rows_per_batch(rayon::current_num_threads());
+        self.rep.buckets = BucketStats {
+            size: b.size,
+            buckets: b.count(),
+            rows_per_batch: per_batch,
+            frame_samples: (l.width() * l.height()) as u64 * l.spp() as u64,
+            ..Default::default()
+        };
+        let mut window = SampleWindow::new(&l, self.nch, b.nx);
+        let mut cache = ShadeCache::new(self.inp.grids.len(), self.stride);
+        let (_, ry) = self.filter.reach();
+        let mut next_y = 0;
+        let mut done = 0;
+        for j0 in (0..b.ny).step_by(per_batch) {
+            let j1 = (j0 + per_batch).min(b.ny);
+            let t = Instant::now();
+            let batch = self.hide(j0..j1);
+            self.rep.seconds.hide += t.elapsed().as_secs_f64();
+
+            let t = Instant::now();
+            for h in batch.hits.iter().flatten() {
+                cache.want(self.inp.grids, h);
+            }
+            cache.shade(self.inp, self.aovs);
+            self.rep.seconds.shade += t.elapsed().as_secs_f64();
+
+            let t = Instant::now();
+            let (sy0, sy1) = (b.rows(j0).start, b.rows(j1 - 1).end);
+            let values = SampleValues {
+                grids: self.inp.grids,
+                raster: self.raster,
+                cache: &cache,
+                scene: self.inp.scene,
+                stride: self.stride,
+                premultiplied: self.premultiplied,
+            };
+            let rows = window.push(sy1 - sy0);
+            fill_rows(&values, &l, &b, &batch, rows, sy0, self.nch);
+            let held = batch.samples() + window.samples();
+            let stats = &mut self.rep.buckets;
+            stats.peak_samples = stats.peak_samples.max(held);
+            stats.peak_grids = stats.peak_grids.max(cache.in_flight());
+            stats.batches += 1;
+            drop(batch);
+            cache.retire(&b, self.raster, sy1);
+            // The pixel rows whose footprint (rows y + m ± ry) is all hidden.
+            let end = if sy1 == l.height() {
+                l.yres
+            } else {
+                sy1.saturating_sub(ry + l.margin).min(l.yres)
+            };
+            let strip = (end > next_y).then(|| self.strip(&window, next_y..end));
+            self.rep.seconds.filter += t.elapsed().as_secs_f64();
+
+            done += (j1 - j0) * b.nx;
+            (self.inp.progress)("buckets", done, b.count());
+            if let Some(strip) = strip {
+                let t = Instant::now();
+                if !emit(strip) {
+                    return Err(RenderError::Image("a display could not be written".into()));
+                }
+                self.rep.seconds.write += t.elapsed().as_secs_f64();
+                next_y = end;
+                window.drop_before((next_y + l.margin).saturating_sub(ry));
+            }
+        }
+        self.rep.grids.shaded = cache.grids_shaded;
+        self.rep.vertices_shaded = cache.vertices_shaded;
+        Ok(())
+    }
+
+    /// Hides the buckets of rows `rows`, in parallel.
+    fn hide(&self, rows: std::ops::Range<usize>) -> BatchHits {
+        let b = &self.buckets;
+        let clip = self.inp.scene.camera.clipping;
+        let cols: Vec<Vec<Vec<u32>>> = rows
+            .clone()
+            .map(|j| b.bin_columns(self.raster, &self.binned[j]))
+            .collect();
+        let jobs: Vec<(usize, usize)> = rows
+            .clone()
+            .flat_map(|j| (0..b.nx).map(move |i| (i, j)))
+            .collect();
+        let hits = jobs
+            .par_iter()
+            .map(|&(i, j)| {
+                let list = &cols[j - rows.start][i];
+                (!list.is_empty())
+                    .then(|| hider::hide_region(&self.layout, self.raster, list, &b.region(i, j), clip))
+            })
+            .collect();
+        BatchHits {
+            first_row: rows.start,
+            hits,
+        }
+    }
+
+    /// The filtered pixels of rows `ys`, with their depths, from `window`.
+    fn strip(&self, window: &SampleWindow, ys: std::ops::Range<usize>) -> PixelStrip {
+        let l = &self.layout;
+        let pixels = filter_rows(l, &self.filter, &self.buckets, window, ys.clone(), self.nch);
+        let mut depth = Vec::with_capacity(ys.len() * l.xres);
+        for y in ys.clone() {
+            match window.row(y + l.margin) {
+                Some(r) if r.depth.len() == l.xres => depth.extend_from_slice(&r.depth),
+                _ => depth.extend(std::iter::repeat_n(0.0, l.xres)),
+            }
+        }
+        PixelStrip {
+            y0: ys.start,
+            rows: ys.len(),
+            pixels,
+            depth,
+        }
+    }
 }
 
 /// The frame's `PixelFilter`, or `gaussian 2 2` (with a warning) for one that is not built in.
@@ -320,7 +458,7 @@ fn pixel_filter(opts: &Options, diag: &mut Diagnostics) -> Filter {
                 ),
             );
             Filter::new("gaussian", 2.0, 2.0).unwrap_or(Filter {
-                kind: hider::FilterKind::Gaussian,
+                kind: FilterKind::Gaussian,
                 xwidth: 2.0,
                 ywidth: 2.0,
             })
@@ -356,292 +494,4 @@ fn project_grids(scene: &Scene, grids: &[GridRef], layout: &SampleLayout) -> Vec
             g
         })
         .collect()
-}
-
-/// Which vertices of each grid some sample needs (empty for a grid no sample sees): the four
-/// corners of every micropolygon hit (a superset of the triangle's three for smooth
-/// interpolation). Only those are shaded; the image is the same as shading the whole grid, as
-/// each vertex's shading depends only on itself.
-fn needed_vertices(grids: &[GridRef], hits: &Hits) -> Vec<Vec<bool>> {
-    let mut needed: Vec<Vec<bool>> = vec![Vec::new(); grids.len()];
-    for h in hits.all() {
-        let gi = h.grid as usize;
-        let (Some(m), Some(r)) = (needed.get_mut(gi), grids.get(gi)) else {
-            continue;
-        };
-        let (nu, nv) = (r.grid.nu, r.grid.nv);
-        if m.is_empty() {
-            *m = vec![false; (nu + 1) * (nv + 1)];
-        }
-        let mp = (h.tri / 2) as usize;
-        let (i, j, w) = (mp % nu.max(1), mp / nu.max(1), nu + 1);
-        for k in [j * w + i, j * w + i + 1, (j + 1) * w + i, (j + 1) * w + i + 1] {
-            if let Some(v) = m.get_mut(k) {
-                *v = true;
-            }
-        }
-    }
-    needed
-}
-
-/// Shades the `needed` vertices of the grids some sample sees, in parallel: per grid, `BASE +
-/// Σ aov floats` per vertex (`None` for the grids not shaded).
-fn shade_grids(inp: &ImageInputs, needed: &[Vec<bool>], aovs: &[Aov]) -> Vec<Option<Vec<f32>>> {
-    let (scene, grids) = (inp.scene, inp.grids);
-    let to_shade: Vec<usize> = (0..grids.len()).filter(|&i| !needed[i].is_empty()).collect();
-    let done = AtomicUsize::new(0);
-    let frame = shade::Frame { env: inp.env, scene };
-    let shaded: Vec<(usize, Vec<f32>)> = to_shade
-        .par_iter()
-        .map(|&gi| {
-            let r = &grids[gi];
-            let prim = &scene.prims[r.prim];
-            let ctx = DiceContext {
-                camera: &scene.camera,
-                to_world: prim.to_world,
-                attrs: &prim.attrs,
-            };
-            let verts = ctx.vertices(r.piece, r.grid);
-            let job = shade::GridJob {
-                prim: r.prim,
-                shader: inp.shaders[r.prim].as_deref(),
-                verts: &verts,
-                needed: &needed[gi],
-                seed: gi,
-            };
-            let vals = shade::shade_vertices(frame, &job, aovs);
-            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-            (inp.progress)("shading", d, to_shade.len());
-            (gi, vals)
-        })
-        .collect();
-    let mut values: Vec<Option<Vec<f32>>> = vec![None; grids.len()];
-    for (gi, v) in shaded {
-        values[gi] = Some(v);
-    }
-    values
-}
-
-/// The filtered pixels of a frame and what their channels are.
-struct FramePixels<'a> {
-    layout: &'a SampleLayout,
-    /// The AOVs after colour and alpha, in order.
-    aovs: &'a [Aov],
-    /// `nch` floats per pixel: colour, alpha, AOVs.
-    pixels: &'a [f32],
-    /// Nearest depth per pixel.
-    depth: &'a [f32],
-    nch: usize,
-}
-
-/// Writes every display of the frame from its pixels (exposure, quantisation, file format).
-fn write_displays(
-    scene: &Scene,
-    frame: &FramePixels,
-    output_dir: Option<&Path>,
-    diag: &mut Diagnostics,
-) -> Result<Vec<ImageOutput>, RenderError> {
-    let opts = &scene.options;
-    let (aovs, pixels, depth, nch) = (frame.aovs, frame.pixels, frame.depth, frame.nch);
-    let mut aov_offsets = Vec::new();
-    let mut off = 4;
-    for a in aovs {
-        aov_offsets.push((a.name.clone(), off));
-        off += a.floats();
-    }
-    let mut outputs = Vec::new();
-    for d in &opts.displays {
-        let Ok(chs) = display::mode_channels(&d.mode, &|n| {
-            aovs.iter().find(|a| a.name == n).map(|a| a.floats())
-        }) else {
-            continue;
-        };
-        let (w, h) = (frame.layout.xres, frame.layout.yres);
-        let mut im = Image::new(w, h, chs.len());
-        for (k, px) in im.data.chunks_exact_mut(chs.len()).enumerate() {
-            for (c, src) in chs.iter().enumerate() {
-                px[c] = match src {
-                    Source::Color(i) => pixels[k * nch + i],
-                    Source::Alpha => pixels[k * nch + 3],
-                    Source::Depth => depth[k],
-                    Source::Aov(name, i) => aov_offsets
-                        .iter()
-                        .find(|(n, _)| n == name)
-                        .map_or(0.0, |(_, o)| pixels[k * nch + o + i]),
-                };
-            }
-        }
-        let colour: Vec<bool> = chs.iter().map(|c| matches!(c, Source::Color(_))).collect();
-        let format = display::file_format(d);
-        let q = display::display_quantize(d, opts.quantize);
-        let (depth, note) = display::file_depth(format, &q);
-        if let Some(note) = note {
-            diag.once(
-                format!("depth:{}", d.name),
-                format!("warning: display \"{}\": {note}", d.name),
-            );
-        }
-        display::finish_image(
-            &mut im,
-            &colour,
-            opts.exposure,
-            (depth != umbra_image::Depth::F32).then_some(q),
-            scene.frame.unwrap_or(0) as u32,
-        );
-        let path = display::output_path(d, output_dir);
-        let floats = |n: &str| aovs.iter().find(|a| a.name == n).map_or(1, |a| a.floats());
-        let wopts = display::write_options(d, depth, &chs, &floats);
-        umbra_image::write_image_with(&path, &im, format, &wopts)
-            .map_err(|e| RenderError::Image(e.to_string()))?;
-        if display::wants_viewer(d) {
-            diag.once(
-                format!("viewer:{}", d.name),
-                format!(
-                    "note: display \"{}\" of type \"{}\": no display is attached (there is no interactive viewer); the image was written to {}",
-                    d.name,
-                    d.ty,
-                    path.display()
-                ),
-            );
-        }
-        outputs.push(ImageOutput {
-            path,
-            width: w,
-            height: h,
-            channels: chs.len(),
-        });
-    }
-    Ok(outputs)
-}
-
-/// What the value of a sample is interpolated from: the shaded vertices of each grid.
-struct SampleValues<'a> {
-    grids: &'a [GridRef<'a>],
-    raster: &'a [RasterGrid],
-    values: &'a [Option<Vec<f32>>],
-    scene: &'a Scene,
-    /// Floats per shaded vertex.
-    stride: usize,
-    /// Per AOV float: whether it is composited as a premultiplied value (`Ci`, `Oi`).
-    premultiplied: &'a [bool],
-}
-
-/// Transmittance below which a sample is opaque and the layers behind are not composited.
-const OPAQUE_T: f32 = 1.0 / 4096.0;
-
-/// Most floats per shaded vertex that samples interpolate.
-const MAX_STRIDE: usize = 64;
-
-impl SampleValues<'_> {
-    /// The values of all samples: `nch` floats each (colour, alpha, AOVs), in parallel.
-    fn all(&self, hits: &Hits, nch: usize) -> Vec<f32> {
-        const CH: usize = 4096;
-        let mut svals = vec![0.0f32; hits.opaque.len() * nch];
-        svals
-            .par_chunks_mut(nch * CH)
-            .zip(hits.opaque.par_chunks(CH))
-            .enumerate()
-            .for_each(|(c, (out, hs))| {
-                let first = c * CH;
-                let mut layers = hits.layers_of(first..first + hs.len());
-                for (k, (o, h)) in out.chunks_exact_mut(nch).zip(hs).enumerate() {
-                    let n = layers.partition_point(|(s, _)| *s == first + k);
-                    self.composite(&layers[..n], h, o);
-                    layers = &layers[n..];
-                }
-            });
-        svals
-    }
-
-    /// The value of one sample: its translucent `layers` (front to back) and then its
-    /// `opaque` hit composited front to back (the module notes).
-    fn composite(&self, layers: &[(usize, Hit)], opaque: &Hit, out: &mut [f32]) {
-        out.iter_mut().for_each(|v| *v = 0.0);
-        let mut t = Vec3::ONE;
-        let mut acc = [0.0f32; MAX_STRIDE];
-        let extra = (out.len() - 4).min(self.stride.min(MAX_STRIDE).saturating_sub(shade::BASE));
-        for h in layers.iter().map(|(_, h)| h).chain(std::iter::once(opaque)) {
-            if !self.interpolate(h, &mut acc) {
-                continue;
-            }
-            let (ci, oi) = (Vec3::from_slice(&acc[..3]), Vec3::from_slice(&acc[3..6]));
-            let c = t * ci;
-            out[0] += c.x;
-            out[1] += c.y;
-            out[2] += c.z;
-            let (tm, wo) = (t.element_sum() / 3.0, (t * oi).element_sum() / 3.0);
-            for (k, o) in out[4..4 + extra].iter_mut().enumerate() {
-                let w = if self.premultiplied.get(k).copied().unwrap_or(false) {
-                    tm
-                } else {
-                    wo
-                };
-                *o += w * acc[shade::BASE + k];
-            }
-            t *= (Vec3::ONE - oi).max(Vec3::ZERO);
-            if t.max_element() < OPAQUE_T {
-                break;
-            }
-        }
-        out[3] = 1.0 - t.element_sum() / 3.0;
-    }
-
-    /// The shaded values at hit `h` (`BASE` + AOV floats in `acc`) interpolated from its
-    /// grid's vertices; false for no hit or an unshaded grid.
-    fn interpolate(&self, h: &Hit, acc: &mut [f32; MAX_STRIDE]) -> bool {
-        acc.iter_mut().for_each(|v| *v = 0.0);
-        if !h.is_hit() {
-            return false;
-        }
-        let gi = h.grid as usize;
-        let (Some(Some(vals)), Some(rg), Some(gr)) =
-            (self.values.get(gi), self.raster.get(gi), self.grids.get(gi))
-        else {
-            return false;
-        };
-        let stride = self.stride;
-        let n = stride.min(MAX_STRIDE);
-        let mut add = |v: usize, wt: f32| {
-            if let Some(s) = vals.get(v * stride..v * stride + n) {
-                for (a, x) in acc.iter_mut().zip(s) {
-                    *a += wt * x;
-                }
-            }
-        };
-        if self.scene.prims[gr.prim].attrs.smooth {
-            let tv = rg.tri_vertices(h.tri);
-            let w = [1.0 - h.b[0] - h.b[1], h.b[0], h.b[1]];
-            for (v, wt) in tv.iter().zip(w) {
-                add(*v, wt);
-            }
-        } else {
-            let mp = (h.tri / 2) as usize;
-            let (i, j) = (mp % rg.nu.max(1), mp / rg.nu.max(1));
-            let w = rg.nu + 1;
-            for v in [j * w + i, j * w + i + 1, (j + 1) * w + i, (j + 1) * w + i + 1] {
-                add(v, 0.25);
-            }
-        }
-        true
-    }
-}
-
-/// The nearest depth among each pixel's own samples, translucent layers included (0 where
-/// none hit).
-fn pixel_depth(layout: &SampleLayout, hits: &Hits) -> Vec<f32> {
-    let (w, spp, m) = (layout.width(), layout.spp(), layout.margin);
-    let mut out = vec![0.0f32; layout.xres * layout.yres];
-    for y in 0..layout.yres {
-        for x in 0..layout.xres {
-            let k = ((y + m) * w + x + m) * spp;
-            let front = hits.layers_of(k..k + spp).iter().map(|(_, h)| h.z);
-            let z = hits.opaque[k..k + spp]
-                .iter()
-                .map(|h| h.z)
-                .chain(front)
-                .fold(f32::INFINITY, f32::min);
-            out[y * layout.xres + x] = if z.is_finite() { z } else { 0.0 };
-        }
-    }
-    out
 }

@@ -22,7 +22,7 @@
 
 use std::path::{Path, PathBuf};
 
-use umbra_image::{Depth, Image, ImageFileFormat, WriteOptions};
+use umbra_image::{Depth, ImageFileFormat, WriteOptions};
 
 use crate::hash::hash_unit;
 use crate::scene::{Display, Exposure, Quantize};
@@ -162,18 +162,23 @@ pub fn wants_viewer(d: &Display) -> bool {
     matches!(d.ty.as_str(), "it" | "framebuffer")
 }
 
-/// Applies exposure to colour channels and quantisation (for 8-bit formats) to all channels.
-pub fn finish_image(
-    im: &mut Image,
+/// Applies exposure to the colour channels and quantisation (for unsigned formats) to all
+/// channels of `data`, pixels of `nch` floats, the first being pixel `first` of the image (the
+/// dither's hash is of the pixel's index in the image, so an image written strip by strip is
+/// the same).
+pub fn finish_pixels(
+    data: &mut [f32],
+    nch: usize,
     colour: &[bool],
     exposure: Exposure,
     quantize: Option<Quantize>,
     seed: u32,
+    first: usize,
 ) {
     let Exposure { gain, gamma } = exposure;
     let apply_exposure = gain != 1.0 || gamma != 1.0;
-    let nch = im.channels.max(1);
-    for (k, v) in im.data.iter_mut().enumerate() {
+    let nch = nch.max(1);
+    for (k, v) in data.iter_mut().enumerate() {
         let c = k % nch;
         if apply_exposure && colour.get(c).copied().unwrap_or(false) {
             let x = (*v * gain).max(0.0);
@@ -185,7 +190,7 @@ pub fn finish_image(
         }
         if let Some(q) = quantize {
             if q.one > 0.0 {
-                let pix = (k / nch) as u32;
+                let pix = (first + k / nch) as u32;
                 let r = 2.0 * hash_unit(pix, c as u32, seed) - 1.0;
                 let x = (q.one * *v + q.dither * r).round().clamp(q.min, q.max);
                 *v = x / q.one;
@@ -218,40 +223,32 @@ mod tests {
 
     #[test]
     fn quantize_rounds_to_steps_of_one_over_255() {
-        let mut im = Image::new(4, 1, 1);
-        im.data = vec![0.0, 0.5, 1.0, 2.0];
-        finish_image(
-            &mut im,
-            &[true],
-            Exposure {
-                gain: 1.0,
-                gamma: 1.0,
-            },
-            Some(Quantize::default()),
-            0,
-        );
-        for v in &im.data {
+        let mut data = vec![0.0, 0.5, 1.0, 2.0, 0.3, 0.7];
+        let one = Exposure {
+            gain: 1.0,
+            gamma: 1.0,
+        };
+        finish_pixels(&mut data, 1, &[true], one, Some(Quantize::default()), 0, 0);
+        for v in &data {
             let s = v * 255.0;
             assert!((s - s.round()).abs() < 1e-3 && (0.0..=1.0).contains(v));
         }
-        assert_eq!(im.data[3], 1.0);
+        assert_eq!(data[3], 1.0);
+        // The dither is the pixel's in the image: a strip from pixel 4 is the same.
+        let mut tail = vec![0.3, 0.7];
+        finish_pixels(&mut tail, 1, &[true], one, Some(Quantize::default()), 0, 4);
+        assert_eq!(tail, data[4..]);
     }
 
     #[test]
     fn exposure_gain_and_gamma() {
-        let mut im = Image::new(1, 1, 2);
-        im.data = vec![0.25, 0.25];
-        finish_image(
-            &mut im,
-            &[true, false],
-            Exposure {
-                gain: 2.0,
-                gamma: 2.0,
-            },
-            None,
-            0,
-        );
-        assert!((im.data[0] - 0.5f32.sqrt()).abs() < 1e-6);
-        assert_eq!(im.data[1], 0.25);
+        let mut data = vec![0.25, 0.25];
+        let e = Exposure {
+            gain: 2.0,
+            gamma: 2.0,
+        };
+        finish_pixels(&mut data, 2, &[true, false], e, None, 0, 0);
+        assert!((data[0] - 0.5f32.sqrt()).abs() < 1e-6);
+        assert_eq!(data[1], 0.25);
     }
 }

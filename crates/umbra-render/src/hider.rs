@@ -1,6 +1,7 @@
-//! The hider (RI spec 3.2 §4.1.2 `PixelSamples`, `PixelFilter`; Cook, Carpenter and Catmull
-//! 1987): stratified jittered samples, micropolygons rasterised into them with a z-buffer, and
-//! filter-weighted reconstruction.
+//! The hider (RI spec 3.2 §4.1.2 `PixelSamples`; Cook, Carpenter and Catmull 1987):
+//! stratified jittered samples and micropolygons rasterised into them with a z-buffer, region
+//! by region (a bucket and the grids that overlap it, [`crate::buckets`]); the samples are
+//! filtered into pixels by [`crate::pixel_filter`].
 //!
 //! - **Samples.** `nx × ny` strata per pixel (`PixelSamples`, rounded, at least 1), one sample
 //!   jittered in each by a hash of the pixel and stratum (no global random state, so the image
@@ -17,111 +18,13 @@
 //!   what is behind them: every hit of such a grid in front of the sample's nearest opaque hit
 //!   is kept as a layer, the layers of a sample sorted front to back (ties in primitive order),
 //!   for [`crate::beauty`] to composite after shading.
-//! - **Reconstruction.** Each pixel is `Σ w(dx,dy)·v / Σ w(dx,dy)` over the samples within the
-//!   filter's extent around its centre (i + ½, j + ½), empty samples counting as 0 (so alpha is
-//!   the coverage). Filters: `gaussian` `exp(−2((2x/xw)² + (2y/yw)²))` (RI spec App. E),
-//!   `box`, `triangle`, `catmull-rom` and `sinc` (separable, scaled to the width).
+
+use std::ops::Range;
 
 use glam::Vec3;
-use rayon::prelude::*;
 
 use crate::hash::hash_unit;
 use crate::scene::Clipping;
-
-/// A pixel filter of RI spec Appendix E.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum FilterKind {
-    /// `"gaussian"`.
-    Gaussian,
-    /// `"box"`.
-    Box,
-    /// `"triangle"`.
-    Triangle,
-    /// `"catmull-rom"`.
-    CatmullRom,
-    /// `"sinc"`.
-    Sinc,
-}
-
-/// A filter with its widths.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Filter {
-    /// Which.
-    pub kind: FilterKind,
-    /// Full width in x (pixels).
-    pub xwidth: f32,
-    /// Full width in y.
-    pub ywidth: f32,
-}
-
-impl Filter {
-    /// The filter named `name` (`None` for an unknown one).
-    pub fn new(name: &str, xwidth: f32, ywidth: f32) -> Option<Filter> {
-        let kind = match name {
-            "gaussian" => FilterKind::Gaussian,
-            "box" => FilterKind::Box,
-            "triangle" => FilterKind::Triangle,
-            "catmull-rom" => FilterKind::CatmullRom,
-            "sinc" => FilterKind::Sinc,
-            _ => return None,
-        };
-        let w = |x: f32| {
-            if x.is_finite() && x > 0.0 {
-                x.min(16.0)
-            } else {
-                1.0
-            }
-        };
-        Some(Filter {
-            kind,
-            xwidth: w(xwidth),
-            ywidth: w(ywidth),
-        })
-    }
-
-    /// The weight at offset (x, y) from the pixel centre.
-    pub fn weight(&self, x: f32, y: f32) -> f32 {
-        let (hx, hy) = (0.5 * self.xwidth, 0.5 * self.ywidth);
-        if x.abs() > hx || y.abs() > hy {
-            return 0.0;
-        }
-        match self.kind {
-            FilterKind::Gaussian => {
-                let (a, b) = (x / hx, y / hy);
-                (-2.0 * (a * a + b * b)).exp()
-            }
-            FilterKind::Box => 1.0,
-            FilterKind::Triangle => (1.0 - x.abs() / hx) * (1.0 - y.abs() / hy),
-            FilterKind::CatmullRom => catmull_rom(2.0 * x / hx) * catmull_rom(2.0 * y / hy),
-            FilterKind::Sinc => sinc(x) * sinc(y),
-        }
-    }
-
-    /// Margin in pixels that samples are taken beyond the image.
-    pub fn margin(&self) -> usize {
-        (0.5 * self.xwidth.max(self.ywidth) - 0.5).max(0.0).ceil() as usize
-    }
-}
-
-fn catmull_rom(x: f32) -> f32 {
-    let x = x.abs();
-    if x < 1.0 {
-        1.5 * x * x * x - 2.5 * x * x + 1.0
-    } else if x < 2.0 {
-        -0.5 * x * x * x + 2.5 * x * x - 4.0 * x + 2.0
-    } else {
-        0.0
-    }
-}
-
-fn sinc(x: f32) -> f32 {
-    if x.abs() < 1e-4 {
-        1.0
-    } else {
-        let px = std::f32::consts::PI * x;
-        px.sin() / px
-    }
-}
 
 /// What the nearest surface at a sample is.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -241,9 +144,6 @@ impl SampleLayout {
     }
 }
 
-/// Rows of sampled pixels per parallel band.
-const BAND: usize = 8;
-
 /// What the samples see: the nearest opaque hit of each sample and the translucent hits in
 /// front of it.
 #[derive(Clone, Debug, Default)]
@@ -273,77 +173,76 @@ impl Hits {
     }
 }
 
-/// Finds what every sample sees ([`Hits`]). `clip` is the camera-z range seen. `progress` is
-/// called with the number of bands done.
-pub fn hide(
-    layout: &SampleLayout,
-    grids: &[RasterGrid],
-    clip: Clipping,
-    progress: &(dyn Fn(usize, usize) + Sync),
-) -> Hits {
-    let (w, h, spp) = (layout.width(), layout.height(), layout.spp());
-    let mut hits = vec![Hit::NONE; w * h * spp];
-    let nbands = h.div_ceil(BAND);
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    let m = layout.margin as f32;
-    let layers: Vec<Vec<(usize, Hit)>> = hits
-        .par_chunks_mut(BAND * w * spp)
-        .enumerate()
-        .map(|(band, out)| {
-            let y0 = band * BAND;
-            let rows = out.len() / (w * spp);
-            let (by0, by1) = (y0 as f32 - m, (y0 + rows) as f32 - m);
-            let pos: Vec<(f32, f32)> = (0..rows * w * spp)
-                .map(|k| {
-                    let (pix, s) = (k / spp, k % spp);
-                    layout.position(pix % w, y0 + pix / w, s)
-                })
-                .collect();
-            let mut layers = Vec::new();
-            for (gi, g) in grids.iter().enumerate() {
-                if g.bound[3] < by0 || g.bound[1] > by1 || g.bound[2] < -m || g.bound[0] > w as f32 - m {
-                    continue;
-                }
-                let mut band = Band {
-                    y0,
-                    rows,
-                    pos: &pos,
-                    out: &mut *out,
-                    layers: &mut layers,
-                };
-                band.raster_grid(gi as u32, g, layout, &clip);
-            }
-            layers.retain(|(s, h)| h.z < out[*s].z);
-            layers.sort_by(|(s, a), (t, b)| s.cmp(t).then(a.z.total_cmp(&b.z)).then(a.grid.cmp(&b.grid)));
-            let first = band * BAND * w * spp;
-            layers.iter_mut().for_each(|(s, _)| *s += first);
-            let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            progress(d, nbands);
-            layers
-        })
-        .collect();
-    Hits {
-        opaque: hits,
-        layers: layers.concat(),
+/// A rectangle of sampled pixels (margin-relative indices, see [`SampleLayout::position`]):
+/// columns `x`, rows `y`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Region {
+    /// Columns.
+    pub x: Range<usize>,
+    /// Rows.
+    pub y: Range<usize>,
+}
+
+impl Region {
+    /// Sampled pixels in the region.
+    pub fn pixels(&self) -> usize {
+        self.x.len() * self.y.len()
     }
 }
 
-/// A band of sampled rows that one job hides: rows `y0..y0 + rows` (margin-relative), the
-/// raster position of each of their samples, the opaque hits found so far and the
-/// translucent ones (band-relative sample index, hit).
-struct Band<'a> {
-    y0: usize,
-    rows: usize,
+/// Finds what the samples of `region` see ([`Hits`], in the region's row order, sample indices
+/// counted from its first) among the grids `list` names (indices into `grids`, in increasing
+/// order, so that ties go to the first in primitive order). `clip` is the camera-z range seen.
+/// A sample's hits depend only on the sample and the grids, so hiding a frame region by region
+/// gives the same hits as hiding it at once.
+pub fn hide_region(
+    layout: &SampleLayout,
+    grids: &[RasterGrid],
+    list: &[u32],
+    region: &Region,
+    clip: Clipping,
+) -> Hits {
+    let spp = layout.spp();
+    let w = region.x.len();
+    let mut out = vec![Hit::NONE; region.pixels() * spp];
+    let pos: Vec<(f32, f32)> = (0..region.pixels() * spp)
+        .map(|k| {
+            let (pix, s) = (k / spp, k % spp);
+            layout.position(region.x.start + pix % w, region.y.start + pix / w, s)
+        })
+        .collect();
+    let mut layers = Vec::new();
+    let mut hider = RegionHider {
+        region,
+        pos: &pos,
+        out: &mut out,
+        layers: &mut layers,
+    };
+    for &gi in list {
+        if let Some(g) = grids.get(gi as usize) {
+            hider.raster_grid(gi, g, layout, &clip);
+        }
+    }
+    layers.retain(|(s, h)| h.z < out[*s].z);
+    layers.sort_by(|(s, a), (t, b)| s.cmp(t).then(a.z.total_cmp(&b.z)).then(a.grid.cmp(&b.grid)));
+    Hits { opaque: out, layers }
+}
+
+/// A region of sampled pixels being hidden: the raster position of each of its samples, the
+/// opaque hits found so far and the translucent ones (region-relative sample index, hit).
+struct RegionHider<'a> {
+    region: &'a Region,
     pos: &'a [(f32, f32)],
     out: &'a mut [Hit],
     layers: &'a mut Vec<(usize, Hit)>,
 }
 
-impl Band<'_> {
-    /// Rasterises the triangles of grid `gi` into the band.
+impl RegionHider<'_> {
+    /// Rasterises the triangles of grid `gi` into the region.
     fn raster_grid(&mut self, gi: u32, g: &RasterGrid, layout: &SampleLayout, clip: &Clipping) {
-        let (y0, rows, pos) = (self.y0, self.rows, self.pos);
-        let (w, spp) = (layout.width(), layout.spp());
+        let (x0, y0, pos) = (self.region.x.start, self.region.y.start, self.pos);
+        let (x1, y1) = (self.region.x.end, self.region.y.end);
+        let (w, spp) = (x1 - x0, layout.spp());
         let m = layout.margin as f32;
         for mp in 0..g.nu * g.nv {
             if g.culled.get(mp).copied().unwrap_or(false) {
@@ -367,17 +266,17 @@ impl Band<'_> {
                 let ymin = a.y.min(b.y).min(c.y);
                 let ymax = a.y.max(b.y).max(c.y);
                 // Sampled pixel ranges (margin-relative) overlapping the bound.
-                let px0 = ((xmin + m).floor().max(0.0)) as usize;
-                let px1 = ((xmax + m).floor().min(w as f32 - 1.0)) as i64;
+                let px0 = ((xmin + m).floor().max(x0 as f32)) as usize;
+                let px1 = ((xmax + m).floor().min(x1 as f32 - 1.0)) as i64;
                 let py0 = ((ymin + m).floor().max(y0 as f32)) as usize;
-                let py1 = ((ymax + m).floor().min((y0 + rows) as f32 - 1.0)) as i64;
+                let py1 = ((ymax + m).floor().min(y1 as f32 - 1.0)) as i64;
                 if px1 < px0 as i64 || py1 < py0 as i64 {
                     continue;
                 }
                 for py in py0..=py1 as usize {
                     let row = (py - y0) * w;
                     for px in px0..=px1 as usize {
-                        let base = (row + px) * spp;
+                        let base = (row + px - x0) * spp;
                         for s in 0..spp {
                             let (x, y) = pos[base + s];
                             // Barycentric weights of b and c.
@@ -413,68 +312,9 @@ impl Band<'_> {
     }
 }
 
-/// Filters `values` (`nch` floats per sample, in the layout of [`hide`]) into an image of
-/// `xres × yres` pixels of `nch` floats.
-pub fn reconstruct(layout: &SampleLayout, filter: &Filter, values: &[f32], nch: usize) -> Vec<f32> {
-    let (w, spp, m) = (layout.width(), layout.spp(), layout.margin as i64);
-    let (hx, hy) = (0.5 * filter.xwidth, 0.5 * filter.ywidth);
-    let (rx, ry) = (hx.ceil() as i64, hy.ceil() as i64);
-    let mut img = vec![0.0f32; layout.xres * layout.yres * nch];
-    img.par_chunks_mut(layout.xres * nch)
-        .enumerate()
-        .for_each(|(y, row)| {
-            let mut acc = vec![0.0f64; nch];
-            for x in 0..layout.xres {
-                acc.iter_mut().for_each(|a| *a = 0.0);
-                let (cx, cy) = (x as f32 + 0.5, y as f32 + 0.5);
-                let mut wsum = 0.0f64;
-                for py in (y as i64 - ry)..=(y as i64 + ry) {
-                    let sy = py + m;
-                    if sy < 0 || sy >= layout.height() as i64 {
-                        continue;
-                    }
-                    for px in (x as i64 - rx)..=(x as i64 + rx) {
-                        let sx = px + m;
-                        if sx < 0 || sx >= w as i64 {
-                            continue;
-                        }
-                        for s in 0..spp {
-                            let (fx, fy) = layout.position(sx as usize, sy as usize, s);
-                            let wt = filter.weight(fx - cx, fy - cy);
-                            if wt == 0.0 {
-                                continue;
-                            }
-                            wsum += wt as f64;
-                            let k = ((sy as usize * w + sx as usize) * spp + s) * nch;
-                            for (a, v) in acc.iter_mut().zip(&values[k..k + nch]) {
-                                *a += wt as f64 * *v as f64;
-                            }
-                        }
-                    }
-                }
-                let px = &mut row[x * nch..(x + 1) * nch];
-                if wsum.abs() > 1e-12 {
-                    for (p, a) in px.iter_mut().zip(&acc) {
-                        *p = (*a / wsum) as f32;
-                    }
-                }
-            }
-        });
-    img
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn gaussian_is_one_at_centre_and_zero_outside() {
-        let f = Filter::new("gaussian", 2.0, 2.0).unwrap();
-        assert_eq!(f.weight(0.0, 0.0), 1.0);
-        assert_eq!(f.weight(1.01, 0.0), 0.0);
-        assert!((f.weight(1.0, 0.0) - (-2.0f32).exp()).abs() < 1e-6);
-        assert_eq!(f.margin(), 1);
-    }
 
     #[test]
     fn samples_are_stratified_and_deterministic() {
@@ -494,8 +334,26 @@ mod tests {
         }
     }
 
+    fn quad(x0: f32, y0: f32, x1: f32, y1: f32, z: f32, translucent: bool) -> RasterGrid {
+        let mut g = RasterGrid {
+            nu: 1,
+            nv: 1,
+            verts: vec![
+                Vec3::new(x0, y0, z),
+                Vec3::new(x1, y0, z + 0.5),
+                Vec3::new(x0, y1, z + 0.25),
+                Vec3::new(x1, y1, z),
+            ],
+            culled: vec![],
+            bound: [0.0; 4],
+            translucent,
+        };
+        g.compute_bound();
+        g
+    }
+
     #[test]
-    fn a_covering_quad_hits_every_sample_and_alpha_is_one() {
+    fn a_covering_quad_hits_every_sample() {
         let l = SampleLayout {
             xres: 6,
             yres: 5,
@@ -503,24 +361,54 @@ mod tests {
             nx: 2,
             ny: 2,
         };
-        let mut g = RasterGrid {
-            nu: 1,
-            nv: 1,
-            verts: vec![
-                Vec3::new(-2.0, -2.0, 1.0),
-                Vec3::new(9.0, -2.0, 1.0),
-                Vec3::new(-2.0, 8.0, 1.0),
-                Vec3::new(9.0, 8.0, 1.0),
-            ],
-            culled: vec![],
-            bound: [0.0; 4],
-            translucent: false,
+        let g = quad(-2.0, -2.0, 9.0, 8.0, 1.0, false);
+        let all = Region { x: 0..8, y: 0..7 };
+        let hits = hide_region(&l, &[g], &[0], &all, Clipping { near: 0.1, far: 10.0 }).opaque;
+        assert_eq!(hits.len(), 8 * 7 * 4);
+        assert!(hits.iter().all(|h| h.is_hit() && h.z >= 1.0 && h.z <= 1.5));
+    }
+
+    #[test]
+    fn hiding_by_regions_gives_the_hits_of_hiding_at_once() {
+        let l = SampleLayout {
+            xres: 13,
+            yres: 11,
+            margin: 2,
+            nx: 3,
+            ny: 2,
         };
-        g.compute_bound();
-        let hits = hide(&l, &[g], Clipping { near: 0.1, far: 10.0 }, &|_, _| {}).opaque;
-        assert!(hits.iter().all(|h| h.is_hit() && (h.z - 1.0).abs() < 1e-6));
-        let vals: Vec<f32> = hits.iter().map(|h| if h.is_hit() { 1.0 } else { 0.0 }).collect();
-        let img = reconstruct(&l, &Filter::new("gaussian", 2.0, 2.0).unwrap(), &vals, 1);
-        assert!(img.iter().all(|v| (v - 1.0).abs() < 1e-5));
+        let grids = [
+            quad(1.3, 0.7, 9.6, 7.2, 2.0, false),
+            quad(-1.5, 3.1, 5.2, 12.0, 1.5, true),
+            quad(4.4, -3.0, 14.9, 6.6, 1.0, true),
+            quad(6.1, 5.5, 16.0, 14.0, 3.0, false),
+        ];
+        let clip = Clipping { near: 0.1, far: 10.0 };
+        let list = [0, 1, 2, 3];
+        let (w, h, spp) = (l.width(), l.height(), l.spp());
+        let whole = hide_region(&l, &grids, &list, &Region { x: 0..w, y: 0..h }, clip);
+        assert!(!whole.layers.is_empty());
+        for (cw, ch) in [(1, 1), (4, 3), (5, 17), (17, 2)] {
+            for y0 in (0..h).step_by(ch) {
+                for x0 in (0..w).step_by(cw) {
+                    let r = Region {
+                        x: x0..(x0 + cw).min(w),
+                        y: y0..(y0 + ch).min(h),
+                    };
+                    let part = hide_region(&l, &grids, &list, &r, clip);
+                    for (k, hit) in part.opaque.iter().enumerate() {
+                        let (px, py) = (
+                            r.x.start + (k / spp) % r.x.len(),
+                            r.y.start + (k / spp) / r.x.len(),
+                        );
+                        let at = (py * w + px) * spp + k % spp;
+                        assert_eq!(*hit, whole.opaque[at]);
+                        let mine: Vec<Hit> = part.layers_of(k..k + 1).iter().map(|(_, h)| *h).collect();
+                        let theirs: Vec<Hit> = whole.layers_of(at..at + 1).iter().map(|(_, h)| *h).collect();
+                        assert_eq!(mine, theirs);
+                    }
+                }
+            }
+        }
     }
 }

@@ -12,7 +12,9 @@
 //! - [`trace`], [`gather`]: reflection rays and the ray-traced `occlusion` / `indirectdiffuse`.
 //! - [`inputs`]: the textures, point clouds and environment maps a frame reads.
 //! - [`baked_inputs`]: the brick maps and point clouds of the baked shaders, and their cache.
-//! - [`beauty`], [`hider`], [`shade`], [`display`]: the image pass (hide, shade, filter, write).
+//! - [`beauty`], [`buckets`], [`hider`], [`shade`], [`shade_cache`], [`composite`],
+//!   [`sample_window`], [`pixel_filter`], [`display`], [`display_writer`]: the image pass, in
+//!   buckets (hide, shade, composite, filter, write).
 //! - [`hash`]: the integer hashes behind every deterministic pseudo-random number.
 //! - [`bake_pass`]: the bake shaders on every micropolygon, into point clouds.
 //! - [`render`]: [`render_file`], running each frame through its stages.
@@ -31,9 +33,12 @@
 pub mod bake_pass;
 pub mod baked_inputs;
 pub mod beauty;
+pub mod buckets;
+pub mod composite;
 pub mod diagnostics;
 pub mod dice;
 pub mod display;
+pub mod display_writer;
 pub mod error;
 pub mod frames;
 pub mod gather;
@@ -42,9 +47,12 @@ pub mod hash;
 pub mod hider;
 pub mod inputs;
 pub mod lights;
+pub mod pixel_filter;
 pub mod render;
+pub mod sample_window;
 pub mod scene;
 pub mod shade;
+pub mod shade_cache;
 pub mod shaders;
 pub mod shadow;
 pub mod state;

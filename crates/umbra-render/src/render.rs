@@ -11,7 +11,8 @@
 //!    atomically;
 //! 5. the image pass, when there are displays (`image_pass`): the reflection and
 //!    diffuse-ray BVH, the point clouds and environment maps read, then hiding, shading,
-//!    filtering and writing ([`crate::beauty`]).
+//!    filtering and writing, in buckets ([`crate::beauty`]); whether each display's file
+//!    format can hold the image is checked before the first stage.
 //!
 //! Dicing and shading run in parallel with results in primitive order, so the output does not
 //! depend on the thread count.
@@ -56,10 +57,6 @@ pub struct RenderSettings {
     pub output_dir: Option<PathBuf>,
     /// Most micropolygons in one frame (a clear error beyond).
     pub max_micropolygons: usize,
-    /// Most pixel samples an image may have (`Format` × `PixelSamples`, margin included): the
-    /// image pass holds every sample at once, so a larger frame is a clear error before any
-    /// work rather than a failed allocation.
-    pub max_samples: usize,
     /// Overrides `Format`'s resolution (the screen window stays as the RIB gives it or as the
     /// original resolution's aspect implies), e.g. for quick previews and tests.
     pub resolution: Option<(u32, u32)>,
@@ -76,7 +73,6 @@ impl std::fmt::Debug for RenderSettings {
         f.debug_struct("RenderSettings")
             .field("output_dir", &self.output_dir)
             .field("max_micropolygons", &self.max_micropolygons)
-            .field("max_samples", &self.max_samples)
             .field("resolution", &self.resolution)
             .field("progress", &self.progress.is_some())
             .field("frames", &self.frames)
@@ -90,7 +86,6 @@ impl Default for RenderSettings {
         RenderSettings {
             output_dir: None,
             max_micropolygons: 100_000_000,
-            max_samples: 1 << 28,
             resolution: None,
             progress: None,
             frames: None,
@@ -226,7 +221,7 @@ pub fn render_scene(
     let any_image = !scene.options.displays.is_empty();
     if any_image {
         unavailable(&shaders)?;
-        crate::beauty::check_size(scene, settings.max_samples)?;
+        crate::beauty::check_outputs(scene)?;
     }
     if !any_bake && !any_image {
         fr.notes

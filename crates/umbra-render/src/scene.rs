@@ -132,6 +132,9 @@ pub struct Options {
     /// `Option "limits" "brickmemory"`: the brick cache's size in KB (default 10240, as
     /// PRMan's).
     pub brickmemory_kb: usize,
+    /// `Option "limits" "bucketsize" [w h]`: the buckets' size in pixels (default 16 × 16, as
+    /// PRMan's; each at least 1).
+    pub bucket_size: [usize; 2],
 }
 
 impl Default for Options {
@@ -162,6 +165,7 @@ impl Default for Options {
             quantize: None,
             searchpaths: umbra_rib::SearchPaths::default(),
             brickmemory_kb: umbra_brickmap::cache::DEFAULT_KB,
+            bucket_size: [16, 16],
         }
     }
 }

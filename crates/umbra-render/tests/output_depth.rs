@@ -130,25 +130,21 @@ fn an_it_display_says_where_its_file_went() {
 }
 
 #[test]
-fn too_large_frames_are_a_clear_error_before_any_work() {
+fn frames_too_large_for_their_file_format_are_a_clear_error_before_any_work() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("big.rib");
     let big = |fmt: &str| rib("", "Display \"big.tif\" \"tiff\" \"rgba\"\n").replace("Format 16 12 1", fmt);
-    std::fs::write(&path, big("Format 20000 20000 1\nPixelSamples 2 2")).unwrap();
+    std::fs::write(&path, big("Format 40000 40000 1\nPixelSamples 1 1")).unwrap();
     let s = RenderSettings {
         output_dir: Some(dir.path().to_path_buf()),
         ..Default::default()
     };
     let t = std::time::Instant::now();
     let e = render_file(&path, &s).unwrap_err().to_string();
-    assert!(e.contains("Format 20000×20000 with PixelSamples 2×2 is"), "{e}");
+    assert!(
+        e.contains("display \"big.tif\"") && e.contains("more than a TIFF file can hold"),
+        "{e}"
+    );
     assert!(t.elapsed().as_secs_f64() < 2.0, "no work done");
-    std::fs::write(&path, big("Format 40000 40000 1\nPixelSamples 1 1")).unwrap();
-    let s = RenderSettings {
-        max_samples: usize::MAX,
-        ..s
-    };
-    let e = render_file(&path, &s).unwrap_err().to_string();
-    assert!(e.contains("more than a TIFF file can hold"), "{e}");
     assert!(!dir.path().join("big.tif").exists());
 }

@@ -1,10 +1,14 @@
 //! `Option` requests (RI spec 3.2 §4.1.5, PRMan's options) that the renderer uses:
-//! `Option "limits" "brickmemory" [KB]`, the brick cache's size. Others are ignored, as
-//! implementation-specific options are.
+//! `Option "limits" "brickmemory" [KB]`, the brick cache's size, and `Option "limits"
+//! "bucketsize" [w h]`, the buckets' size in pixels (whole numbers from 1 to 4096). Others are
+//! ignored, as implementation-specific options are.
 
 use umbra_rib::{Location, ParamList, ParamValue};
 
 use super::SceneBuilder;
+
+/// The largest bucket side `Option "limits" "bucketsize"` takes.
+const MAX_BUCKET: f64 = 4096.0;
 
 impl SceneBuilder {
     /// `Option name params`.
@@ -19,6 +23,21 @@ impl SceneBuilder {
             }
         }
         for p in params {
+            if let ("limits", "bucketsize") = (name, p.name.as_str()) {
+                let v: Vec<f64> = match &p.values {
+                    ParamValue::Ints(v) => v.iter().map(|&k| k as f64).collect(),
+                    ParamValue::Floats(v) => v.iter().map(|&k| k as f64).collect(),
+                    ParamValue::Strings(_) => Vec::new(),
+                };
+                let whole = |x: f64| x.fract() == 0.0 && (1.0..=MAX_BUCKET).contains(&x);
+                match v[..] {
+                    [w, h] if whole(w) && whole(h) => self.opts.bucket_size = [w as usize, h as usize],
+                    _ => self.warn(
+                        loc,
+                        "Option \"limits\" \"bucketsize\" needs two whole numbers of pixels from 1 to 4096; ignored",
+                    ),
+                }
+            }
             if let ("limits", "brickmemory") = (name, p.name.as_str()) {
                 let kb = match &p.values {
                     ParamValue::Ints(v) => v.first().map(|&k| k as f64),
