@@ -177,6 +177,7 @@ fn project(scene: &Scene, r: &GridRef) -> RasterGrid {
         verts,
         culled,
         bound: [0.0; 4],
+        blocks: Vec::new(),
         translucent: may_be_translucent(attrs.opacity, r.piece.vars.os.as_ref()),
     };
     g.compute_bound();
@@ -310,8 +311,8 @@ struct BucketPass<'a> {
     filter: Filter,
     buckets: Buckets,
     raster: &'a [RasterGrid],
-    /// Per bucket row, the grids that meet it.
-    binned: &'a [Vec<u32>],
+    /// Per bucket row, the blocks of micropolygons that meet it.
+    binned: &'a [Vec<hider::BlockRef>],
     aovs: &'a [Aov],
     premultiplied: &'a [bool],
     /// Floats per shaded vertex.
@@ -402,7 +403,7 @@ impl BucketPass<'_> {
     fn hide(&self, rows: std::ops::Range<usize>) -> BatchHits {
         let b = &self.buckets;
         let clip = self.inp.scene.camera.clipping;
-        let cols: Vec<Vec<Vec<u32>>> = rows
+        let cols: Vec<Vec<Vec<hider::BlockRef>>> = rows
             .clone()
             .map(|j| b.bin_columns(self.raster, &self.binned[j]))
             .collect();
@@ -490,6 +491,7 @@ fn project_grids(scene: &Scene, grids: &[GridRef], layout: &SampleLayout) -> Vec
             let b = g.bound;
             if b[2] < -m || b[3] < -m || b[0] > layout.xres as f32 + m || b[1] > layout.yres as f32 + m {
                 g.bound = [f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY];
+                g.blocks.clear();
             }
             g
         })

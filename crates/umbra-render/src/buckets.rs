@@ -8,16 +8,18 @@
 //!   owns their samples; the first and last columns and rows of buckets own the samples of the
 //!   filter's margin beyond the image too ([`crate::hider::SampleLayout`]), so every sample is
 //!   owned by exactly one bucket.
-//! - **Binning.** A grid's raster bound `[xmin, xmax] × [ymin, ymax]` can only hit samples of
-//!   sampled pixels `⌊xmin + m⌋ ..= ⌊xmax + m⌋` (the same for y; `m` the margin), so it is
-//!   listed, in grid order, in each bucket row and then each bucket those pixels meet.
+//! - **Binning.** Grids are binned by blocks of [`crate::hider::BLOCK`] micropolygons (a grid
+//!   can cover the whole image). A block's raster bound `[xmin, xmax] × [ymin, ymax]` can only
+//!   hit samples of sampled pixels `⌊xmin + m⌋ ..= ⌊xmax + m⌋` (the same for y; `m` the
+//!   margin), so it is listed, in grid then block order, in each bucket row and then each
+//!   bucket those pixels meet.
 //! - **Batches.** Buckets are hidden a batch of bucket rows at a time, at least four buckets
 //!   per thread in a batch; the filter's footprint crosses bucket borders, so the samples of a
 //!   batch are kept ([`crate::sample_window`]) until the pixels that need them are filtered.
 
 use std::ops::Range;
 
-use crate::hider::{RasterGrid, Region, SampleLayout};
+use crate::hider::{BlockRef, RasterGrid, Region, SampleLayout};
 
 /// Buckets per thread that a batch of bucket rows holds at least.
 const BUCKETS_PER_THREAD: usize = 4;
@@ -87,11 +89,11 @@ impl Buckets {
             .clamp(1, self.ny)
     }
 
-    /// The sampled columns and rows grid `g`'s bound can hit (`None` for an empty bound or
-    /// one outside the sampled area).
-    fn span(&self, g: &RasterGrid) -> Option<(Range<usize>, Range<usize>)> {
+    /// The sampled columns and rows a raster bound can hit (`None` for an empty bound or one
+    /// outside the sampled area).
+    fn span(&self, bound: &[f32; 4]) -> Option<(Range<usize>, Range<usize>)> {
         let m = self.layout.margin as f32;
-        let [x0, y0, x1, y1] = g.bound;
+        let [x0, y0, x1, y1] = *bound;
         if !(x0 <= x1 && y0 <= y1) {
             return None;
         }
@@ -105,27 +107,31 @@ impl Buckets {
         Some((cx0 as usize..cx1 as usize + 1, cy0 as usize..cy1 as usize + 1))
     }
 
-    /// For each bucket row, the grids (indices, increasing) whose bound meets its samples.
-    pub fn bin_rows(&self, grids: &[RasterGrid]) -> Vec<Vec<u32>> {
+    /// For each bucket row, the blocks of micropolygons (increasing) whose bound meets its
+    /// samples.
+    pub fn bin_rows(&self, grids: &[RasterGrid]) -> Vec<Vec<BlockRef>> {
         let mut rows = vec![Vec::new(); self.ny];
         for (gi, g) in grids.iter().enumerate() {
-            if let Some((_, ys)) = self.span(g) {
-                for r in &mut rows[self.row_of(ys.start)..=self.row_of(ys.end - 1)] {
-                    r.push(gi as u32);
+            for (k, b) in g.blocks.iter().enumerate() {
+                if let Some((_, ys)) = self.span(b) {
+                    for r in &mut rows[self.row_of(ys.start)..=self.row_of(ys.end - 1)] {
+                        r.push((gi as u32, k as u32));
+                    }
                 }
             }
         }
         rows
     }
 
-    /// For each bucket of a row whose grids are `row` (from [`Buckets::bin_rows`]), the grids
+    /// For each bucket of a row whose blocks are `row` (from [`Buckets::bin_rows`]), the blocks
     /// whose bound meets its samples, in the same order.
-    pub fn bin_columns(&self, grids: &[RasterGrid], row: &[u32]) -> Vec<Vec<u32>> {
+    pub fn bin_columns(&self, grids: &[RasterGrid], row: &[BlockRef]) -> Vec<Vec<BlockRef>> {
         let mut cols = vec![Vec::new(); self.nx];
-        for &gi in row {
-            if let Some((xs, _)) = grids.get(gi as usize).and_then(|g| self.span(g)) {
+        for &(gi, k) in row {
+            let bound = grids.get(gi as usize).and_then(|g| g.blocks.get(k as usize));
+            if let Some((xs, _)) = bound.and_then(|b| self.span(b)) {
                 for c in &mut cols[self.col_of(xs.start)..=self.col_of(xs.end - 1)] {
-                    c.push(gi);
+                    c.push((gi, k));
                 }
             }
         }
@@ -134,7 +140,7 @@ impl Buckets {
 
     /// The last sampled row grid `g` can hit (`None` when it hits none).
     pub fn last_row(&self, g: &RasterGrid) -> Option<usize> {
-        self.span(g).map(|(_, ys)| ys.end - 1)
+        self.span(&g.bound).map(|(_, ys)| ys.end - 1)
     }
 }
 
@@ -186,13 +192,15 @@ mod tests {
     fn grids_are_binned_where_their_bound_can_hit() {
         let l = layout();
         let b = Buckets::new(&l, [5, 3]);
+        let p = |x: f32, y: f32| Vec3::new(x, y, 1.0);
         let mut g = RasterGrid {
             nu: 1,
             nv: 1,
-            verts: vec![Vec3::new(6.2, 2.5, 1.0), Vec3::new(9.9, 8.0, 1.0)],
+            verts: vec![p(6.2, 2.5), p(9.9, 2.5), p(6.2, 8.0), p(9.9, 8.0)],
             ..Default::default()
         };
         g.compute_bound();
+        assert_eq!(g.blocks, [[6.2, 2.5, 9.9, 8.0]]);
         let empty = RasterGrid {
             bound: [f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY],
             ..Default::default()
@@ -200,7 +208,7 @@ mod tests {
         let grids = [empty, g];
         let rows = b.bin_rows(&grids);
         // Sampled rows 4..=10 (y + 2): bucket rows 0 (rows 0..5), 1 (5..8), 2 (8..11).
-        let with: Vec<usize> = (0..b.ny).filter(|&j| rows[j] == [1]).collect();
+        let with: Vec<usize> = (0..b.ny).filter(|&j| rows[j] == [(1, 0)]).collect();
         assert_eq!(with, [0, 1, 2]);
         assert!(rows
             .iter()

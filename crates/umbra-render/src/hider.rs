@@ -68,18 +68,45 @@ pub struct RasterGrid {
     pub culled: Vec<bool>,
     /// Raster bound (xmin, ymin, xmax, ymax).
     pub bound: [f32; 4],
+    /// Raster bound of each block of [`BLOCK`] micropolygons (in index order, the last one
+    /// shorter): of the valid vertices of its micropolygons that are not culled.
+    pub blocks: Vec<[f32; 4]>,
     /// Whether the grid may be less than opaque somewhere (its hits do not hide others).
     pub translucent: bool,
 }
 
+/// Micropolygons (consecutive in index order) per block that buckets are binned by: a bucket
+/// rasterises only the blocks whose bound meets it, in index order, so that its samples see the
+/// triangles in the order the whole grid would give them.
+pub const BLOCK: usize = 16;
+
+/// An empty raster bound.
+const EMPTY: [f32; 4] = [f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY];
+
 impl RasterGrid {
-    /// Computes the bound from the vertices (empty when none is valid).
+    /// Computes the bound and the blocks' bounds from the vertices (empty when none is valid).
     pub fn compute_bound(&mut self) {
-        let mut b = [f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY];
-        for v in self.verts.iter().filter(|v| v.z.is_finite()) {
-            b = [b[0].min(v.x), b[1].min(v.y), b[2].max(v.x), b[3].max(v.y)];
-        }
-        self.bound = b;
+        let grow = |b: [f32; 4], v: &Vec3| [b[0].min(v.x), b[1].min(v.y), b[2].max(v.x), b[3].max(v.y)];
+        self.bound = self.verts.iter().filter(|v| v.z.is_finite()).fold(EMPTY, grow);
+        let n = self.nu * self.nv;
+        let w = self.nu + 1;
+        self.blocks = (0..n.div_ceil(BLOCK))
+            .map(|k| {
+                let mut b = EMPTY;
+                for mp in k * BLOCK..((k + 1) * BLOCK).min(n) {
+                    if self.culled.get(mp).copied().unwrap_or(false) {
+                        continue;
+                    }
+                    let (i, j) = (mp % self.nu, mp / self.nu);
+                    for v in [j * w + i, j * w + i + 1, (j + 1) * w + i, (j + 1) * w + i + 1] {
+                        if let Some(v) = self.verts.get(v).filter(|v| v.z.is_finite()) {
+                            b = grow(b, v);
+                        }
+                    }
+                }
+                b
+            })
+            .collect();
     }
 
     /// The three vertex indices of triangle `tri` (see [`Hit::tri`]).
@@ -190,15 +217,19 @@ impl Region {
     }
 }
 
+/// A block of a grid's micropolygons: grid index, block index ([`BLOCK`]).
+pub type BlockRef = (u32, u32);
+
 /// Finds what the samples of `region` see ([`Hits`], in the region's row order, sample indices
-/// counted from its first) among the grids `list` names (indices into `grids`, in increasing
-/// order, so that ties go to the first in primitive order). `clip` is the camera-z range seen.
-/// A sample's hits depend only on the sample and the grids, so hiding a frame region by region
-/// gives the same hits as hiding it at once.
+/// counted from its first) among the blocks of micropolygons `list` names (in increasing order
+/// of grid, then block, so that ties go to the first in primitive order). `clip` is the
+/// camera-z range seen. A sample's hits depend only on the sample and the triangles that can
+/// reach it, taken in the same order, so hiding a frame region by region, with the blocks that
+/// meet each region, gives the same hits as hiding it at once.
 pub fn hide_region(
     layout: &SampleLayout,
     grids: &[RasterGrid],
-    list: &[u32],
+    list: &[BlockRef],
     region: &Region,
     clip: Clipping,
 ) -> Hits {
@@ -218,9 +249,11 @@ pub fn hide_region(
         out: &mut out,
         layers: &mut layers,
     };
-    for &gi in list {
+    for &(gi, block) in list {
         if let Some(g) = grids.get(gi as usize) {
-            hider.raster_grid(gi, g, layout, &clip);
+            let first = block as usize * BLOCK;
+            let mps = first..(first + BLOCK).min(g.nu * g.nv);
+            hider.raster_block(gi, g, mps, layout, &clip);
         }
     }
     layers.retain(|(s, h)| h.z < out[*s].z);
@@ -238,13 +271,20 @@ struct RegionHider<'a> {
 }
 
 impl RegionHider<'_> {
-    /// Rasterises the triangles of grid `gi` into the region.
-    fn raster_grid(&mut self, gi: u32, g: &RasterGrid, layout: &SampleLayout, clip: &Clipping) {
+    /// Rasterises the triangles of micropolygons `mps` of grid `gi` into the region.
+    fn raster_block(
+        &mut self,
+        gi: u32,
+        g: &RasterGrid,
+        mps: Range<usize>,
+        layout: &SampleLayout,
+        clip: &Clipping,
+    ) {
         let (x0, y0, pos) = (self.region.x.start, self.region.y.start, self.pos);
         let (x1, y1) = (self.region.x.end, self.region.y.end);
         let (w, spp) = (x1 - x0, layout.spp());
         let m = layout.margin as f32;
-        for mp in 0..g.nu * g.nv {
+        for mp in mps {
             if g.culled.get(mp).copied().unwrap_or(false) {
                 continue;
             }
@@ -346,6 +386,7 @@ mod tests {
             ],
             culled: vec![],
             bound: [0.0; 4],
+            blocks: Vec::new(),
             translucent,
         };
         g.compute_bound();
@@ -363,7 +404,7 @@ mod tests {
         };
         let g = quad(-2.0, -2.0, 9.0, 8.0, 1.0, false);
         let all = Region { x: 0..8, y: 0..7 };
-        let hits = hide_region(&l, &[g], &[0], &all, Clipping { near: 0.1, far: 10.0 }).opaque;
+        let hits = hide_region(&l, &[g], &[(0, 0)], &all, Clipping { near: 0.1, far: 10.0 }).opaque;
         assert_eq!(hits.len(), 8 * 7 * 4);
         assert!(hits.iter().all(|h| h.is_hit() && h.z >= 1.0 && h.z <= 1.5));
     }
@@ -384,7 +425,7 @@ mod tests {
             quad(6.1, 5.5, 16.0, 14.0, 3.0, false),
         ];
         let clip = Clipping { near: 0.1, far: 10.0 };
-        let list = [0, 1, 2, 3];
+        let list = [(0, 0), (1, 0), (2, 0), (3, 0)];
         let (w, h, spp) = (l.width(), l.height(), l.spp());
         let whole = hide_region(&l, &grids, &list, &Region { x: 0..w, y: 0..h }, clip);
         assert!(!whole.layers.is_empty());

@@ -475,8 +475,8 @@ impl Frame<'_> {
 /// Smallest `roughness` of `specular()` (the exponent `1/roughness` stays finite).
 const MIN_ROUGHNESS: f32 = 1e-4;
 
-/// Vertices a parallel shading job takes.
-const CHUNK: usize = 256;
+/// Vertices a parallel shading job takes (of those to shade).
+const CHUNK: usize = 64;
 
 /// One grid of primitive `prim` to shade.
 #[derive(Clone, Copy)]
@@ -496,57 +496,41 @@ pub struct GridJob<'a> {
 /// Shades the vertices of one grid that `grid.needed` marks: `BASE + Σ aov floats` per vertex,
 /// zeros for the others.
 pub fn shade_vertices(frame: Frame, grid: &GridJob, aovs: &[Aov]) -> Vec<f32> {
-    // Chunks of vertices in parallel (large grids are common), in order.
-    let chunks: Vec<Vec<f32>> = grid
-        .verts
+    let stride = BASE + aovs.iter().map(|a| a.floats()).sum::<usize>();
+    let n = grid.verts.len();
+    let all = grid.needed.len() < n;
+    let todo: Vec<usize> = (0..n).filter(|&k| all || grid.needed[k]).collect();
+    // Chunks of the vertices to shade in parallel (large grids are common, and the vertices a
+    // batch of buckets needs can be a few rows of one), in order.
+    let chunks: Vec<Vec<f32>> = todo
         .par_chunks(CHUNK)
-        .enumerate()
-        .map(|(c, vs)| {
-            let first = c * CHUNK;
-            let chunk = Chunk {
-                verts: vs,
-                needed: grid
-                    .needed
-                    .get(first..(first + vs.len()).min(grid.needed.len()))
-                    .unwrap_or(&[]),
-                first,
-            };
-            ShadeScratch::with_thread(|sc| shade_chunk(frame, grid, &chunk, aovs, sc))
-        })
+        .map(|ks| ShadeScratch::with_thread(|sc| shade_chunk(frame, grid, ks, aovs, sc)))
         .collect();
-    chunks.concat()
+    let mut out = vec![0.0f32; n * stride];
+    for (&k, vals) in todo
+        .iter()
+        .zip(chunks.iter().flat_map(|c| c.chunks_exact(stride)))
+    {
+        out[k * stride..(k + 1) * stride].copy_from_slice(vals);
+    }
+    out
 }
 
-/// A run of a grid's vertices, shaded by one job.
-struct Chunk<'a> {
-    /// The vertices.
-    verts: &'a [Vertex],
-    /// Which to shade (all when it is shorter).
-    needed: &'a [bool],
-    /// Index of the first in the grid.
-    first: usize,
-}
-
-/// Shades the vertices of `chunk` of `grid` with this thread's `scratch`.
+/// Shades vertices `ks` of `grid` with this thread's `scratch`: `stride` floats each, in order.
 fn shade_chunk(
     frame: Frame,
     grid: &GridJob,
-    chunk: &Chunk,
+    ks: &[usize],
     aovs: &[Aov],
     scratch: &mut ShadeScratch,
 ) -> Vec<f32> {
     let stride = BASE + aovs.iter().map(|a| a.floats()).sum::<usize>();
-    let (verts, needed) = (chunk.verts, chunk.needed);
-    let mut out = Vec::with_capacity(verts.len() * stride);
+    let mut out = Vec::with_capacity(ks.len() * stride);
     let cam = &frame.scene.camera;
     let eye = cam.eye();
     let forward = cam.camera_to_world.transform_vector3(Vec3::Z);
-    for (k, v) in verts.iter().enumerate() {
-        if needed.len() == verts.len() && !needed[k] {
-            out.extend(std::iter::repeat_n(0.0, stride));
-            continue;
-        }
-        let k = k + chunk.first;
+    for &k in ks {
+        let v = &grid.verts[k];
         let i = match cam.projection {
             Projection::Perspective { .. } => v.p - eye,
             Projection::Orthographic => forward,

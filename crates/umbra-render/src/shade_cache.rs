@@ -1,7 +1,8 @@
 //! The shaded vertices of the grids that the buckets in flight see: a grid is shaded when a
 //! batch of buckets first hits it, only at the vertices its hits use (the four corners of each
 //! micropolygon hit), more of its vertices when a later batch hits other micropolygons, and
-//! forgotten once the batches have passed the last sampled row its bound reaches. A vertex's
+//! forgotten (with its vertices, computed when it is first shaded) once the batches have passed
+//! the last sampled row its bound reaches. A vertex's
 //! shading depends only on the vertex and its grid's seed, so the values are those of shading
 //! the frame at once; each vertex is shaded once.
 
@@ -9,13 +10,15 @@ use rayon::prelude::*;
 
 use crate::beauty::{GridRef, ImageInputs};
 use crate::buckets::Buckets;
-use crate::dice::DiceContext;
+use crate::dice::{DiceContext, Vertex};
 use crate::hider::{Hits, RasterGrid};
 use crate::shade::{self, Aov};
 
 /// One grid's shaded vertices.
 #[derive(Debug)]
 struct ShadedGrid {
+    /// The grid's vertices (computed when it is first shaded, kept while it is in flight).
+    verts: Vec<Vertex>,
     /// `stride` floats per vertex (zero where not shaded).
     values: Vec<f32>,
     /// Which vertices are shaded.
@@ -63,6 +66,7 @@ impl ShadeCache {
                 let n = (nu + 1) * (nv + 1);
                 self.live.push(gi);
                 Box::new(ShadedGrid {
+                    verts: Vec::new(),
                     values: vec![0.0; n * self.stride],
                     shaded: vec![false; n],
                     wanted: vec![false; n],
@@ -104,11 +108,13 @@ impl ShadeCache {
                     to_world: prim.to_world,
                     attrs: &prim.attrs,
                 };
-                let verts = ctx.vertices(r.piece, r.grid);
+                if g.verts.is_empty() {
+                    g.verts = ctx.vertices(r.piece, r.grid);
+                }
                 let job = shade::GridJob {
                     prim: r.prim,
                     shader: inp.shaders[r.prim].as_deref(),
-                    verts: &verts,
+                    verts: &g.verts,
                     needed: &g.wanted,
                     seed: *gi,
                 };
