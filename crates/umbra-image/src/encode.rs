@@ -276,7 +276,7 @@ mod tests {
             height: 3,
             channels: 3,
         };
-        let rows = vec![0.5f32; 4 * 3 * 2];
+        let rows = [0.5f32; 4 * 3 * 2];
         for f in [
             ImageFileFormat::OpenExr,
             ImageFileFormat::Tiff,

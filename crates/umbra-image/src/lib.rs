@@ -124,6 +124,13 @@ pub fn read_image(path: impl AsRef<Path>) -> Result<Image, ImageError> {
     })
 }
 
+/// The width and height of an image file, from its header (the pixels are not read).
+pub fn image_dimensions(path: impl AsRef<Path>) -> Result<(usize, usize), ImageError> {
+    let path = path.as_ref();
+    let (w, h) = image::image_dimensions(path).map_err(|e| read_err(path, format!("cannot read: {e}")))?;
+    Ok((w as usize, h as usize))
+}
+
 fn to_u8(v: f32) -> u8 {
     (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
 }

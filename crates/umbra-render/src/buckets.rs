@@ -13,8 +13,8 @@
 //!   hit samples of sampled pixels `⌊xmin + m⌋ ..= ⌊xmax + m⌋` (the same for y; `m` the
 //!   margin), so it is listed, in grid then block order, in each bucket row and then each
 //!   bucket those pixels meet.
-//! - **Batches.** Buckets are hidden a batch of bucket rows at a time, at least four buckets
-//!   per thread in a batch; the filter's footprint crosses bucket borders, so the samples of a
+//! - **Batches.** Buckets are hidden a batch of bucket rows at a time, at least sixteen
+//!   buckets per thread in a batch (so that the threads stay busy to the end of a batch); the filter's footprint crosses bucket borders, so the samples of a
 //!   batch are kept ([`crate::sample_window`]) until the pixels that need them are filtered.
 
 use std::ops::Range;
@@ -22,7 +22,7 @@ use std::ops::Range;
 use crate::hider::{BlockRef, RasterGrid, Region, SampleLayout};
 
 /// Buckets per thread that a batch of bucket rows holds at least.
-const BUCKETS_PER_THREAD: usize = 4;
+const BUCKETS_PER_THREAD: usize = 16;
 
 /// The buckets of a frame.
 #[derive(Clone, Copy, Debug)]
@@ -81,7 +81,7 @@ impl Buckets {
         (sy.saturating_sub(self.layout.margin) / self.size[1]).min(self.ny - 1)
     }
 
-    /// Bucket rows per batch: enough that a batch has [`BUCKETS_PER_THREAD`] buckets for each
+    /// Bucket rows per batch: enough that a batch has sixteen buckets for each
     /// of `threads`.
     pub fn rows_per_batch(&self, threads: usize) -> usize {
         (BUCKETS_PER_THREAD * threads.max(1))
@@ -223,11 +223,11 @@ mod tests {
     }
 
     #[test]
-    fn batches_hold_four_buckets_per_thread() {
+    fn batches_hold_sixteen_buckets_per_thread() {
         let b = Buckets::new(&layout(), [5, 3]);
         assert_eq!(b.nx, 8);
-        assert_eq!(b.rows_per_batch(1), 1);
-        assert_eq!(b.rows_per_batch(4), 2);
+        assert_eq!(b.rows_per_batch(1), 2);
+        assert_eq!(b.rows_per_batch(2), 4);
         assert_eq!(b.rows_per_batch(1000), b.ny);
     }
 }
