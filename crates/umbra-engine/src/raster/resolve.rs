@@ -70,7 +70,7 @@ impl Raster {
     /// The irradiance of the colour buffer, `Σ_pixels colour·∫ cos dω/π`, each pixel's colour
     /// divided by its coverage where that exceeds 1 (`sortbleeding 0`; with front-to-back
     /// compositing the coverage never does), and where the pixel counts as
-    /// [full](Raster::full): a covered pixel shows the mean colour of what covers it, as the
+    /// full (`Raster::full`): a covered pixel shows the mean colour of what covers it, as the
     /// occlusion counts it whole (inside a closed sphere of radiosity `c` the squares' gaps
     /// would otherwise take 1.5–2.5 % off `c` at maxsolidangle 0.03).
     #[inline]
