@@ -100,11 +100,13 @@ fn bucketsize_is_read_and_checked() {
 
 #[test]
 fn a_large_frame_holds_a_few_bucket_rows_of_samples() {
+    // The issue's 20000 × 20000 frame (one sample a pixel here, to stay a few seconds): 400 M
+    // samples, of which the renderer holds a few bucket rows' worth at once.
     let dir = tempfile::tempdir().unwrap();
-    let (w, h) = (12000usize, 9000usize);
+    let (w, h) = (20000usize, 20000usize);
     let rib = format!(
         "Format {w} {h} 1\nPixelSamples 1 1\nPixelFilter \"box\" 1 1\nShadingRate 16\n\
-         Projection \"orthographic\"\nScreenWindow -4 4 -3 3\n\
+         Projection \"orthographic\"\nScreenWindow -4 4 -4 4\n\
          Display \"big.png\" \"file\" \"a\"\nWorldBegin\nTranslate 0 0 5\n\
          Surface \"constant\"\nPolygon \"P\" [-1 -1 0 -1 1 0 1 1 0 1 -1 0]\nWorldEnd\n"
     );
@@ -126,4 +128,16 @@ fn a_large_frame_holds_a_few_bucket_rows_of_samples() {
         umbra_image::image_dimensions(dir.path().join("big.png")).unwrap(),
         (w, h)
     );
+    // The process's peak memory (with this file's other, small tests beside it) stays under
+    // 1 GB, where the frame's samples alone would take several (367 MB measured).
+    #[cfg(target_os = "linux")]
+    {
+        let status = std::fs::read_to_string("/proc/self/status").unwrap();
+        let hwm_kb: u64 = status
+            .lines()
+            .find_map(|l| l.strip_prefix("VmHWM:"))
+            .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+            .expect("VmHWM in /proc/self/status");
+        assert!(hwm_kb < 1_000_000, "peak memory {hwm_kb} kB");
+    }
 }
