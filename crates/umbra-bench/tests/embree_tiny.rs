@@ -3,7 +3,8 @@
 #![cfg(feature = "embree")]
 
 use umbra_bench::scanned::ScannedScene;
-use umbra_bench::scanned_run::{markdown, run_scene, ScannedOptions};
+use umbra_bench::scanned_doc::markdown;
+use umbra_bench::scanned_run::{run_scene, ScannedOptions};
 
 #[test]
 fn the_tiny_scanned_bench_has_embree_rows_and_ratios() {
@@ -34,5 +35,5 @@ fn the_tiny_scanned_bench_has_embree_rows_and_ratios() {
         assert!(p.vs_embree.is_none_or(|x| x.value.is_finite() && x.value > 0.0));
     }
     assert!(r.points.iter().any(|p| p.vs_embree.is_some()));
-    assert!(markdown(&r, &o).contains("| Embree | 16 |"));
+    assert!(markdown(&r, o.reference).contains("| Embree | 16 |"));
 }
