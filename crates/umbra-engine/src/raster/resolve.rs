@@ -72,7 +72,7 @@ impl Raster {
     /// compositing the coverage never does), and where the pixel counts as
     /// full (`Raster::full`): a covered pixel shows the mean colour of what covers it, as the
     /// occlusion counts it whole (inside a closed sphere of radiosity `c` the squares' gaps
-    /// would otherwise take 1.5–2.5 % off `c` at maxsolidangle 0.03).
+    /// would otherwise take 1–3 % off `c` at maxsolidangle 0.03).
     #[inline]
     pub fn resolve_color(&mut self) -> Vec3 {
         self.fold_borders();
