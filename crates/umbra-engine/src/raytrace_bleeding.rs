@@ -144,14 +144,7 @@ mod tests {
     }
 
     fn receiver(p: Vec3, n: Vec3) -> Receiver {
-        Receiver {
-            position: p,
-            normal: n,
-            radius: 0.01,
-            skip: Receiver::NO_SKIP,
-            seed: 7,
-            flipped: false,
-        }
+        crate::testgeom::point_receiver(p, n, 0.01, 7)
     }
 
     #[test]

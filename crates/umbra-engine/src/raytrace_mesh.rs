@@ -229,14 +229,7 @@ mod tests {
     }
 
     fn receiver(p: Vec3, n: Vec3, seed: u32) -> Receiver {
-        Receiver {
-            position: p,
-            normal: n,
-            radius: 0.01,
-            skip: u32::MAX,
-            seed,
-            flipped: false,
-        }
+        crate::testgeom::point_receiver(p, n, 0.01, seed)
     }
 
     fn mean_occ(bvh: &MeshBvh, s: &OcclusionSettings, p: Vec3, n: Vec3, rays: u32) -> f32 {

@@ -70,6 +70,19 @@ impl Geometry {
     }
 }
 
+/// A receiver at `position` with unit normal `normal`, of radius `radius`, skipping no disk,
+/// seen from its front, its sample pattern seeded by `seed`.
+pub fn point_receiver(position: Vec3, normal: Vec3, radius: f32, seed: u32) -> Receiver {
+    Receiver {
+        position,
+        normal,
+        radius,
+        skip: Receiver::NO_SKIP,
+        seed,
+        flipped: false,
+    }
+}
+
 /// A disk of `radius` around `center` with normal `normal`, tiled by about `n` small disks on
 /// a hexagonal grid; their areas are equal and sum to `π·radius²` exactly.
 pub fn tiled_disk(center: Vec3, normal: Vec3, radius: f32, n: usize) -> Geometry {

@@ -14,14 +14,7 @@ fn build(g: &Geometry) -> Octree {
 }
 
 fn receiver(p: Vec3, n: Vec3) -> Receiver {
-    Receiver {
-        position: p,
-        normal: n.normalize(),
-        radius: 0.0,
-        skip: Receiver::NO_SKIP,
-        seed: 3,
-        flipped: false,
-    }
+    testgeom::point_receiver(p, n.normalize(), 0.0, 3)
 }
 
 /// Radii `k` times the area-equivalent one (overlapping disks: a closed surface).

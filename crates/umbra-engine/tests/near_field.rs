@@ -4,7 +4,7 @@
 //! gaps between neighbours: the near field must not show them.
 
 use glam::Vec3;
-use umbra_engine::testgeom::{plane, rectangle, sphere, Geometry};
+use umbra_engine::testgeom::{plane, point_receiver, rectangle, sphere, Geometry};
 use umbra_engine::{HitSides, OcclusionSettings, Octree, OctreeSettings, Receiver, Scratch};
 
 fn build(g: &Geometry) -> Octree {
@@ -13,12 +13,8 @@ fn build(g: &Geometry) -> Octree {
 
 fn receiver(p: Vec3, n: Vec3, flipped: bool) -> Receiver {
     Receiver {
-        position: p,
-        normal: n.normalize(),
-        radius: 0.0,
-        skip: Receiver::NO_SKIP,
-        seed: 3,
         flipped,
+        ..point_receiver(p, n.normalize(), 0.0, 3)
     }
 }
 

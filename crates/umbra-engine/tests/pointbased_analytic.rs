@@ -12,14 +12,7 @@ fn build(g: &Geometry) -> Octree {
 }
 
 fn receiver(p: Vec3, n: Vec3) -> Receiver {
-    Receiver {
-        position: p,
-        normal: n.normalize(),
-        radius: 0.0,
-        skip: Receiver::NO_SKIP,
-        seed: 0,
-        flipped: false,
-    }
+    testgeom::point_receiver(p, n.normalize(), 0.0, 0)
 }
 
 fn query(t: &Octree, r: &Receiver, s: &OcclusionSettings) -> OcclusionResult {

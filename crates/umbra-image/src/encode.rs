@@ -174,6 +174,15 @@ mod tests {
         }
     }
 
+    /// The largest difference between two images' samples.
+    fn max_difference(a: &Image, b: &Image) -> f32 {
+        a.data
+            .iter()
+            .zip(&b.data)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f32::max)
+    }
+
     #[test]
     fn float_tiff_round_trips_exactly_and_16_bit_to_a_65535th() {
         let d = tempfile::tempdir().unwrap();
@@ -184,13 +193,7 @@ mod tests {
             assert_eq!(crate::read_image(&p).unwrap(), im, "{c:?}");
             let p = d.path().join("s.tif");
             write_image_with(&p, &im, ImageFileFormat::Tiff, &opts(Some(Depth::U16), c)).unwrap();
-            let back = crate::read_image(&p).unwrap();
-            let err = back
-                .data
-                .iter()
-                .zip(&im.data)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f32::max);
+            let err = max_difference(&crate::read_image(&p).unwrap(), &im);
             assert!(err <= 0.5 / 65535.0 + 1e-7, "{c:?}: {err}");
             assert!(err > 0.0 || im.data.iter().all(|v| (v * 65535.0).fract() == 0.0));
         }
@@ -202,13 +205,7 @@ mod tests {
         let im = ramp(3);
         let p = d.path().join("s.png");
         write_image_with(&p, &im, ImageFileFormat::Png, &opts(Some(Depth::U16), None)).unwrap();
-        let back = crate::read_image(&p).unwrap();
-        let err = back
-            .data
-            .iter()
-            .zip(&im.data)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f32::max);
+        let err = max_difference(&crate::read_image(&p).unwrap(), &im);
         assert!(err <= 0.5 / 65535.0 + 1e-7, "{err}");
         assert!(write_image_with(&p, &im, ImageFileFormat::Png, &opts(Some(Depth::F32), None)).is_err());
     }

@@ -49,14 +49,7 @@ impl Scene {
 }
 
 fn receiver(p: Vec3, n: Vec3, seed: u32) -> Receiver {
-    Receiver {
-        position: p,
-        normal: n,
-        radius: 0.01,
-        skip: Receiver::NO_SKIP,
-        seed,
-        flipped: false,
-    }
+    crate::testgeom::point_receiver(p, n, 0.01, seed)
 }
 
 fn sides(h: HitSides) -> OcclusionSettings {
