@@ -369,6 +369,7 @@ fn scanned_plot_file(name: &str) -> String {
 /// The scanned-mesh measurements' lines of `results.csv` (curve `triangles Embree`, `triangles
 /// obvhs`, or `triangles umbra RADII SIDES`).
 fn scanned_csv(data: &ReportData, out: &mut String) {
+    let settings = data.options.scanned_options().settings;
     for r in &data.scanned {
         let n = r.classes.iter().sum::<usize>();
         for (who, rows) in [("Embree", &r.embree), ("obvhs", &r.obvhs)] {
@@ -392,8 +393,8 @@ fn scanned_csv(data: &ReportData, out: &mut String) {
                 r.name,
                 p.radii.name(),
                 p.sides.name(),
-                data.options.scanned_options().settings.maxsolidangle,
-                data.options.scanned_options().settings.rasterresolution,
+                settings.maxsolidangle,
+                settings.rasterresolution,
                 n as f64 / p.rate.max(1e-9),
                 p.rate,
                 p.errors.rmse,
