@@ -205,7 +205,7 @@ impl Octree {
 
     /// [`Octree::bleeding`] at up to [`LANES`] neighbouring receivers at once, through the
     /// packet traversal (`packet.rs`): each result is `bleeding`'s at that receiver.
-    fn bleeding_packet(
+    pub(crate) fn bleeding_packet(
         &self,
         rs: &[Receiver],
         s: &OcclusionSettings,

@@ -10,6 +10,7 @@ pub mod bounces;
 mod cull;
 pub mod envmap;
 mod lanes;
+mod neighbours;
 pub mod occlusion;
 pub mod octree;
 mod packet;

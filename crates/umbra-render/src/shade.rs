@@ -23,7 +23,10 @@ use std::cell::RefCell;
 
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
-use umbra_engine::{EnvironmentMap, OcclusionSettings, Octree, RadiosityTree, Receiver, Scratch};
+use umbra_engine::{
+    BleedingResult, EnvironmentMap, OcclusionResult, OcclusionSettings, Octree, RadiosityTree, Receiver,
+    Scratch,
+};
 use umbra_image::Image;
 use umbra_rib::{Declaration, ParamType};
 
@@ -176,6 +179,15 @@ pub fn texture_lookup(im: &Image, s: f32, t: f32) -> Vec3 {
     a.lerp(b, fy)
 }
 
+/// A point's point-based result, computed with its grid's neighbours ([`Frame::ahead`]).
+#[derive(Clone, Copy, Debug)]
+enum Ahead {
+    /// `pointbasedocclusion`'s occlusion.
+    Occlusion(f32),
+    /// `pointbasedcolorbleeding` and `pointbasedenvcolor`.
+    Bleeding(BleedingResult),
+}
+
 /// The shading result at one point.
 #[derive(Clone, Copy, Debug, Default)]
 struct Shaded {
@@ -287,25 +299,83 @@ impl Frame<'_> {
         s
     }
 
-    /// Shades one point.
-    fn shade_point(&self, pt: &ShadePoint, scratch: &mut ShadeScratch) -> Shaded {
-        let (env, v, i, depth) = (self.env, pt.v, pt.i, pt.depth);
+    /// The normals of a shading point: `N` normalised, `Nf` (turned to the eye) and the
+    /// shading normal (`shadingnormal()`: `Nf` for two-sided surfaces and inside reflections).
+    fn normals(&self, pt: &ShadePoint) -> (Vec3, Vec3, Vec3) {
         let attrs = &self.scene.prims[pt.prim].attrs;
-        let nn = v.n.normalize_or(Vec3::Z);
-        let nf = faceforward(nn, i);
-        let vdir = -i.normalize_or_zero();
-        let (cs, os) = (v.cs, v.os);
-        let occluded = |p: Vec3, lp: Vec3| self.occluded(p, lp);
-        // shadingnormal(): faceforward for two-sided surfaces and inside reflections.
-        let ns = if attrs.sides == 2 || depth > 0 { nf } else { nn };
-        let receiver = || Receiver {
-            position: v.p,
+        let nn = pt.v.n.normalize_or(Vec3::Z);
+        let nf = faceforward(nn, pt.i);
+        let ns = if attrs.sides == 2 || pt.depth > 0 { nf } else { nn };
+        (nn, nf, ns)
+    }
+
+    /// The point-based receiver of a shading point: at the shading normal, flipped when that
+    /// is turned against the surface's own.
+    fn receiver(&self, pt: &ShadePoint) -> Receiver {
+        let (nn, _, ns) = self.normals(pt);
+        Receiver {
+            position: pt.v.p,
             normal: ns,
-            radius: v.radius,
+            radius: pt.v.radius,
             skip: Receiver::NO_SKIP,
             seed: pt.seed,
             flipped: ns.dot(nn) < 0.0,
-        };
+        }
+    }
+
+    /// The point-based results of `pts` (points of one grid, with one shader), computed
+    /// together: eight neighbouring vertices at a time through the engine's packet traversal
+    /// ([`Octree::occlusion_neighbours`]), each bit for bit its single query. `None` when the
+    /// shader is not point-based or its cloud is missing (then each point is shaded alone).
+    fn ahead(
+        &self,
+        shader: Option<&SurfaceShader>,
+        pts: &[ShadePoint],
+        scratch: &mut ShadeScratch,
+    ) -> Option<Vec<Ahead>> {
+        let env = self.env;
+        let rs: Vec<Receiver> = pts.iter().map(|pt| self.receiver(pt)).collect();
+        match shader? {
+            SurfaceShader::PointBasedOcclusion(pb) => {
+                let c = env.clouds.get(&pb.filename)?;
+                let init = OcclusionResult {
+                    occlusion: 0.0,
+                    envdir: Vec3::ZERO,
+                };
+                let mut out = vec![init; rs.len()];
+                c.octree
+                    .occlusion_neighbours(&rs, &pb.settings, scratch.get(&pb.settings), &mut out);
+                Some(out.iter().map(|o| Ahead::Occlusion(o.occlusion)).collect())
+            }
+            SurfaceShader::PointBasedBleeding(pb) => {
+                let c = env.clouds.get(&pb.filename)?;
+                let em = env.envmaps.get(&pb.envmap).map(|m| m.as_ref());
+                let init = BleedingResult {
+                    irradiance: Vec3::ZERO,
+                    occlusion: 0.0,
+                    envdir: Vec3::ZERO,
+                    envcolor: Vec3::ZERO,
+                };
+                let mut out = vec![init; rs.len()];
+                let sc = scratch.get(&pb.settings);
+                c.octree
+                    .bleeding_neighbours(&rs, &pb.settings, &c.radiosity, em, sc, &mut out);
+                Some(out.into_iter().map(Ahead::Bleeding).collect())
+            }
+            _ => None,
+        }
+    }
+
+    /// Shades one point (`ahead`: its point-based result, when computed with its neighbours).
+    fn shade_point(&self, pt: &ShadePoint, scratch: &mut ShadeScratch, ahead: Option<Ahead>) -> Shaded {
+        let (env, v, i) = (self.env, pt.v, pt.i);
+        let depth = pt.depth;
+        let attrs = &self.scene.prims[pt.prim].attrs;
+        let (nn, nf, ns) = self.normals(pt);
+        let vdir = -i.normalize_or_zero();
+        let (cs, os) = (v.cs, v.os);
+        let occluded = |p: Vec3, lp: Vec3| self.occluded(p, lp);
+        let receiver = || self.receiver(pt);
         let mut out = Shaded {
             oi: os,
             ..Default::default()
@@ -344,12 +414,13 @@ impl Frame<'_> {
                 }
             }
             Some(SurfaceShader::PointBasedOcclusion(pb)) => {
-                let occ = match env.clouds.get(&pb.filename) {
-                    Some(c) => {
+                let occ = match (ahead, env.clouds.get(&pb.filename)) {
+                    (Some(Ahead::Occlusion(o)), _) => o,
+                    (_, Some(c)) => {
                         let sc = scratch.get(&pb.settings);
                         c.octree.occlusion(&receiver(), &pb.settings, sc).occlusion
                     }
-                    None => 0.0,
+                    (_, None) => 0.0,
                 };
                 out.occ = occ;
                 (1.0 - occ) * os
@@ -384,8 +455,13 @@ impl Frame<'_> {
                 Some(c) => {
                     // No map named (or none loaded): the engine does no environment work.
                     let em = env.envmaps.get(&pb.envmap).map(|m| m.as_ref());
-                    let sc = scratch.get(&pb.settings);
-                    let b = c.octree.bleeding(&receiver(), &pb.settings, &c.radiosity, em, sc);
+                    let b = match ahead {
+                        Some(Ahead::Bleeding(b)) => b,
+                        _ => {
+                            let sc = scratch.get(&pb.settings);
+                            c.octree.bleeding(&receiver(), &pb.settings, &c.radiosity, em, sc)
+                        }
+                    };
                     out.occ = b.occlusion;
                     match pb.kind {
                         // Light from the disks, plus the environment's through the unoccluded
@@ -442,7 +518,7 @@ impl Frame<'_> {
             depth: 1,
             seed: hash(h.t.to_bits()),
         };
-        self.shade_point(&pt, scratch).ci
+        self.shade_point(&pt, scratch, None).ci
     }
 
     /// `Os·Cs·(ambient() + diffuse(Nf))` at hit `h` from its primitive's lights (with shadows).
@@ -529,23 +605,30 @@ fn shade_chunk(
     let cam = &frame.scene.camera;
     let eye = cam.eye();
     let forward = cam.camera_to_world.transform_vector3(Vec3::Z);
-    for &k in ks {
-        let v = &grid.verts[k];
-        let i = match cam.projection {
-            Projection::Perspective { .. } => v.p - eye,
-            Projection::Orthographic => forward,
-        };
-        let pt = ShadePoint {
-            prim: grid.prim,
-            shader: grid.shader,
-            v,
-            i,
-            depth: 0,
-            seed: hash(grid.seed as u32 ^ hash(k as u32)),
-        };
-        let s = frame.shade_point(&pt, scratch);
+    let pts: Vec<ShadePoint> = ks
+        .iter()
+        .map(|&k| {
+            let v = &grid.verts[k];
+            let i = match cam.projection {
+                Projection::Perspective { .. } => v.p - eye,
+                Projection::Orthographic => forward,
+            };
+            ShadePoint {
+                prim: grid.prim,
+                shader: grid.shader,
+                v,
+                i,
+                depth: 0,
+                seed: hash(grid.seed as u32 ^ hash(k as u32)),
+            }
+        })
+        .collect();
+    let ahead = frame.ahead(grid.shader, &pts, scratch);
+    for (j, pt) in pts.iter().enumerate() {
+        let a = ahead.as_ref().and_then(|a| a.get(j).copied());
+        let s = frame.shade_point(pt, scratch, a);
         out.extend_from_slice(&[s.ci.x, s.ci.y, s.ci.z, s.oi.x, s.oi.y, s.oi.z]);
-        push_aovs(&mut out, aovs, v, &s);
+        push_aovs(&mut out, aovs, pt.v, &s);
     }
     out
 }
