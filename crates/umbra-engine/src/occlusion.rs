@@ -11,6 +11,7 @@
 use std::f32::consts::{FRAC_1_PI, PI};
 
 use glam::Vec3;
+use rayon::prelude::*;
 
 use crate::lanes::LANES;
 use crate::octree::{LeafDisk, Octree};
@@ -272,4 +273,21 @@ pub fn occlusion_batch(
     batch_packets(octree, receivers, s, progress, init, |rs, scratch, out| {
         octree.occlusion_packet(rs, s, scratch, out)
     })
+}
+
+/// What [`occlusion_batch`]'s packets do at `receivers` (one thread, for profiling).
+pub fn packet_counters(octree: &Octree, receivers: &[Receiver], s: &OcclusionSettings) -> Counters {
+    let order = octree.spatial_order(receivers.par_iter().map(|r| r.position));
+    let mut scratch = Scratch::new(s);
+    let mut out = [OcclusionResult {
+        occlusion: 0.0,
+        envdir: Vec3::ZERO,
+    }; LANES];
+    for idx in order.chunks(crate::traversal::CHUNK) {
+        for idx in idx.chunks(LANES) {
+            let rs: Vec<Receiver> = idx.iter().map(|&i| receivers[i as usize]).collect();
+            octree.occlusion_packet(&rs, s, &mut scratch, &mut out);
+        }
+    }
+    scratch.counters
 }

@@ -30,6 +30,33 @@ use crate::traversal::{coplanar, emit_disk, emit_node, Counters, DiskAt, Sink};
 use crate::types::Receiver;
 use glam::Vec3;
 
+/// The packet traversal's stacks: (node, lane mask), and one lane's when it goes on alone.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct PacketStack {
+    nodes: Vec<(u32, u32)>,
+    lane: Vec<u32>,
+}
+
+/// A subtree reached by at most this many lanes is traversed by each of them alone, in
+/// scalar code: sparse receivers (a few thousand over a scene of millions of disks) leave 3 of
+/// a packet's 8 lanes active per node on average, and a node tested for eight lanes costs more
+/// than two tested for one (on the full Stanford dragon at 5,000 receivers: +5 % receivers/s).
+pub(crate) const ALONE: u32 = 2;
+
+/// Asks the CPU to start loading `items` into the cache (a hint; no effect on results).
+#[inline(always)]
+pub(crate) fn prefetch<T>(items: &[T]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let p = items.as_ptr() as *const i8;
+        let bytes = std::mem::size_of_val(items);
+        for off in (0..bytes).step_by(64) {
+            // SAFETY: a prefetch is a hint that never faults; the address lies within `items`.
+            unsafe { std::arch::x86_64::_mm_prefetch(p.add(off), std::arch::x86_64::_MM_HINT_T0) };
+        }
+    }
+}
+
 /// The lanes set in `mask`, lowest first.
 #[inline(always)]
 fn each_lane(mut mask: u32) -> impl Iterator<Item = usize> {
@@ -81,11 +108,14 @@ impl Octree {
         &self,
         qs: &[Query],
         s: &OcclusionSettings,
-        stack: &mut Vec<(u32, u32)>,
+        stack: &mut PacketStack,
         counters: &mut Counters,
         sinks: &mut [S],
     ) {
         let n = qs.len().min(LANES);
+        let singles: [QueryLanes<f32>; LANES] =
+            std::array::from_fn(|l| QueryLanes::new(std::slice::from_ref(&qs[l.min(n - 1)])));
+        let PacketStack { nodes: stack, lane } = stack;
         // The distance tests run for every lane when any lane's maxdist may cut (they cut
         // nothing for the others).
         let limited = qs[..n].iter().any(|q| q.limited);
@@ -104,8 +134,19 @@ impl Octree {
         stack.clear();
         stack.push((0, (1u32 << n) - 1));
         while let Some((i, mask)) = stack.pop() {
+            if mask.count_ones() <= ALONE {
+                // Few lanes left: the scalar traversal of the subtree for each (the same tests
+                // in the same order, without the other lanes' work; a lane's order of nodes is
+                // that of its own traversal either way, see the module docs).
+                counters.alone += u64::from(mask.count_ones());
+                for l in each_lane(mask) {
+                    self.traverse_from(&qs[l], &singles[l], s, i, lane, counters, &mut sinks[l]);
+                }
+                continue;
+            }
             let node = &nodes[i as usize];
             counters.nodes_visited += mask.count_ones() as u64;
+            counters.packet_nodes += 1;
             // Entirely below the tangent plane, unless it may hold disks in contact.
             let plane = node_plane(ql, node);
             let mut keep = plane.top.simd_gt(ql.eps).to_bitmask();
@@ -135,8 +176,12 @@ impl Octree {
                 open &= !used;
                 let emit = used & sa.omega.simd_gt(f32x8::ZERO).to_bitmask();
                 let sa = sa.to_arrays();
+                if emit == (1u32 << n) - 1 {
+                    counters.shared += n as u64;
+                }
                 for l in each_lane(emit) {
                     counters.contributions += 1;
+                    counters.node_contributions += 1;
                     emit_node(&qs[l], s, i, node, &sa.lane(l), &mut sinks[l]);
                 }
             }
@@ -144,6 +189,7 @@ impl Octree {
                 continue;
             }
             if !node.is_leaf() {
+                prefetch(&nodes[node.range()]);
                 stack.extend(node.range().map(|c| (c as u32, open)));
                 continue;
             }
@@ -289,15 +335,24 @@ mod tests {
                 ..base
             },
         ];
-        for s in &cases {
-            let batch = occlusion_batch(&tree, &receivers, s, &|_| {});
-            let mut scratch = Scratch::new(s);
-            for (r, b) in receivers.iter().zip(&batch) {
-                let one = tree.occlusion(r, s, &mut scratch);
-                assert_eq!(one.occlusion.to_bits(), b.occlusion.to_bits(), "{s:?}");
-                assert_eq!(one.envdir, b.envdir, "{s:?}");
+        // Every disk a receiver, and one in 37: the packets of sparse receivers diverge, and
+        // their subtrees reached by few lanes go on in scalar code (`ALONE`).
+        let sparse: Vec<_> = receivers.iter().copied().step_by(37).collect();
+        for rs in [&receivers, &sparse] {
+            for s in &cases {
+                let batch = occlusion_batch(&tree, rs, s, &|_| {});
+                let mut scratch = Scratch::new(s);
+                for (r, b) in rs.iter().zip(&batch) {
+                    let one = tree.occlusion(r, s, &mut scratch);
+                    assert_eq!(one.occlusion.to_bits(), b.occlusion.to_bits(), "{s:?}");
+                    assert_eq!(one.envdir, b.envdir, "{s:?}");
+                }
             }
         }
+        // The sparse packets do take the scalar path.
+        let s = &cases[0];
+        let c = crate::packet_counters(&tree, &sparse, s);
+        assert!(c.alone > 0 && c.packet_nodes > 0, "{c:?}");
     }
 
     #[test]

@@ -84,7 +84,7 @@ pub(crate) fn exact_radius(dk: &LeafDisk) -> f32 {
 pub const TWIN_FRACTION: f32 = 1e-3;
 
 /// Receivers per parallel work item in the batch queries.
-const CHUNK: usize = 256;
+pub(crate) const CHUNK: usize = 256;
 
 /// One contribution kept for front-to-back compositing (`sortbleeding 1`).
 #[derive(Debug, Clone, Copy)]
@@ -123,7 +123,7 @@ pub struct Scratch {
     pub(crate) items: Vec<Item>,
     /// The packet traversal's stack (node, lane mask) and one raster a lane (made on first
     /// use).
-    pub(crate) packet_stack: Vec<(u32, u32)>,
+    pub(crate) packet_stack: crate::packet::PacketStack,
     pub(crate) lanes: Vec<Raster>,
     /// One contribution list a lane (`sortbleeding` in packets).
     pub(crate) lane_items: Vec<Vec<Item>>,
@@ -140,6 +140,16 @@ pub struct Counters {
     /// Clusters used whole and mid-range disks handed on as squares (near disks and contacts
     /// are not counted).
     pub contributions: u64,
+    /// Of those, clusters used whole.
+    pub node_contributions: u64,
+    /// Near disks rasterised exactly.
+    pub near_disks: u64,
+    /// Clusters used whole by every receiver of a packet at once (counted once a lane).
+    pub shared: u64,
+    /// Nodes popped by the packet traversal (each tested for all its lanes at once).
+    pub packet_nodes: u64,
+    /// Subtrees that a lane of a packet traversed alone (see `packet.rs`).
+    pub alone: u64,
 }
 
 impl Scratch {
@@ -151,7 +161,7 @@ impl Scratch {
             back: Raster::new(settings.rasterresolution),
             back_lanes: Vec::new(),
             items: Vec::new(),
-            packet_stack: Vec::new(),
+            packet_stack: Default::default(),
             lanes: Vec::new(),
             lane_items: Vec::new(),
             counters: Counters::default(),
@@ -222,41 +232,61 @@ impl Octree {
         sink: &mut S,
     ) {
         let ql = QueryLanes::<f32>::new(std::slice::from_ref(q));
-        let nodes = &self.nodes[..];
         stack.clear();
-        stack.push(0);
+        self.traverse_from(q, &ql, s, 0, stack, counters, sink);
+    }
+
+    /// [`Octree::traverse`] of the subtree of node `root` only (`ql`: the constants of `q`),
+    /// with `stack` empty on entry.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(crate) fn traverse_from<S: Sink>(
+        &self,
+        q: &Query,
+        ql: &QueryLanes<f32>,
+        s: &OcclusionSettings,
+        root: u32,
+        stack: &mut Vec<u32>,
+        counters: &mut Counters,
+        sink: &mut S,
+    ) {
+        let nodes = &self.nodes[..];
+        debug_assert!(stack.is_empty());
+        stack.push(root);
         while let Some(i) = stack.pop() {
             let node = &nodes[i as usize];
             counters.nodes_visited += 1;
             // Entirely below the tangent plane: the box's highest point is not above it. A node
             // lying in the plane is kept if it may hold facing disks in contact with the
             // receiver (its vector area is not all along the receiver's normal).
-            let plane = node_plane(&ql, node);
-            let keep = plane.top > q.eps || (q.contact && node_lying(&ql, node, plane.top));
+            let plane = node_plane(ql, node);
+            let keep = plane.top > q.eps || (q.contact && node_lying(ql, node, plane.top));
             if !keep {
                 continue;
             }
             let gap = node_gap(&plane, node);
-            if q.limited && node_beyond(&ql, gap) {
+            if q.limited && node_beyond(ql, gap) {
                 continue;
             }
             // The cheap tests first: outside the box, compact enough, not straddling maxdist.
-            let (view, cand) = node_view(&ql, node, gap);
-            if cand && !(q.limited && node_straddles(&ql, &plane, node)) {
-                let sa = node_solid_angle(&ql, node, &view);
+            let (view, cand) = node_view(ql, node, gap);
+            if cand && !(q.limited && node_straddles(ql, &plane, node)) {
+                let sa = node_solid_angle(ql, node, &view);
                 if sa.omega < q.maxsa {
                     if sa.omega > 0.0 {
                         counters.contributions += 1;
+                        counters.node_contributions += 1;
                         emit_node(q, s, i, node, &sa.one(), sink);
                     }
                     continue;
                 }
             }
             if !node.is_leaf() {
+                crate::packet::prefetch(&nodes[node.range()]);
                 stack.extend(node.range().map(|c| c as u32));
                 continue;
             }
-            self.leaf(q, &ql, s, node, counters, sink);
+            self.leaf(q, ql, s, node, counters, sink);
         }
     }
 
@@ -354,6 +384,7 @@ pub(crate) fn emit_disk<S: Sink>(
     let dk = at.dk;
     let weight = s.falloff_weight(d);
     if omega > NEAR_SOLID_ANGLE || d < dk.radius + q.radius {
+        counters.near_disks += 1;
         sink.near(q, at.slot, dk, at.v, weight);
     } else if omega > 0.0 {
         counters.contributions += 1;
