@@ -7,7 +7,10 @@
 //!
 //! `MESH` is the mesh file, `NAME` the scene's name; `REF.f32` is the cached reference of the
 //! same scene and receiver count (written by `umbra bench scanned -cache dir`). `COMBO=0..3`
-//! runs one combination only (area-equivalent front, both, covering front, both).
+//! runs one combination only (area-equivalent front, both, covering front, both); `CLASSES=1`
+//! also times each class of receivers alone; `SCALAR=1` runs one receiver at a time;
+//! `NOCOUNT=1` leaves out the counters' pass; `MAXSA` and `MAX_LEAF` override maxsolidangle and
+//! the octree's leaf size.
 
 use std::path::Path;
 use std::time::Instant;
@@ -87,6 +90,29 @@ fn main() -> anyhow::Result<()> {
                 }
                 None => (f64::NAN, f64::NAN),
             };
+            if std::env::var_os("CLASSES").is_some() {
+                for class in umbra_bench::scanned::Class::ALL {
+                    let sub: Vec<_> = rs
+                        .iter()
+                        .zip(&scene.classes)
+                        .filter(|(_, k)| **k == class)
+                        .map(|(r, _)| *r)
+                        .collect();
+                    let t = Instant::now();
+                    occlusion_batch(&tree, &sub, &s, &|_| {});
+                    let dt = t.elapsed().as_secs_f64();
+                    let c = umbra_engine::packet_counters(&tree, &sub, &s);
+                    println!(
+                        "  {}: {} receivers, {:.0}/s, {:.0} nodes, {:.0} clusters, {:.0} contributions",
+                        class.name(),
+                        sub.len(),
+                        sub.len() as f64 / dt,
+                        c.nodes_visited as f64 / sub.len() as f64,
+                        c.node_contributions as f64 / sub.len() as f64,
+                        c.contributions as f64 / sub.len() as f64
+                    );
+                }
+            }
             let c = if std::env::var_os("NOCOUNT").is_none() {
                 umbra_engine::packet_counters(&tree, &rs, &s)
             } else {
