@@ -7,8 +7,8 @@
 //! - [`rate_at_error`]: the ray tracer's speed at a given RMSE, interpolated linearly in
 //!   log(RMSE)–log(receivers/s) between the two measured ray counts around it (the ray tracer's
 //!   RMSE falls as a power of its ray count and its time grows linearly, so the curve is close
-//!   to a straight line in log-log); beyond the ends the end segment is extended, and the
-//!   result says so.
+//!   to a straight line in log-log); beyond the ends the Monte Carlo law `rate ∝ RMSE²`
+//!   continues from the end point, and the result says so.
 //! - [`reference_noise`]: the noise left in a ray-traced reference of N rays, estimated from a
 //!   measured run of n rays: both errors scale as 1/√rays, and the measured RMSE² is the sum of
 //!   the run's variance and the reference's.
@@ -124,28 +124,36 @@ pub fn rate_at_error(curve: &[CurvePoint], e: f64) -> Option<Interpolated> {
     // Largest error (fewest rays) first.
     c.sort_by(|a, b| b.rmse.total_cmp(&a.rmse));
     c.dedup_by(|a, b| a.rmse == b.rmse);
+    let last = c.len() - 1;
+    // Beyond the ends the Monte Carlo law continues from the end point: the error falls as
+    // 1/√rays and the time grows with the rays, so rate ∝ RMSE². (Extending the end segment
+    // instead turns a curve that flattens, two ray counts of nearly equal error, into
+    // nonsense.)
+    let beyond = |p: CurvePoint| Interpolated {
+        value: p.rate * (e / p.rmse).powi(2),
+        extrapolated: true,
+    };
+    if e > c[0].rmse {
+        return Some(beyond(c[0]));
+    }
+    if e < c[last].rmse {
+        return Some(beyond(c[last]));
+    }
     if c.len() == 1 {
         return Some(Interpolated {
             value: c[0].rate,
-            extrapolated: e != c[0].rmse,
+            extrapolated: false,
         });
     }
-    let last = c.len() - 1;
-    let (lo, hi, extrapolated) = if e >= c[0].rmse {
-        (c[0], c[1], e > c[0].rmse)
-    } else if e <= c[last].rmse {
-        (c[last - 1], c[last], e < c[last].rmse)
-    } else {
-        let k = c
-            .windows(2)
-            .position(|w| e <= w[0].rmse && e >= w[1].rmse)
-            .unwrap_or(0);
-        (c[k], c[k + 1], false)
-    };
+    let k = c
+        .windows(2)
+        .position(|w| e <= w[0].rmse && e >= w[1].rmse)
+        .unwrap_or(0);
+    let (lo, hi) = (c[k], c[k + 1]);
     let t = (e.ln() - lo.rmse.ln()) / (hi.rmse.ln() - lo.rmse.ln());
     Some(Interpolated {
         value: (lo.rate.ln() + t * (hi.rate.ln() - lo.rate.ln())).exp(),
-        extrapolated,
+        extrapolated: false,
     })
 }
 
@@ -209,7 +217,7 @@ mod tests {
             assert!(close(r.value, 1e6 * e * e), "{e}: {r:?}");
             assert!(!r.extrapolated);
         }
-        // Beyond both ends the end segments continue the line, and say so.
+        // Beyond both ends the Monte Carlo law continues the line, and says so.
         for e in [0.5, 0.01] {
             let r = rate_at_error(&curve, e).unwrap();
             assert!(close(r.value, 1e6 * e * e), "{e}: {r:?}");
@@ -242,7 +250,12 @@ mod tests {
         assert!(rate_at_error(&[], 0.1).is_none());
         assert!(rate_at_error(&curve(&[(0.0, 1.0), (0.1, 2.0)]), 0.1).is_none());
         let one = rate_at_error(&curve(&[(0.1, 5.0)]), 0.05).unwrap();
-        assert!(one.extrapolated && one.value == 5.0);
+        assert!(one.extrapolated && close(one.value, 1.25), "{one:?}");
+        // A curve that flattens at its end (two counts of nearly the same error) does not
+        // extrapolate to nonsense: four times the rays for half the error from the end.
+        let flat = curve(&[(0.1, 1000.0), (0.02, 100.0), (0.0199, 50.0)]);
+        let r = rate_at_error(&flat, 0.00995).unwrap();
+        assert!(r.extrapolated && close(r.value, 12.5), "{r:?}");
     }
 
     #[test]
