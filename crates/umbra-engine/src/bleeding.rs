@@ -34,11 +34,11 @@ use crate::lanes::LANES;
 use crate::occlusion::Sum;
 use crate::octree::{LeafDisk, Octree};
 use crate::radiosity::RadiosityTree;
-use crate::raster::{Front, Mix, Raster};
+use crate::raster::{Front, Mix, Raster, SquareBatch};
 use crate::raytrace_bleeding::BleedingResult;
 use crate::settings::OcclusionSettings;
 use crate::traversal::{
-    batch_packets, lane_rasters, prepare_raster, Item, ItemKind, Query, Scratch, Sink, Src,
+    batch_packets, lane_rasters, prepare_raster, Item, ItemKind, Items, Query, Scratch, Sink, Src,
 };
 use crate::types::Receiver;
 
@@ -78,47 +78,71 @@ impl Sink for BleedSum<'_> {
     }
 }
 
-/// clamp 1, sortbleeding 0: colours mixed in proportion to coverage.
+/// clamp 1, sortbleeding 0: colours mixed in proportion to coverage (squares eight at a time,
+/// in emission order).
 struct BleedRast<'a> {
     raster: &'a mut Raster,
     rad: &'a RadiosityTree,
+    batch: SquareBatch,
+}
+
+impl<'a> BleedRast<'a> {
+    fn new(raster: &'a mut Raster, rad: &'a RadiosityTree) -> BleedRast<'a> {
+        BleedRast {
+            raster,
+            rad,
+            batch: SquareBatch::default(),
+        }
+    }
+
+    /// Writes the squares still queued.
+    fn finish(&mut self) {
+        self.batch.flush::<Mix>(self.raster);
+    }
 }
 
 impl Sink for BleedRast<'_> {
     #[inline(always)]
     fn add(&mut self, q: &Query, src: Src, w: Vec3, _d: f32, omega: f32, weight: f32) {
         let c = color(self.rad, q, src, w);
-        self.raster.splat_op(Mix(c), q.local(w), omega, weight);
+        self.batch.push::<Mix>(self.raster, q.local(w), omega, weight, c);
     }
 
     fn near(&mut self, q: &Query, slot: usize, disk: &LeafDisk, v: Vec3, weight: f32) {
+        self.finish();
         let c = Mix(self.rad.disk(slot));
         self.raster
             .disk_exact_op(c, q.local(v), q.local(disk.normal), disk.radius, weight);
     }
 
     fn contact(&mut self, _q: &Query, slot: usize, weight: f32) {
+        self.finish();
         self.raster.fill_op(Mix(self.rad.disk(slot)), weight);
     }
 }
 
 /// clamp 1, sortbleeding 1: the contributions, to be sorted by distance.
 struct Collect<'a> {
-    items: &'a mut Vec<Item>,
+    items: &'a mut Items,
     rad: &'a RadiosityTree,
+}
+
+/// The sort key of the `seq`-th contribution, at distance `dist`: the distance's bits in the
+/// order of [`f32::total_cmp`] (an unsigned order of the bits), then `seq`. Sorting the keys
+/// orders by distance, ties by emission order, as sorting the contributions did.
+#[inline(always)]
+fn sort_key(dist: f32, seq: u32) -> u64 {
+    let b = dist.to_bits() as i32;
+    let ordered = (b ^ ((((b >> 31) as u32) >> 1) as i32)) as u32 ^ 0x8000_0000;
+    (u64::from(ordered) << 32) | u64::from(seq)
 }
 
 impl Collect<'_> {
     #[inline(always)]
     fn push(&mut self, dist: f32, color: Vec3, weight: f32, what: ItemKind) {
-        let seq = self.items.len() as u32;
-        self.items.push(Item {
-            dist,
-            seq,
-            color,
-            weight,
-            what,
-        });
+        let seq = self.items.items.len() as u32;
+        self.items.keys.push(sort_key(dist, seq));
+        self.items.items.push(Item { color, weight, what });
     }
 }
 
@@ -143,16 +167,68 @@ impl Sink for Collect<'_> {
     }
 }
 
-/// Sorts `items` by distance (ties by emission order) and rasterises them front to back.
-fn composite(items: &mut [Item], raster: &mut Raster) {
-    items.sort_unstable_by(|a, b| a.dist.total_cmp(&b.dist).then(a.seq.cmp(&b.seq)));
-    for it in items.iter() {
-        let op = Front(it.color);
-        match it.what {
-            ItemKind::Square { d, omega } => raster.splat_op(op, d, omega, it.weight),
-            ItemKind::Near { c, m, r } => raster.disk_exact_op(op, c, m, r, it.weight),
-            ItemKind::Contact => raster.fill_op(op, it.weight),
+/// Sorts `keys` ([`sort_key`]s in emission order, `seq` their index) as `sort_unstable` would:
+/// a least-significant-digit radix sort of the distance bits, a byte a pass (stable, so ties stay
+/// in emission order; a pass whose byte is the same in every key is skipped), through `spare`.
+fn sort_keys(keys: &mut Vec<u64>, spare: &mut Vec<u64>) {
+    let n = keys.len();
+    if n < 64 {
+        keys.sort_unstable();
+        return;
+    }
+    let digit = |k: u64, b: usize| ((k >> (32 + 8 * b)) & 0xff) as usize;
+    let mut counts = [[0u32; 256]; 4];
+    for &k in keys.iter() {
+        for (b, c) in counts.iter_mut().enumerate() {
+            c[digit(k, b)] += 1;
         }
+    }
+    spare.resize(n, 0);
+    for (b, c) in counts.iter().enumerate() {
+        if c[digit(keys[0], b)] as usize == n {
+            continue;
+        }
+        let mut start = [0u32; 256];
+        let mut sum = 0;
+        for (s, &c) in start.iter_mut().zip(c) {
+            *s = sum;
+            sum += c;
+        }
+        for &k in keys.iter() {
+            let d = digit(k, b);
+            spare[start[d] as usize] = k;
+            start[d] += 1;
+        }
+        std::mem::swap(keys, spare);
+    }
+}
+
+/// Sorts the contributions by distance (ties by emission order) and rasterises them front to
+/// back, squares eight at a time.
+fn composite(items: &mut Items, raster: &mut Raster) {
+    sort_keys(&mut items.keys, &mut items.spare);
+    let mut batch = SquareBatch::default();
+    for &key in &items.keys {
+        let it = &items.items[key as u32 as usize];
+        match it.what {
+            ItemKind::Square { d, omega } => batch.push::<Front>(raster, d, omega, it.weight, it.color),
+            ItemKind::Near { c, m, r } => {
+                batch.flush::<Front>(raster);
+                raster.disk_exact_op(Front(it.color), c, m, r, it.weight);
+            }
+            ItemKind::Contact => {
+                batch.flush::<Front>(raster);
+                raster.fill_op(Front(it.color), it.weight);
+            }
+        }
+    }
+    batch.flush::<Front>(raster);
+}
+
+impl Items {
+    fn clear(&mut self) {
+        self.keys.clear();
+        self.items.clear();
     }
 }
 
@@ -189,7 +265,9 @@ impl Octree {
                 self.traverse(&q, s, stack, counters, &mut Collect { items, rad });
                 composite(items, raster);
             } else {
-                self.traverse(&q, s, stack, counters, &mut BleedRast { raster, rad });
+                let mut sink = BleedRast::new(raster, rad);
+                self.traverse(&q, s, stack, counters, &mut sink);
+                sink.finish();
             }
             resolve_raster(raster, &q, s, env)
         } else {
@@ -237,17 +315,18 @@ impl Octree {
         let rasters = lane_rasters(lanes, s.rasterresolution);
         rasters.iter_mut().for_each(Raster::clear_color);
         if s.sortbleeding {
-            lane_items.resize_with(LANES, Vec::new);
-            let items: &mut [Vec<Item>; LANES] = (&mut lane_items[..LANES]).try_into().unwrap();
-            items.iter_mut().for_each(Vec::clear);
+            lane_items.resize_with(LANES, Items::default);
+            let items: &mut [Items; LANES] = (&mut lane_items[..LANES]).try_into().unwrap();
+            items.iter_mut().for_each(Items::clear);
             let mut sinks = items.each_mut().map(|items| Collect { items, rad });
             self.traverse_packet(&qs[..n], s, packet_stack, counters, &mut sinks[..n]);
             for (it, r) in items.iter_mut().zip(rasters.iter_mut()).take(n) {
                 composite(it, r);
             }
         } else {
-            let mut sinks = rasters.each_mut().map(|raster| BleedRast { raster, rad });
+            let mut sinks = rasters.each_mut().map(|raster| BleedRast::new(raster, rad));
             self.traverse_packet(&qs[..n], s, packet_stack, counters, &mut sinks[..n]);
+            sinks.iter_mut().for_each(BleedRast::finish);
         }
         for ((r, q), o) in rasters.iter_mut().zip(&qs).zip(out.iter_mut()) {
             *o = resolve_raster(r, q, s, env);
@@ -313,4 +392,31 @@ pub fn bleeding_batch(
     batch_packets(octree, receivers, s, progress, init, |rs, scratch, out| {
         octree.bleeding_packet(rs, s, rad, env, scratch, out)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn radix_sort_orders_by_distance_then_emission() {
+        // Distances with ties, zeros and a wide spread of exponents.
+        for n in [0, 5, 63, 64, 700, 5000] {
+            let keys: Vec<u64> = (0..n as u32)
+                .map(|i| {
+                    let d = [0.0, 1.0, 0.25, 1e-6, 3.5e4][i as usize % 5] * (1 + i % 3) as f32;
+                    sort_key(d + (i % 11) as f32 * 1e-3, i)
+                })
+                .collect();
+            let mut want = keys.clone();
+            want.sort_unstable();
+            let (mut got, mut spare) = (keys, Vec::new());
+            sort_keys(&mut got, &mut spare);
+            assert_eq!(got, want, "{n} keys");
+        }
+        // The keys order as the distances' total order.
+        assert!(sort_key(0.0, 9) < sort_key(1e-30, 0));
+        assert!(sort_key(1.0, 1) < sort_key(1.0, 2));
+        assert!(sort_key(2.0, 0) > sort_key(1.5, 7));
+    }
 }

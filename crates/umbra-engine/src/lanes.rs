@@ -28,6 +28,7 @@ pub(crate) trait Lane:
     fn all() -> Self::Mask;
     fn abs(self) -> Self;
     fn max(self, o: Self) -> Self;
+    fn min(self, o: Self) -> Self;
     fn sqrt(self) -> Self;
     fn lt(self, o: Self) -> Self::Mask;
     fn le(self, o: Self) -> Self::Mask;
@@ -63,6 +64,10 @@ macro_rules! scalar_lane {
             #[inline(always)]
             fn max(self, o: $t) -> $t {
                 <$t>::max(self, o)
+            }
+            #[inline(always)]
+            fn min(self, o: $t) -> $t {
+                <$t>::min(self, o)
             }
             #[inline(always)]
             fn sqrt(self) -> $t {
@@ -124,6 +129,10 @@ impl Lane for f32x8 {
     #[inline(always)]
     fn max(self, o: f32x8) -> f32x8 {
         f32x8::max(self, o)
+    }
+    #[inline(always)]
+    fn min(self, o: f32x8) -> f32x8 {
+        f32x8::min(self, o)
     }
     #[inline(always)]
     fn sqrt(self) -> f32x8 {

@@ -89,14 +89,20 @@ const CHUNK: usize = 256;
 /// One contribution kept for front-to-back compositing (`sortbleeding 1`).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Item {
-    /// Distance from the receiver (sort key).
-    pub dist: f32,
-    /// Emission order (deterministic tie-break).
-    pub seq: u32,
     /// The source's colour towards the receiver.
     pub color: Vec3,
     pub weight: f32,
     pub what: ItemKind,
+}
+
+/// The contributions of one receiver kept for front-to-back compositing, in emission order,
+/// with a compact sort key each (the distance, ties by emission order; sorted alone).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Items {
+    pub keys: Vec<u64>,
+    pub items: Vec<Item>,
+    /// Room for the keys while sorting.
+    pub spare: Vec<u64>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -120,13 +126,13 @@ pub struct Scratch {
     /// [`crate::occlusion`]), and one a lane for packets.
     pub(crate) back: Raster,
     pub(crate) back_lanes: Vec<Raster>,
-    pub(crate) items: Vec<Item>,
+    pub(crate) items: Items,
     /// The packet traversal's stack (node, lane mask) and one raster a lane (made on first
     /// use).
     pub(crate) packet_stack: Vec<(u32, u32)>,
     pub(crate) lanes: Vec<Raster>,
     /// One contribution list a lane (`sortbleeding` in packets).
-    pub(crate) lane_items: Vec<Vec<Item>>,
+    pub(crate) lane_items: Vec<Items>,
     /// What the queries so far did (for profiling).
     pub counters: Counters,
 }
@@ -150,7 +156,7 @@ impl Scratch {
             raster: Raster::new(settings.rasterresolution),
             back: Raster::new(settings.rasterresolution),
             back_lanes: Vec::new(),
-            items: Vec::new(),
+            items: Items::default(),
             packet_stack: Vec::new(),
             lanes: Vec::new(),
             lane_items: Vec::new(),

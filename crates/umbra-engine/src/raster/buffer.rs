@@ -3,11 +3,14 @@
 use glam::Vec3;
 use std::sync::Arc;
 
+use super::block::block_pad;
 use super::env_cache::EnvCache;
-use super::pixel::{Coverage, PixelOp};
+use super::pixel::{Colors, Coverage, PixelOp};
 use super::tables::RasterTables;
 
-/// A per-thread coverage (and colour) buffer over shared [`RasterTables`].
+/// A per-thread coverage (and colour) buffer over shared [`RasterTables`]. The coverage, mass
+/// and colour buffers run on past the pixels by a padding that the 4×4 blocks of squares may
+/// reach with zero weights (`block`).
 #[derive(Debug, Clone)]
 pub struct Raster {
     pub(super) tables: Arc<RasterTables>,
@@ -15,8 +18,9 @@ pub struct Raster {
     /// The cosine-weighted solid angle `Σ share·Ω·max(0, cos θ)/π` of the contributions in
     /// each pixel, each at its own direction (see [`Raster::resolve`]).
     pub(super) mass: Vec<f32>,
-    /// Colour of each pixel (colour bleeding; cleared by [`Raster::clear_color`]).
-    pub(super) col: Vec<Vec3>,
+    /// Colour of each pixel, a channel an array (colour bleeding; cleared by
+    /// [`Raster::clear_color`]).
+    pub(super) col: Colors,
     /// The coverage of the near disks of occlusion, combined by union (the largest), merged
     /// into the coverage and mass at resolve.
     pub(super) near: Vec<f32>,
@@ -33,12 +37,13 @@ impl Raster {
     pub fn new(res: usize) -> Raster {
         let tables = RasterTables::shared(res);
         let n = tables.pixels();
+        let padded = n + block_pad(&tables);
         let span = vec![0.0; tables.res + 2];
         Raster {
             tables,
-            cov: vec![0.0; n],
-            mass: vec![0.0; n],
-            col: vec![Vec3::ZERO; n],
+            cov: vec![0.0; padded],
+            mass: vec![0.0; padded],
+            col: std::array::from_fn(|_| vec![0.0; padded]),
             near: vec![0.0; n],
             has_near: false,
             span,
@@ -62,7 +67,7 @@ impl Raster {
     /// The coverage of each pixel (unclamped), in the layout of the tables (faces with a
     /// one-pixel border of weight 0).
     pub fn coverage(&self) -> &[f32] {
-        &self.cov
+        &self.cov[..self.tables.pixels()]
     }
 
     /// Clears the coverage.
@@ -120,12 +125,12 @@ impl Raster {
     /// Clears the colours (the coverage is cleared by [`Raster::clear`]).
     #[inline]
     pub fn clear_color(&mut self) {
-        self.col.fill(Vec3::ZERO);
+        self.col.iter_mut().for_each(|c| c.fill(0.0));
     }
 
-    /// The colour of each pixel, in the layout of [`Raster::coverage`].
-    pub fn colors(&self) -> &[Vec3] {
-        &self.col
+    /// The colour of pixel `i`, in the layout of [`Raster::coverage`].
+    pub fn color(&self, i: usize) -> Vec3 {
+        Vec3::new(self.col[0][i], self.col[1][i], self.col[2][i])
     }
 
     /// Adds `weight` to every pixel's coverage (an occluder over the whole hemisphere).

@@ -1,8 +1,6 @@
 //! The fold: the spill of the tent filter of squares inside a face, written into the face's
 //! border, moved onto the neighbouring faces' pixels of the same directions at resolve.
 
-use glam::Vec3;
-
 use super::buffer::Raster;
 
 impl Raster {
@@ -22,14 +20,18 @@ impl Raster {
                 self.cov[t] += c;
                 let m = self.mass[b];
                 self.mass[t] += m;
-                let k = self.col[b];
-                self.col[t] += k;
+                for ch in &mut self.col {
+                    let k = ch[b];
+                    ch[t] += k;
+                }
             }
         }
         for &(b, _) in fold {
             self.cov[b as usize] = 0.0;
             self.mass[b as usize] = 0.0;
-            self.col[b as usize] = Vec3::ZERO;
+            for ch in &mut self.col {
+                ch[b as usize] = 0.0;
+            }
         }
         // The mass the filter spilled below the horizon belongs to the bottom row (the
         // coverage there is dropped: what lies below the horizon does not occlude).

@@ -70,6 +70,8 @@
 //! and eight at a time `splat8`), exact disks (`exact_disk`), the fold of the borders (`fold`),
 //! the resolves (`resolve`) and the environment lookups they cache (`env_cache`).
 
+mod batch;
+mod block;
 mod buffer;
 mod env_cache;
 mod exact_disk;
@@ -84,6 +86,7 @@ mod tent;
 #[cfg(test)]
 mod tests;
 
+pub(crate) use batch::SquareBatch;
 pub use buffer::Raster;
 pub use frame::tangent_frame;
 pub(crate) use pixel::{Front, Mix};

@@ -3,6 +3,12 @@
 //! (`sortbleeding 1`).
 
 use glam::Vec3;
+use wide::f32x8;
+
+use crate::lanes::Lane;
+
+/// The colour of each pixel, one array a channel (so that a row of pixels is a SIMD lane load).
+pub(crate) type Colors = [Vec<f32>; 3];
 
 /// A row of pixels a square writes: pixels `base..base + w.len()` get coverage `scale·w[j]`,
 /// and mass `k` a unit of coverage.
@@ -11,6 +17,17 @@ pub(crate) struct Row<'a> {
     pub base: usize,
     pub w: &'a [f32],
     pub scale: f32,
+    pub k: f32,
+}
+
+/// A 4×4 block of pixels from `base` (rows `stride` apart): pixel `(c, r)` gets coverage
+/// `wy[r]·wx[c]`, and mass `k` a unit of coverage added (a zero weight leaves a pixel as it
+/// was, for every operation).
+pub(crate) struct Quad {
+    pub base: usize,
+    pub stride: usize,
+    pub wx: [f32; 4],
+    pub wy: [f32; 4],
     pub k: f32,
 }
 
@@ -26,17 +43,109 @@ pub(crate) trait PixelOp: Copy {
     /// [`PixelOp::add`].
     const UNION_NEAR: bool = false;
     /// Pixel `i` gets coverage `a`; returns the coverage added.
-    fn add(self, cov: &mut [f32], col: &mut [Vec3], i: usize, a: f32) -> f32;
+    fn add(self, cov: &mut [f32], col: &mut Colors, i: usize, a: f32) -> f32;
     /// Writes `row`: its pixels get coverage `scale·w[j]`, and mass `k` a unit of coverage
     /// added.
     #[inline(always)]
-    fn add_row(self, cov: &mut [f32], mass: &mut [f32], col: &mut [Vec3], row: &Row) {
+    fn add_row(self, cov: &mut [f32], mass: &mut [f32], col: &mut Colors, row: &Row) {
         let Row { base, w, scale, k } = *row;
         for (j, w) in w.iter().enumerate() {
             let a = self.add(cov, col, base + j, scale * w);
             mass[base + j] += a * k;
         }
     }
+    /// Writes `q` (as four rows).
+    #[inline(always)]
+    fn add_quad(self, cov: &mut [f32], mass: &mut [f32], col: &mut Colors, q: &Quad) {
+        for (r, &scale) in q.wy.iter().enumerate() {
+            let row = Row {
+                base: q.base + r * q.stride,
+                w: &q.wx,
+                scale,
+                k: q.k,
+            };
+            self.add_row(cov, mass, col, &row);
+        }
+    }
+}
+
+/// A colour operation's pixel, written once over a [`Lane`]: coverage `a` into a pixel of
+/// coverage `cov` and colour `col` (the contribution's colour `c`); returns the coverage added.
+trait ColorPixel {
+    fn pixel<L: Lane>(c: [L; 3], a: L, cov: &mut L, col: &mut [L; 3]) -> L;
+}
+
+/// [`PixelOp::add`] of a colour operation through its pixel.
+#[inline(always)]
+fn add_color<P: ColorPixel>(c: Vec3, cov: &mut [f32], col: &mut Colors, i: usize, a: f32) -> f32 {
+    let mut cv = cov[i];
+    let mut cl = [col[0][i], col[1][i], col[2][i]];
+    let added = P::pixel(c.to_array(), a, &mut cv, &mut cl);
+    cov[i] = cv;
+    for (ch, v) in col.iter_mut().zip(cl) {
+        ch[i] = v;
+    }
+    added
+}
+
+/// Two rows of four pixels, from `i0` and `i1`, in the lanes of an `f32x8`.
+#[inline(always)]
+fn load2(v: &[f32], i0: usize, i1: usize) -> f32x8 {
+    let (a, b) = (&v[i0..i0 + 4], &v[i1..i1 + 4]);
+    f32x8::from([a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]])
+}
+
+#[inline(always)]
+fn store2(v: &mut [f32], i0: usize, i1: usize, x: f32x8) {
+    let a = x.to_array();
+    v[i0..i0 + 4].copy_from_slice(&a[..4]);
+    v[i1..i1 + 4].copy_from_slice(&a[4..]);
+}
+
+/// [`PixelOp::add_quad`] of a colour operation through its pixel, two rows at a time in
+/// SIMD lanes (the same pixels as the scalar rows, bit for bit).
+#[inline(always)]
+fn add_color_quad<P: ColorPixel>(c: Vec3, cov: &mut [f32], mass: &mut [f32], col: &mut Colors, q: &Quad) {
+    let c = [f32x8::splat(c.x), f32x8::splat(c.y), f32x8::splat(c.z)];
+    let [w0, w1, w2, w3] = q.wx;
+    let wx = f32x8::from([w0, w1, w2, w3, w0, w1, w2, w3]);
+    let k = f32x8::splat(q.k);
+    for pair in 0..2 {
+        let i0 = q.base + 2 * pair * q.stride;
+        let i1 = i0 + q.stride;
+        let (s0, s1) = (q.wy[2 * pair], q.wy[2 * pair + 1]);
+        // The row's scale times the column weight, as the scalar rows compute it.
+        let a = f32x8::from([s0, s0, s0, s0, s1, s1, s1, s1]) * wx;
+        let mut cv = load2(cov, i0, i1);
+        let mut cl = [
+            load2(&col[0], i0, i1),
+            load2(&col[1], i0, i1),
+            load2(&col[2], i0, i1),
+        ];
+        let added = P::pixel(c, a, &mut cv, &mut cl);
+        store2(cov, i0, i1, cv);
+        for (ch, v) in col.iter_mut().zip(cl) {
+            store2(ch, i0, i1, v);
+        }
+        let m = load2(mass, i0, i1) + added * k;
+        store2(mass, i0, i1, m);
+    }
+}
+
+/// Implements [`PixelOp::add`] and [`PixelOp::add_quad`] of a colour operation through its
+/// [`ColorPixel`].
+macro_rules! color_op {
+    () => {
+        #[inline(always)]
+        fn add(self, cov: &mut [f32], col: &mut Colors, i: usize, a: f32) -> f32 {
+            add_color::<Self>(self.0, cov, col, i, a)
+        }
+
+        #[inline(always)]
+        fn add_quad(self, cov: &mut [f32], mass: &mut [f32], col: &mut Colors, q: &Quad) {
+            add_color_quad::<Self>(self.0, cov, mass, col, q);
+        }
+    };
 }
 
 /// Occlusion: coverage only.
@@ -47,13 +156,13 @@ impl PixelOp for Coverage {
     const UNION_NEAR: bool = true;
 
     #[inline(always)]
-    fn add(self, cov: &mut [f32], _col: &mut [Vec3], i: usize, a: f32) -> f32 {
+    fn add(self, cov: &mut [f32], _col: &mut Colors, i: usize, a: f32) -> f32 {
         cov[i] += a;
         a
     }
 
     #[inline(always)]
-    fn add_row(self, cov: &mut [f32], mass: &mut [f32], _col: &mut [Vec3], row: &Row) {
+    fn add_row(self, cov: &mut [f32], mass: &mut [f32], _col: &mut Colors, row: &Row) {
         let Row { base, w, scale, k } = *row;
         let n = w.len();
         for ((c, m), w) in cov[base..base + n]
@@ -75,7 +184,7 @@ impl PixelOp for NoSpill {
     const FOLD: bool = false;
 
     #[inline(always)]
-    fn add(self, cov: &mut [f32], _col: &mut [Vec3], i: usize, a: f32) -> f32 {
+    fn add(self, cov: &mut [f32], _col: &mut Colors, i: usize, a: f32) -> f32 {
         cov[i] += a;
         a
     }
@@ -86,13 +195,19 @@ impl PixelOp for NoSpill {
 #[derive(Clone, Copy)]
 pub(crate) struct Mix(pub Vec3);
 
-impl PixelOp for Mix {
+impl ColorPixel for Mix {
     #[inline(always)]
-    fn add(self, cov: &mut [f32], col: &mut [Vec3], i: usize, a: f32) -> f32 {
-        cov[i] += a;
-        col[i] += a * self.0;
+    fn pixel<L: Lane>(c: [L; 3], a: L, cov: &mut L, col: &mut [L; 3]) -> L {
+        *cov = *cov + a;
+        for (ch, c) in col.iter_mut().zip(c) {
+            *ch = *ch + a * c;
+        }
         a
     }
+}
+
+impl PixelOp for Mix {
+    color_op!();
 }
 
 /// `sortbleeding 1` (contributions arrive front to back): a contribution takes what is left of
@@ -103,14 +218,19 @@ impl PixelOp for Mix {
 #[derive(Clone, Copy)]
 pub(crate) struct Front(pub Vec3);
 
-impl PixelOp for Front {
-    const FOLD: bool = false;
-
+impl ColorPixel for Front {
     #[inline(always)]
-    fn add(self, cov: &mut [f32], col: &mut [Vec3], i: usize, a: f32) -> f32 {
-        let take = a.min(1.0 - cov[i]).max(0.0);
-        cov[i] += take;
-        col[i] += take * self.0;
+    fn pixel<L: Lane>(c: [L; 3], a: L, cov: &mut L, col: &mut [L; 3]) -> L {
+        let take = a.min(L::splat(1.0) - *cov).max(L::splat(0.0));
+        *cov = *cov + take;
+        for (ch, c) in col.iter_mut().zip(c) {
+            *ch = *ch + take * c;
+        }
         take
     }
+}
+
+impl PixelOp for Front {
+    const FOLD: bool = false;
+    color_op!();
 }

@@ -89,7 +89,7 @@ impl Raster {
             } else {
                 cov.max(1.0)
             };
-            irr += self.col[i] * (w / share);
+            irr += self.color(i) * (w / share);
         }
         irr
     }

@@ -98,13 +98,13 @@ impl SplatQueue {
 }
 
 /// Up to `N` squares (eight for the SIMD lanes), each on a given face or [`PRIMARY`].
-struct Lanes<const N: usize = 8> {
-    d: [[f32; N]; 3],
-    omega: [f32; N],
-    weight: [f32; N],
+pub(super) struct Lanes<const N: usize = 8> {
+    pub d: [[f32; N]; 3],
+    pub omega: [f32; N],
+    pub weight: [f32; N],
     /// The face of each lane (0 top, 1..=4 sides), or [`PRIMARY`].
-    face: [f32; N],
-    len: usize,
+    pub face: [f32; N],
+    pub len: usize,
 }
 
 impl<const N: usize> Default for Lanes<N> {
@@ -121,7 +121,7 @@ impl<const N: usize> Default for Lanes<N> {
 
 impl<const N: usize> Lanes<N> {
     #[inline(always)]
-    fn push(&mut self, d: Vec3, omega: f32, weight: f32, face: f32) {
+    pub(super) fn push(&mut self, d: Vec3, omega: f32, weight: f32, face: f32) {
         let i = self.len;
         self.d[0][i] = d.x;
         self.d[1][i] = d.y;
@@ -134,7 +134,7 @@ impl<const N: usize> Lanes<N> {
 }
 
 /// The face of a lane is that of its direction's largest component.
-const PRIMARY: f32 = -1.0;
+pub(super) const PRIMARY: f32 = -1.0;
 
 /// Per lane: the face, its axis component `m`, the 4×4 block's first pixel `(kx, ky)` (face
 /// pixel coordinates) and its tent weights by column (scaled by the weight) and by row.
@@ -454,7 +454,7 @@ mod tests {
                     let tol = 4e-6;
                     let w = &a.tables().weight;
                     // The real pixels (the borders hold no occlusion once folded).
-                    for i in (0..a.cov.len()).filter(|&i| w[i] > 0.0) {
+                    for i in (0..w.len()).filter(|&i| w[i] > 0.0) {
                         let (x, y) = (a.cov[i], b.cov[i]);
                         worst = worst.max((x - y).abs());
                         assert!(

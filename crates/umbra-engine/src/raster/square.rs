@@ -4,10 +4,11 @@
 
 use glam::Vec3;
 
+use super::block::{fast_block, span_block, square_pos, Block, Pos};
 use super::buffer::Raster;
-use super::pixel::{Coverage, NoSpill, PixelOp, Row};
+use super::pixel::{Coverage, NoSpill, PixelOp, Quad, Row};
 use super::tables::BORDER;
-use super::tent::{tent_cdf, tent_cdf3};
+use super::tent::tent_cdf;
 use crate::lanes::{floor_small, largest_face, side_faces};
 
 impl Raster {
@@ -69,10 +70,45 @@ impl Raster {
     }
 
     /// Rasterises the square on `face` (`m`: `d`'s component along the face axis), filtered by
-    /// a tent of one pixel's half-width; returns whether it (with the filter) reaches beyond the
-    /// face.
+    /// a tent of one pixel's half-width; returns whether its parts on the other faces are to be
+    /// rasterised too (it reaches, with the filter, beyond the face, and is not left to the fold).
+    /// Squares under two pixels wide are a 4×4 block (`block`), wider ones a span of columns
+    /// a row.
     #[inline(always)]
     fn face<P: PixelOp>(&mut self, op: P, face: usize, d: Vec3, m: f32, omega: f32, weight: f32) -> bool {
+        let t = &*self.tables;
+        let p = square_pos::<f32>(t, face as f32, m, d.to_array(), omega, P::FOLD);
+        let b = if p.fast {
+            fast_block(t, &p, weight)
+        } else if p.h < 1.0 {
+            span_block(t, &p, weight)
+        } else {
+            self.span(op, face, &p, weight);
+            return p.others;
+        };
+        self.write_block(op, &b, p.k);
+        p.others
+    }
+
+    /// Writes `b` (unless empty) through `op`, mass `k` a unit of coverage.
+    #[inline(always)]
+    pub(super) fn write_block<P: PixelOp>(&mut self, op: P, b: &Block<f32>, k: f32) {
+        if b.empty {
+            return;
+        }
+        let q = Quad {
+            base: b.base as usize,
+            stride: self.tables.stride(),
+            wx: b.wx,
+            wy: b.wy,
+            k,
+        };
+        op.add_quad(&mut self.cov, &mut self.mass, &mut self.col, &q);
+    }
+
+    /// The part of a wide square (at `p`) on `face`: the span of columns it covers on each row
+    /// it covers, clipped to the face.
+    pub(super) fn span<P: PixelOp>(&mut self, op: P, face: usize, p: &Pos<f32>, weight: f32) {
         let Raster {
             tables,
             cov,
@@ -82,66 +118,23 @@ impl Raster {
             ..
         } = self;
         let t = &**tables;
-        // The mass of a unit of coverage: a pixel's face area ps² subtends ps²·m³ sr.
-        let k = d.z.max(0.0) * m * m * m * t.mass_unit;
-        // 1/m and √(Ω·m) are independent (√(Ω/m³) = √(Ω·m)/m²), so they overlap.
-        let inv = 1.0 / m;
-        let root = (omega * m).sqrt();
-        let (a, b) = match face {
-            0 => (d.x, d.y),
-            1 | 2 => (d.y, d.z),
-            _ => (d.x, d.z),
-        };
-        let half_res = 0.5 * t.res as f32;
-        let x = (a * inv + 1.0) * half_res;
-        let y = (b * inv + 1.0) * half_res;
-        // Side s = √(Ω/m³) in face units; half of it in pixels.
-        let h = 0.5 * root * (inv * inv) * half_res;
-        let res = t.res as f32;
-        let row0 = if face == 0 { 0 } else { t.side_row0 };
+        let (x, y, h, k) = (p.x, p.y, p.h, p.k);
+        let row0 = p.row0 as usize;
         let r = h + 1.0;
-        let crossed = x - r < 0.0 || x + r > res || y + r > res || (face == 0 && y - r < 0.0);
         let n = t.res as i32;
         let off = t.face_offset(face);
         let stride = t.stride();
-        let (ic, jc) = (floor_small(x) as i32, floor_small(y) as i32);
-        // With folding, only a square inside the face may leave its filter's spill in the border.
-        let inside = !P::FOLD || x - h >= 0.0 && x + h <= res && y + h <= res && (face != 0 || y - h >= 0.0);
-        if h < 0.5 && inside && ic >= 0 && ic < n && jc >= row0 as i32 && jc < n {
-            // The common case: a 3×3 block around the centre pixel, borders absorbing overflow.
-            // Separable weights from the closed-form tent integral at the two ends of each axis.
-            let (fx, fy) = (x - ic as f32, y - jc as f32);
-            let (xh, xl) = (tent_cdf3(fx + h), tent_cdf3(fx - h));
-            let (yh, yl) = (tent_cdf3(fy + h), tent_cdf3(fy - h));
-            let mut wx = [0.0f32; 3];
-            let mut wy = [0.0f32; 3];
-            for k in 0..3 {
-                wx[k] = weight * (xh[k] - xl[k]);
-                wy[k] = yh[k] - yl[k];
-            }
-            let base = off + (jc as usize + BORDER - 1 - row0) * stride + ic as usize + BORDER - 1;
-            for (ky, wy) in wy.iter().enumerate() {
-                let row = Row {
-                    base: base + ky * stride,
-                    w: &wx,
-                    scale: *wy,
-                    k,
-                };
-                op.add_row(cov, mass, col, &row);
-            }
-            return crossed && !P::FOLD;
-        }
         let ix0 = (floor_small(x - r - 0.5) as i32 + 1).max(0);
         let ix1 = (floor_small(x + r - 0.5) as i32 + 1).min(n);
         let iy0 = (floor_small(y - r - 0.5) as i32 + 1).max(row0 as i32);
         let iy1 = (floor_small(y + r - 0.5) as i32 + 1).min(n);
         if ix0 >= ix1 || iy0 >= iy1 {
-            return crossed;
+            return;
         }
         let w = (ix1 - ix0) as usize;
-        for (k, ix) in (ix0..ix1).enumerate() {
+        for (j, ix) in (ix0..ix1).enumerate() {
             let c = ix as f32 + 0.5;
-            span[k] = weight * (tent_cdf(x + h - c) - tent_cdf(x - h - c));
+            span[j] = weight * (tent_cdf(x + h - c) - tent_cdf(x - h - c));
         }
         for iy in iy0..iy1 {
             let c = iy as f32 + 0.5;
@@ -155,6 +148,5 @@ impl Raster {
             };
             op.add_row(cov, mass, col, &row);
         }
-        crossed
     }
 }

@@ -8,30 +8,38 @@
 
 use wide::f32x8;
 
-/// The integral from −∞ to `u` of the unit tent `max(0, 1 − |u|)` (branch-free).
+use crate::lanes::Lane;
+
+/// The integral from −∞ to `u` of the unit tent `max(0, 1 − |u|)` (branch-free), in one lane
+/// or eight.
 #[inline(always)]
-pub(super) fn tent_cdf(u: f32) -> f32 {
-    let v = u.clamp(-1.0, 1.0);
-    let a = 1.0 - v.abs();
-    0.5 + (0.5 - 0.5 * a * a).copysign(v)
+pub(super) fn tent_cdf<L: Lane>(u: L) -> L {
+    let one = L::splat(1.0);
+    // `u.clamp(−1, 1)`.
+    let v = L::select(u.lt(-one), -one, L::select(u.gt(one), one, u));
+    let a = one - v.abs();
+    let r = L::splat(0.5) - L::splat(0.5) * a * a;
+    // `½ + r.copysign(v)` (`r ≥ 0`; at `v = −0` both give ½).
+    L::splat(0.5) + L::select(v.lt(L::splat(0.0)), -r, r)
 }
 
 /// `[T(p + ½), T(p − ½), T(p − 3⁄2)]` with `T` = [`tent_cdf`], for `p ∈ (−½, 3⁄2)`: the tent's
 /// integral up to an endpoint at `p` (relative to a pixel's left edge) for that pixel and its two
 /// neighbours. Only two of the three are fractional, both quadratics of `frac(p + ½)`.
 #[inline(always)]
-pub(super) fn tent_cdf3(p: f32) -> [f32; 3] {
-    let t = p + 0.5;
-    let hi = t >= 1.0;
-    let f = if hi { t - 1.0 } else { t };
-    let g = 1.0 - f;
-    let a = 1.0 - 0.5 * g * g;
-    let b = 0.5 * f * f;
-    if hi {
-        [1.0, a, b]
-    } else {
-        [a, b, 0.0]
-    }
+pub(super) fn tent_cdf3<L: Lane>(p: L) -> [L; 3] {
+    let one = L::splat(1.0);
+    let t = p + L::splat(0.5);
+    let hi = t.ge(one);
+    let f = L::select(hi, t - one, t);
+    let g = one - f;
+    let a = one - L::splat(0.5) * g * g;
+    let b = L::splat(0.5) * f * f;
+    [
+        L::select(hi, one, a),
+        L::select(hi, a, b),
+        L::select(hi, b, L::splat(0.0)),
+    ]
 }
 
 /// `T(u)`, the integral of the unit tent up to `u`, in every lane.

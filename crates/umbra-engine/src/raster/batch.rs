@@ -1,0 +1,348 @@
+//! Colour bleeding's squares eight at a time: the faces, positions and tent weights of eight
+//! squares (and of their parts on the neighbouring faces) computed in SIMD lanes by the
+//! geometry the scalar splat uses (`block`), then written one square after the other, each
+//! through its colour's pixel operation, 4×4 pixels at a time. The squares are written in the
+//! order they were pushed, each with its parts on the other faces before the next, so every
+//! pixel sees the same operations in the same order as through [`Raster::splat`] one at a
+//! time: the same results bit for bit, which front-to-back compositing (`sortbleeding 1`)
+//! needs, its squares arriving sorted by distance.
+//!
+//! The 3×3 form of the squares under a pixel wide is computed for the eight; the other parts
+//! (the span form: wider squares, and the parts on other faces) are gathered and computed
+//! eight at a time in their turn.
+
+use glam::Vec3;
+use wide::f32x8;
+
+use super::block::{fast_block, span_block, square_pos, Block, Pos};
+use super::buffer::Raster;
+use super::pixel::{Front, Mix, PixelOp};
+use super::splat8::{Lanes, PRIMARY};
+use crate::lanes::{largest_face, side_faces, LANES};
+
+/// A pixel operation carrying a contribution's colour.
+pub(crate) trait ColorOp: PixelOp {
+    fn with(c: Vec3) -> Self;
+}
+
+impl ColorOp for Mix {
+    #[inline(always)]
+    fn with(c: Vec3) -> Mix {
+        Mix(c)
+    }
+}
+
+impl ColorOp for Front {
+    #[inline(always)]
+    fn with(c: Vec3) -> Front {
+        Front(c)
+    }
+}
+
+/// Up to eight squares waiting to be written, in the order they came, with their colours
+/// (and the room for their parts in the span form, kept to be reused).
+pub(crate) struct SquareBatch {
+    lanes: Lanes,
+    color: [Vec3; LANES],
+    spans: Box<Spans>,
+}
+
+impl Default for SquareBatch {
+    fn default() -> SquareBatch {
+        SquareBatch {
+            lanes: Lanes::default(),
+            color: [Vec3::ZERO; LANES],
+            spans: Box::new(Spans::new()),
+        }
+    }
+}
+
+/// Parts in the span form: at most three a square (its own face and two others).
+const PARTS: usize = 3 * LANES;
+
+/// The parts of the squares of a batch in the span form, in square order, and their geometry.
+struct Spans {
+    owner: [usize; PARTS],
+    face: [f32; PARTS],
+    m: [f32; PARTS],
+    len: usize,
+    base: [f32; PARTS],
+    wx: [[f32; PARTS]; 4],
+    wy: [[f32; PARTS]; 4],
+    empty: u32,
+    /// Under two pixels wide (a block; else the scalar span loop).
+    small: u32,
+    x: [f32; PARTS],
+    y: [f32; PARTS],
+    h: [f32; PARTS],
+    row0: [f32; PARTS],
+    k: [f32; PARTS],
+}
+
+impl Spans {
+    /// Forgets the parts.
+    #[inline(always)]
+    fn clear(&mut self) {
+        self.len = 0;
+        self.empty = 0;
+        self.small = 0;
+    }
+
+    fn new() -> Spans {
+        let z = [0.0; PARTS];
+        Spans {
+            owner: [0; PARTS],
+            face: z,
+            m: z,
+            len: 0,
+            base: z,
+            wx: [z; 4],
+            wy: [z; 4],
+            empty: 0,
+            small: 0,
+            x: z,
+            y: z,
+            h: z,
+            row0: z,
+            k: z,
+        }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, owner: usize, face: f32, m: f32) {
+        let j = self.len;
+        self.owner[j] = owner;
+        self.face[j] = face;
+        self.m[j] = m;
+        self.len = j + 1;
+    }
+
+    /// The geometry of the parts, eight at a time.
+    #[inline(always)]
+    fn geometry(&mut self, r: &Raster, l: &Lanes, fold: bool) {
+        let t = &*r.tables;
+        for g in 0..self.len.div_ceil(LANES) {
+            let o = g * LANES;
+            let at = |a: &[f32; PARTS]| f32x8::from(std::array::from_fn::<f32, LANES, _>(|j| a[o + j]));
+            let by_owner = |a: &[f32; LANES]| {
+                f32x8::from(std::array::from_fn::<f32, LANES, _>(|j| a[self.owner[o + j]]))
+            };
+            let d = [by_owner(&l.d[0]), by_owner(&l.d[1]), by_owner(&l.d[2])];
+            let p = square_pos::<f32x8>(t, at(&self.face), at(&self.m), d, by_owner(&l.omega), fold);
+            let wgt = by_owner(&l.weight);
+            // A part on another face may still be in the 3×3 form (its centre exactly on the
+            // face's edge), as through the scalar splat.
+            let (sb, fb) = (span_block(t, &p, wgt), fast_block(t, &p, wgt));
+            let pick = |a: f32x8, b: f32x8| p.fast.select(a, b);
+            let b = Block {
+                base: pick(fb.base, sb.base),
+                wx: std::array::from_fn(|c| pick(fb.wx[c], sb.wx[c])),
+                wy: std::array::from_fn(|c| pick(fb.wy[c], sb.wy[c])),
+                empty: sb.empty & !p.fast,
+            };
+            let put = |dst: &mut [f32; PARTS], v: f32x8| dst[o..o + LANES].copy_from_slice(&v.to_array());
+            put(&mut self.base, b.base);
+            for c in 0..4 {
+                put(&mut self.wx[c], b.wx[c]);
+                put(&mut self.wy[c], b.wy[c]);
+            }
+            put(&mut self.x, p.x);
+            put(&mut self.y, p.y);
+            put(&mut self.h, p.h);
+            put(&mut self.row0, p.row0);
+            put(&mut self.k, p.k);
+            self.empty |= (b.empty.to_bitmask()) << o;
+            self.small |= ((p.h.simd_lt(f32x8::ONE) | p.fast).to_bitmask()) << o;
+        }
+    }
+
+    /// Writes part `j` through `op`.
+    #[inline(always)]
+    fn write<P: PixelOp>(&self, r: &mut Raster, op: P, j: usize, weight: f32) {
+        if self.small & (1 << j) != 0 {
+            let b = Block {
+                base: self.base[j],
+                wx: self.wx.map(|w| w[j]),
+                wy: self.wy.map(|w| w[j]),
+                empty: self.empty & (1 << j) != 0,
+            };
+            r.write_block(op, &b, self.k[j]);
+        } else {
+            let p = Pos {
+                x: self.x[j],
+                y: self.y[j],
+                h: self.h[j],
+                row0: self.row0[j],
+                offs: 0.0,
+                k: self.k[j],
+                fast: false,
+                others: false,
+            };
+            r.span(op, self.face[j] as usize, &p, weight);
+        }
+    }
+}
+
+/// The lanes set in `mask`, in order.
+fn lanes_of(mut mask: u32) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        (mask != 0).then(|| {
+            let i = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            i
+        })
+    })
+}
+
+impl SquareBatch {
+    /// Queues a square of solid angle `omega` in the unit direction `d` (receiver frame),
+    /// coverage scaled by `weight`, of colour `color` (written through `P::with(color)`);
+    /// writes the batch when it holds eight.
+    #[inline(always)]
+    pub fn push<P: ColorOp>(&mut self, raster: &mut Raster, d: Vec3, omega: f32, weight: f32, color: Vec3) {
+        self.color[self.lanes.len] = color;
+        self.lanes.push(d, omega, weight, PRIMARY);
+        if self.lanes.len == LANES {
+            self.flush::<P>(raster);
+        }
+    }
+
+    /// Writes the queued squares, in order, as [`Raster::splat`] through `P` would.
+    pub fn flush<P: ColorOp>(&mut self, raster: &mut Raster) {
+        let l = &self.lanes;
+        let n = l.len;
+        if n == 0 {
+            return;
+        }
+        self.lanes.len = 0;
+        let l = &self.lanes;
+        let [x, y, z] = l.d.map(f32x8::from);
+        let f = largest_face(x, y, z);
+        let mx = x.abs().max(y.abs());
+        // As the scalar splat: no square with m ≤ 0 or below the horizon.
+        let valid = (f.m.simd_gt(f32x8::ZERO) & z.simd_ge(-mx)).to_bitmask() & ((1u32 << n) - 1);
+        if valid == 0 {
+            return;
+        }
+        if P::FOLD {
+            raster.spill = true;
+        }
+        let (omega, weight) = (f32x8::from(l.omega), f32x8::from(l.weight));
+        let t = &*raster.tables;
+        let p = square_pos::<f32x8>(t, f.face, f.m, [x, y, z], omega, P::FOLD);
+        let fast = p.fast.to_bitmask() & valid;
+        let others = p.others.to_bitmask() & valid;
+        let fb = fast_block(t, &p, weight);
+        let (fbase, fwx, fwy, fk) = (
+            fb.base.to_array(),
+            fb.wx.map(f32x8::to_array),
+            fb.wy.map(f32x8::to_array),
+            p.k.to_array(),
+        );
+        let (pface, pm) = (f.face.to_array(), f.m.to_array());
+        // The parts in the span form: the square's own where not in the 3×3 form, and those on
+        // the other faces with a component above 0.2·m (as `splat_others`).
+        let spans = &mut *self.spans;
+        spans.clear();
+        for i in lanes_of(valid) {
+            if fast & (1 << i) == 0 {
+                spans.push(i, pface[i], pm[i]);
+            }
+            if others & (1 << i) != 0 {
+                let d = [l.d[0][i], l.d[1][i], l.d[2][i]];
+                let lim = 0.2 * pm[i];
+                let (fx, fy) = side_faces(d[0], d[1]);
+                for (face, c) in [(0.0, d[2]), (fx, d[0].abs()), (fy, d[1].abs())] {
+                    if face != pface[i] && c > lim {
+                        spans.push(i, face, c);
+                    }
+                }
+            }
+        }
+        spans.geometry(raster, l, P::FOLD);
+        let mut j = 0;
+        for i in lanes_of(valid) {
+            let op = P::with(self.color[i]);
+            if fast & (1 << i) != 0 {
+                let b = Block {
+                    base: fbase[i],
+                    wx: fwx.map(|w| w[i]),
+                    wy: fwy.map(|w| w[i]),
+                    empty: false,
+                };
+                raster.write_block(op, &b, fk[i]);
+            }
+            while j < spans.len && spans.owner[j] == i {
+                spans.write(raster, op, j, l.weight[i]);
+                j += 1;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Directions on a Fibonacci sphere, and some exactly on the cube's edges and corners.
+    fn directions(n: usize) -> Vec<Vec3> {
+        let mut v: Vec<Vec3> = (0..n)
+            .map(|k| {
+                let z = 1.0 - 2.0 * (k as f32 + 0.5) / n as f32;
+                let r = (1.0 - z * z).max(0.0).sqrt();
+                let a = k as f32 * 2.399_963;
+                Vec3::new(r * a.cos(), r * a.sin(), z)
+            })
+            .collect();
+        for d in [
+            Vec3::new(1.0, 0.0, 1.0),
+            Vec3::new(-1.0, 0.0, 1.0),
+            Vec3::new(0.0, 1.0, 1.0),
+            Vec3::new(1.0, 1.0, 1.0),
+            Vec3::new(1.0, -1.0, 0.0),
+            Vec3::new(0.3, 1.0, 0.0),
+        ] {
+            v.push(d.normalize());
+        }
+        v
+    }
+
+    /// The squares of `n` directions through the batch and one at a time through the scalar
+    /// splat: every pixel's coverage, mass and colour the same bit for bit (borders and
+    /// padding included).
+    fn same_as_scalar<P: ColorOp>() {
+        for res in [2, 3, 4, 8, 12, 13] {
+            let mut a = Raster::new(res);
+            let mut b = Raster::new(res);
+            let mut batch = SquareBatch::default();
+            for (k, d) in directions(3000).into_iter().enumerate() {
+                let omega = [1e-4, 0.003, 0.02, 0.2, 0.6][k % 5];
+                let weight = 0.3 + 0.1 * (k % 7) as f32;
+                let c = Vec3::new((k % 3) as f32, 0.5, 1.0 / (1 + k % 5) as f32);
+                a.splat_op(P::with(c), d, omega, weight);
+                batch.push::<P>(&mut b, d, omega, weight, c);
+                if k % 97 == 0 {
+                    batch.flush::<P>(&mut b);
+                }
+            }
+            batch.flush::<P>(&mut b);
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a.cov), bits(&b.cov), "res {res}: coverage");
+            assert_eq!(bits(&a.mass), bits(&b.mass), "res {res}: mass");
+            for ch in 0..3 {
+                assert_eq!(bits(&a.col[ch]), bits(&b.col[ch]), "res {res}: colour");
+            }
+            assert!(a.cov.iter().any(|&c| c > 0.5));
+        }
+    }
+
+    #[test]
+    fn front_eight_at_a_time_as_one_at_a_time() {
+        same_as_scalar::<Front>();
+    }
+
+    #[test]
+    fn mix_eight_at_a_time_as_one_at_a_time() {
+        same_as_scalar::<Mix>();
+    }
+}
