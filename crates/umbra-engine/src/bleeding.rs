@@ -16,9 +16,13 @@
 //!   pixel's colour accumulates `c·coverage`, and is divided by the coverage where that exceeds 1
 //!   (mixing regardless of distance): `irr = Σ_pixels colour·∫ cos dω/π`.
 //! - `clamp 1`, `sortbleeding 1`: the contributions are collected in a per-thread list
-//!   (distance, what to splat, colour), sorted by distance (ties by emission order, so
-//!   deterministic) and rasterised front to back, each taking what is left of a pixel's
+//!   (what to splat, colour) with a compact sort key each (the distance's bits, then the
+//!   emission order), the keys radix-sorted (ties by emission order, so deterministic) and the
+//!   contributions rasterised front to back, each taking what is left of a pixel's
 //!   coverage ([`crate::raster`]'s `Front`): a nearer disk hides what is behind it.
+//! - With `clamp 1` the squares are rasterised eight at a time (the raster's `batch`: their
+//!   geometry in SIMD lanes, the writes in order), with the results of one at a time bit for
+//!   bit.
 //! - `clamp 1` environment: `envcolor = Σ_pixels (1 − min(1, cov))·E(ω_pixel, dω_pixel)·∫ cos
 //!   dω/π`, the map pre-filtered to each pixel's solid angle, looked up in the pixel's
 //!   world-space direction (recomputed per receiver: the raster is in the receiver's frame).

@@ -132,13 +132,18 @@ impl Spans {
             let wgt = by_owner(&l.weight);
             // A part on another face may still be in the 3×3 form (its centre exactly on the
             // face's edge), as through the scalar splat.
-            let (sb, fb) = (span_block(t, &p, wgt), fast_block(t, &p, wgt));
-            let pick = |a: f32x8, b: f32x8| p.fast.select(a, b);
-            let b = Block {
-                base: pick(fb.base, sb.base),
-                wx: std::array::from_fn(|c| pick(fb.wx[c], sb.wx[c])),
-                wy: std::array::from_fn(|c| pick(fb.wy[c], sb.wy[c])),
-                empty: sb.empty & !p.fast,
+            let sb = span_block(t, &p, wgt);
+            let b = if p.fast.any() {
+                let fb = fast_block(t, &p, wgt);
+                let pick = |a: f32x8, b: f32x8| p.fast.select(a, b);
+                Block {
+                    base: pick(fb.base, sb.base),
+                    wx: std::array::from_fn(|c| pick(fb.wx[c], sb.wx[c])),
+                    wy: std::array::from_fn(|c| pick(fb.wy[c], sb.wy[c])),
+                    empty: sb.empty & !p.fast,
+                }
+            } else {
+                sb
             };
             let put = |dst: &mut [f32; PARTS], v: f32x8| dst[o..o + LANES].copy_from_slice(&v.to_array());
             put(&mut self.base, b.base);
@@ -162,8 +167,8 @@ impl Spans {
         if self.small & (1 << j) != 0 {
             let b = Block {
                 base: self.base[j],
-                wx: self.wx.map(|w| w[j]),
-                wy: self.wy.map(|w| w[j]),
+                wx: std::array::from_fn(|c| self.wx[c][j]),
+                wy: std::array::from_fn(|c| self.wy[c][j]),
                 empty: self.empty & (1 << j) != 0,
             };
             r.write_block(op, &b, self.k[j]);
@@ -266,8 +271,8 @@ impl SquareBatch {
             if fast & (1 << i) != 0 {
                 let b = Block {
                     base: fbase[i],
-                    wx: fwx.map(|w| w[i]),
-                    wy: fwy.map(|w| w[i]),
+                    wx: std::array::from_fn(|c| fwx[c][i]),
+                    wy: std::array::from_fn(|c| fwy[c][i]),
                     empty: false,
                 };
                 raster.write_block(op, &b, fk[i]);

@@ -66,9 +66,11 @@
 //! `min(1, occluded/w)`.
 //!
 //! The raster is split by concept: [`RasterTables`] (`tables`), the buffer [`Raster`]
-//! (`buffer`), the pixel operations (`pixel`), the tent filter (`tent`), squares (`square`,
-//! and eight at a time `splat8`), exact disks (`exact_disk`), the fold of the borders (`fold`),
-//! the resolves (`resolve`) and the environment lookups they cache (`env_cache`).
+//! (`buffer`), the pixel operations (`pixel`), the tent filter (`tent`), squares (`square`;
+//! their geometry under two pixels wide as 4×4 blocks, written once over a lane type, `block`;
+//! occlusion's eight at a time `splat8`; colour bleeding's eight at a time, bit for bit as one
+//! at a time, `batch`), exact disks (`exact_disk`), the fold of the borders (`fold`), the
+//! resolves (`resolve`) and the environment lookups they cache (`env_cache`).
 
 mod batch;
 mod block;

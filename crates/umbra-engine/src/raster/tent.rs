@@ -1,10 +1,11 @@
 //! The tent filter of the squares: the integral of the unit tent `max(0, 1 − |u|)`,
 //! `T(u) = ½(1 + v)²` for `v = clamp(u, −1, 1) < 0` and `1 − ½(1 − v)²` else, in closed form.
 //!
-//! The scalar and the eight-wide forms are two roundings of the same `T`: the scalar one
-//! `½ + (½ − ½a²)·sign(v)` (`a = 1 − |v|`), the eight-wide one `1 − ½a²` or `½a²` by a select.
-//! They agree to an ulp of 1 but not bit for bit, and each is kept as it is so that the results
-//! of either path stay those it has always given.
+//! Two roundings of the same `T` are kept: the splat's `½ + (½ − ½a²)·sign(v)` (`a = 1 − |v|`,
+//! written once over a lane type, so colour bleeding's eight-at-a-time squares give the scalar
+//! splat's weights bit for bit) and occlusion's eight-wide `1 − ½a²` or `½a²` by a select. They
+//! agree to an ulp of 1 but not bit for bit, and each is kept as it is so that the results of
+//! either path stay those it has always given.
 
 use wide::f32x8;
 
