@@ -16,7 +16,7 @@
 //!   face, each weighted by [`tent_cdf`].
 //!
 //! The block starts at the first pixel written; its other pixels get weight 0 (the buffers are
-//! padded by [`BLOCK_PAD`] so that a block at the last rows of the last face stays inside them),
+//! padded by [`block_pad`] so that a block at the last rows of the last face stays inside them),
 //! and a zero weight leaves a pixel as it was for every pixel operation.
 
 use super::tables::{RasterTables, BORDER};
