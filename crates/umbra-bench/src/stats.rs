@@ -8,7 +8,8 @@
 //!   log(RMSE)–log(receivers/s) between the two measured ray counts around it (the ray tracer's
 //!   RMSE falls as a power of its ray count and its time grows linearly, so the curve is close
 //!   to a straight line in log-log); beyond the ends the Monte Carlo law `rate ∝ RMSE²`
-//!   continues from the end point, and the result says so.
+//!   continues from the end point, and the result says so; below a curve that has levelled
+//!   off (an error that stops falling with more rays) there is no rate.
 //! - [`reference_noise`]: the noise left in a ray-traced reference of N rays, estimated from a
 //!   measured run of n rays: both errors scale as 1/√rays, and the measured RMSE² is the sum of
 //!   the run's variance and the reference's.
@@ -112,6 +113,11 @@ pub struct CurvePoint {
     pub rate: f64,
 }
 
+/// The steepest end segment (log rate over log RMSE) below which [`rate_at_error`]
+/// extrapolates to smaller errors: twice the Monte Carlo slope of 2, an error falling half as
+/// fast as `1/√rays`.
+const MAX_SLOPE: f64 = 4.0;
+
 /// The rate (receivers/s) at RMSE `e` on a measured curve, by linear interpolation of
 /// log(rate) in log(RMSE); see the module docs. `None` for fewer than one point or a
 /// non-positive value anywhere.
@@ -137,6 +143,16 @@ pub fn rate_at_error(curve: &[CurvePoint], e: f64) -> Option<Interpolated> {
         return Some(beyond(c[0]));
     }
     if e < c[last].rmse {
+        // Below the smallest measured error only while the curve still falls as Monte Carlo
+        // does (slope 2 in log(rate)–log(RMSE)); a tracer whose error levels off (a bias
+        // against the reference) cannot reach it at any ray count.
+        if last > 0 {
+            let (a, b) = (c[last - 1], c[last]);
+            let slope = (b.rate / a.rate).ln() / (b.rmse / a.rmse).ln();
+            if slope.is_nan() || slope > MAX_SLOPE {
+                return None;
+            }
+        }
         return Some(beyond(c[last]));
     }
     if c.len() == 1 {
@@ -251,11 +267,14 @@ mod tests {
         assert!(rate_at_error(&curve(&[(0.0, 1.0), (0.1, 2.0)]), 0.1).is_none());
         let one = rate_at_error(&curve(&[(0.1, 5.0)]), 0.05).unwrap();
         assert!(one.extrapolated && close(one.value, 1.25), "{one:?}");
-        // A curve that flattens at its end (two counts of nearly the same error) does not
-        // extrapolate to nonsense: four times the rays for half the error from the end.
+        // Below the end: four times the rays for half the error, while the curve falls...
+        let falling = curve(&[(0.1, 1000.0), (0.02, 40.0)]);
+        let r = rate_at_error(&falling, 0.01).unwrap();
+        assert!(r.extrapolated && close(r.value, 10.0), "{r:?}");
+        // ...but a curve that levels off (twice the rays for the same error) cannot get there.
         let flat = curve(&[(0.1, 1000.0), (0.02, 100.0), (0.0199, 50.0)]);
-        let r = rate_at_error(&flat, 0.00995).unwrap();
-        assert!(r.extrapolated && close(r.value, 12.5), "{r:?}");
+        assert!(rate_at_error(&flat, 0.00995).is_none());
+        assert!(rate_at_error(&flat, 0.5).is_some_and(|r| r.extrapolated));
     }
 
     #[test]
