@@ -248,11 +248,7 @@ impl Octree {
         env: Option<&EnvironmentMap>,
         scratch: &mut Scratch,
     ) -> BleedingResult {
-        assert_eq!(
-            rad.len(),
-            self.nodes.len(),
-            "the radiosity was projected on another octree"
-        );
+        rad.assert_projected_on(self);
         let q = self.query(r, s);
         if s.clamp {
             let Scratch {
@@ -388,11 +384,7 @@ pub fn bleeding_batch(
         envdir: Vec3::ZERO,
         envcolor: Vec3::ZERO,
     };
-    assert_eq!(
-        rad.len(),
-        octree.nodes.len(),
-        "the radiosity was projected on another octree"
-    );
+    rad.assert_projected_on(octree);
     batch_packets(octree, receivers, s, progress, init, |rs, scratch, out| {
         octree.bleeding_packet(rs, s, rad, env, scratch, out)
     })

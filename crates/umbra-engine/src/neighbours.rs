@@ -42,11 +42,7 @@ impl Octree {
         out: &mut [BleedingResult],
     ) {
         assert_eq!(receivers.len(), out.len(), "one result a receiver");
-        assert_eq!(
-            rad.len(),
-            self.nodes.len(),
-            "the radiosity was projected on another octree"
-        );
+        rad.assert_projected_on(self);
         for (rs, o) in receivers.chunks(LANES).zip(out.chunks_mut(LANES)) {
             self.bleeding_packet(rs, s, rad, env, scratch, o);
         }

@@ -88,6 +88,17 @@ impl RadiosityTree {
         Ok(RadiosityTree { nodes, disks })
     }
 
+    /// Panics unless this was projected on `octree` (a caller's mistake, not bad input: the
+    /// two are built together).
+    #[inline]
+    pub(crate) fn assert_projected_on(&self, octree: &Octree) {
+        assert_eq!(
+            self.nodes.len(),
+            octree.nodes().len(),
+            "the radiosity was projected on another octree"
+        );
+    }
+
     /// Number of nodes (that of the octree it was projected on).
     pub fn len(&self) -> usize {
         self.nodes.len()

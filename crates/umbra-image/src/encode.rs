@@ -22,10 +22,8 @@
 //! quantises (and dithers) first. Files are written to a temporary name beside the target and
 //! renamed when complete; on an error the temporary file is removed.
 
-use std::fs::{self, File, OpenOptions};
 use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::path::Path;
 
 use crate::{Image, ImageError, ImageFileFormat};
 
@@ -81,10 +79,11 @@ where
         message: m,
     };
     check_write(format, shape, opts).map_err(werr)?;
-    let mut tmp = TempFile::beside(path).map_err(|e| werr(format!("cannot create a temporary file: {e}")))?;
+    let mut tmp = umbra_pointcloud::temp_beside(path)
+        .map_err(|e| werr(format!("cannot create a temporary file: {e}")))?;
     let strips = strips.into_iter();
     {
-        let mut w = BufWriter::with_capacity(1 << 20, &mut tmp.file);
+        let mut w = BufWriter::with_capacity(1 << 20, tmp.as_file_mut());
         let depth = opts.depth_for(format);
         match format {
             ImageFileFormat::Tiff => {
@@ -96,62 +95,9 @@ where
         .map_err(werr)?;
         w.flush().map_err(|e| werr(e.to_string()))?;
     }
-    tmp.rename_to(path)
-        .map_err(|e| werr(format!("cannot move the temporary file into place: {e}")))?;
+    tmp.persist(path)
+        .map_err(|e| werr(format!("cannot move the temporary file into place: {}", e.error)))?;
     Ok(())
-}
-
-/// A file being written under a temporary name beside its target (`.NAME.tmp.PID.N`), removed
-/// when dropped unless renamed into place.
-struct TempFile {
-    file: File,
-    path: Option<PathBuf>,
-}
-
-impl TempFile {
-    /// Creates the temporary file for `target`.
-    fn beside(target: &Path) -> std::io::Result<TempFile> {
-        static COUNTER: AtomicU64 = AtomicU64::new(0);
-        let name = target
-            .file_name()
-            .ok_or_else(|| std::io::Error::other("not a file name"))?;
-        let dir = match target.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let path = dir.join(format!(
-            ".{}.tmp.{}.{n}",
-            name.to_string_lossy(),
-            std::process::id()
-        ));
-        let file = OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create_new(true)
-            .open(&path)?;
-        Ok(TempFile {
-            file,
-            path: Some(path),
-        })
-    }
-
-    /// Renames the file to `target`.
-    fn rename_to(mut self, target: &Path) -> std::io::Result<()> {
-        if let Some(p) = &self.path {
-            fs::rename(p, target)?;
-        }
-        self.path = None;
-        Ok(())
-    }
-}
-
-impl Drop for TempFile {
-    fn drop(&mut self) {
-        if let Some(p) = self.path.take() {
-            let _ = fs::remove_file(p);
-        }
-    }
 }
 
 #[cfg(test)]

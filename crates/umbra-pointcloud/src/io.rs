@@ -18,10 +18,9 @@ use crate::ptc::{read_ptc_with, write_ptc_version, PTC_MAGIC};
 use crate::source::Source;
 use flate2::write::GzEncoder;
 use flate2::Compression;
-use std::fs::{self, File, OpenOptions};
+use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 /// A point-cloud file format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -251,63 +250,51 @@ pub fn write_cloud_with(
     })
 }
 
-/// A temporary file `.NAME.tmp.PID.N` beside `path`, removed when dropped unless
+/// A new temporary file `.NAME.XXXXXX.tmp` in the folder of `path` (so that renaming it onto
+/// `path` is atomic), with the permissions a new file gets (the `tempfile` crate's own are the
+/// owner's only); removed when dropped unless persisted. For every atomic writer: point
+/// clouds here, images in `umbra-image`.
+pub fn temp_beside(path: &Path) -> io::Result<tempfile::NamedTempFile> {
+    let name = path
+        .file_name()
+        .ok_or_else(|| io::Error::other("not a file name"))?;
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
+    let prefix = format!(".{}.", name.to_string_lossy());
+    let mut b = tempfile::Builder::new();
+    b.prefix(&prefix).suffix(".tmp");
+    #[cfg(unix)]
+    b.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    b.tempfile_in(dir.unwrap_or(Path::new(".")))
+}
+
+/// A temporary file beside `path` ([`temp_beside`]), removed when dropped unless
 /// [`TempFile::persist`] moved it into place.
 pub(crate) struct TempFile {
-    tmp: Option<PathBuf>,
+    tmp: tempfile::TempPath,
     path: PathBuf,
 }
 
 impl TempFile {
     /// Creates the temporary file for `path`. Errors name `path`.
     pub fn create(path: &Path) -> Result<(TempFile, File), PointCloudError> {
-        static COUNTER: AtomicU64 = AtomicU64::new(0);
-        let Some(name) = path.file_name() else {
+        if path.file_name().is_none() {
             return Err(PointCloudError::invalid(path, Location::File, "not a file name"));
-        };
-        let dir = match path.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let tmp = dir.join(format!(
-            ".{}.tmp.{}.{n}",
-            name.to_string_lossy(),
-            std::process::id()
-        ));
-        let file = OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&tmp)
-            .map_err(|e| PointCloudError::io(path, "create a temporary file", e))?;
+        }
+        let (file, tmp) = temp_beside(path)
+            .map_err(|e| PointCloudError::io(path, "create a temporary file", e))?
+            .into_parts();
         let t = TempFile {
-            tmp: Some(tmp),
+            tmp,
             path: path.to_path_buf(),
         };
         Ok((t, file))
     }
 
-    /// Renames the (closed) temporary file to the final name.
-    pub fn persist(mut self) -> Result<(), PointCloudError> {
-        if let Some(tmp) = self.tmp.take() {
-            if let Err(e) = fs::rename(&tmp, &self.path) {
-                let _ = fs::remove_file(&tmp);
-                return Err(PointCloudError::io(
-                    &self.path,
-                    "move the temporary file into place",
-                    e,
-                ));
-            }
-        }
-        Ok(())
-    }
-}
-
-impl Drop for TempFile {
-    fn drop(&mut self) {
-        if let Some(p) = self.tmp.take() {
-            let _ = fs::remove_file(p);
-        }
+    /// Renames the (closed) temporary file to the final name (removing it on failure).
+    pub fn persist(self) -> Result<(), PointCloudError> {
+        self.tmp
+            .persist(&self.path)
+            .map_err(|e| PointCloudError::io(&self.path, "move the temporary file into place", e.error))
     }
 }
 

@@ -33,7 +33,7 @@ pub use cloud::{Channel, ChannelType, PointCloud, PtcMeta};
 pub use error::{Location, PointCloudError};
 pub use io::{
     atomic_write, check_same_channels, detect_format, format_from_name, read_cloud, read_cloud_with,
-    read_clouds, read_clouds_with, write_cloud, write_cloud_with, CloudFormat, WriteOptions,
+    read_clouds, read_clouds_with, temp_beside, write_cloud, write_cloud_with, CloudFormat, WriteOptions,
 };
 pub use merge::{merge_shards, MergeStats};
 pub use mesh::{load_mesh, Mesh};

@@ -334,10 +334,11 @@ impl Frame<'_> {
         scratch: &mut ShadeScratch,
     ) -> Option<Vec<Ahead>> {
         let env = self.env;
-        let rs: Vec<Receiver> = pts.iter().map(|pt| self.receiver(pt)).collect();
+        let receivers = || -> Vec<Receiver> { pts.iter().map(|pt| self.receiver(pt)).collect() };
         match shader? {
             SurfaceShader::PointBasedOcclusion(pb) => {
                 let c = env.clouds.get(&pb.filename)?;
+                let rs = receivers();
                 let init = OcclusionResult {
                     occlusion: 0.0,
                     envdir: Vec3::ZERO,
@@ -350,6 +351,7 @@ impl Frame<'_> {
             SurfaceShader::PointBasedBleeding(pb) => {
                 let c = env.clouds.get(&pb.filename)?;
                 let em = env.envmaps.get(&pb.envmap).map(|m| m.as_ref());
+                let rs = receivers();
                 let init = BleedingResult {
                     irradiance: Vec3::ZERO,
                     occlusion: 0.0,
