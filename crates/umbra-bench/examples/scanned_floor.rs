@@ -1,0 +1,257 @@
+//! Where the error of point-based occlusion on a `bench scanned` scene lies, and how low it can
+//! go with disks: the RMSE and bias against a reference, per class of receiver (ground,
+//! contact, near ground, rest) and per band of the reference's occlusion, for
+//!
+//! - the point-based method at clamp 1 (the four combinations of radii and sides, or one), and
+//! - with `FLOOR=rays`, the ray-traced disks instead (umbra's disk tracer at `rays` stratified
+//!   rays, one disk a triangle at `k·√(A/π)` for `k` = 1, 1.2 and √2): what the disks
+//!   themselves allow, whatever the raster does.
+//!
+//! `cargo run --release -p umbra-bench --example scanned_floor MESH NAME RECEIVERS REF`
+//!
+//! `MESH` is a mesh file, or `icosphere` for a unit sphere subdivided six times (81,920
+//! well-shaped triangles: a clean convex object touching the ground at one point); `REF` is a
+//! reference cached by `umbra bench scanned -cache dir` for the same scene and receiver count,
+//! or `trace` to trace the scene's triangles here (obvhs, two-sided, 4,096 rays). `RES`,
+//! `MAXSA` override the raster resolution and maxsolidangle (12, 0.03); `ONLY=radii/sides`
+//! (e.g. `covering/both`) runs one combination; `WORST=n` lists the `n` worst receivers.
+
+use std::path::Path;
+use std::time::Instant;
+
+use glam::Vec3;
+use umbra_bench::scanned::{Class, Radii, ScannedScene};
+use umbra_engine::{
+    occlusion_batch, raytrace_batch, DiskBvh, Disks, HitSides, MeshBvh, OcclusionResult, OcclusionSettings,
+    Octree,
+};
+use umbra_pointcloud::mesh::Mesh;
+
+/// Bands of the reference's occlusion.
+const BANDS: [(f32, f32); 6] = [
+    (0.0, 0.01),
+    (0.01, 0.05),
+    (0.05, 0.2),
+    (0.2, 0.5),
+    (0.5, 0.9),
+    (0.9, 1.01),
+];
+
+fn env<T: std::str::FromStr>(name: &str, default: T) -> T {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+/// A unit icosphere subdivided `levels` times, wound outwards.
+fn icosphere(levels: usize) -> Mesh {
+    let t = (1.0 + 5f32.sqrt()) / 2.0;
+    let mut pos: Vec<Vec3> = [
+        [-1.0, t, 0.0],
+        [1.0, t, 0.0],
+        [-1.0, -t, 0.0],
+        [1.0, -t, 0.0],
+        [0.0, -1.0, t],
+        [0.0, 1.0, t],
+        [0.0, -1.0, -t],
+        [0.0, 1.0, -t],
+        [t, 0.0, -1.0],
+        [t, 0.0, 1.0],
+        [-t, 0.0, -1.0],
+        [-t, 0.0, 1.0],
+    ]
+    .iter()
+    .map(|p| Vec3::from_array(*p).normalize())
+    .collect();
+    let mut tris: Vec<[u32; 3]> = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    for _ in 0..levels {
+        let mut mid = std::collections::HashMap::new();
+        let mut out = Vec::with_capacity(tris.len() * 4);
+        for tr in &tris {
+            let mut split = |a: u32, b: u32| -> u32 {
+                *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                    pos.push(((pos[a as usize] + pos[b as usize]) * 0.5).normalize());
+                    (pos.len() - 1) as u32
+                })
+            };
+            let (ab, bc, ca) = (split(tr[0], tr[1]), split(tr[1], tr[2]), split(tr[2], tr[0]));
+            out.extend([[tr[0], ab, ca], [tr[1], bc, ab], [tr[2], ca, bc], [ab, bc, ca]]);
+        }
+        tris = out;
+    }
+    for tr in &mut tris {
+        let [a, b, c] = tr.map(|i| pos[i as usize]);
+        if (b - a).cross(c - a).dot(a + b + c) < 0.0 {
+            tr.swap(1, 2);
+        }
+    }
+    Mesh {
+        positions: pos.iter().map(|p| p.to_array()).collect(),
+        triangles: tris,
+    }
+}
+
+/// Prints the RMSE and bias of `out` against `reference`, overall, per class and per band.
+fn report(scene: &ScannedScene, what: &str, out: &[OcclusionResult], reference: &[f32]) {
+    let stats = |keep: &dyn Fn(usize) -> bool| {
+        let (mut se, mut sum, mut n) = (0.0f64, 0.0f64, 0usize);
+        for (i, (o, r)) in out.iter().zip(reference).enumerate() {
+            if keep(i) {
+                let e = (o.occlusion - r) as f64;
+                se += e * e;
+                sum += e;
+                n += 1;
+            }
+        }
+        let m = n.max(1) as f64;
+        (n, (se / m).sqrt(), sum / m, se / out.len() as f64)
+    };
+    let (_, rmse, bias, _) = stats(&|_| true);
+    println!("{what}: RMSE {rmse:.4} bias {bias:+.4}");
+    for class in Class::ALL {
+        let (n, rmse, bias, _) = stats(&|i| scene.classes[i] == class);
+        let mut line = format!("  {:<11} {n:5} RMSE {rmse:.4} bias {bias:+.4} |", class.name());
+        for (lo, hi) in BANDS {
+            let (n, rmse, bias, share) =
+                stats(&|i| scene.classes[i] == class && (lo..hi).contains(&reference[i]));
+            if n > 0 {
+                line += &format!(" {lo}–{hi}: {n} {rmse:.4} {bias:+.4} ({share:.1e})");
+            }
+        }
+        println!("{line}");
+    }
+    let worst: usize = env("WORST", 0);
+    let mut idx: Vec<usize> = (0..out.len()).collect();
+    idx.sort_by(|&a, &b| {
+        let e = |i: usize| (out[i].occlusion - reference[i]).abs();
+        e(b).total_cmp(&e(a))
+    });
+    for &i in idx.iter().take(worst) {
+        let r = &scene.receivers[i];
+        println!(
+            "  worst #{i} {}: p {:?} n {:?} reference {:.3} got {:.3}",
+            scene.classes[i].name(),
+            r.position,
+            r.normal,
+            reference[i],
+            out[i].occlusion
+        );
+    }
+}
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().collect();
+    anyhow::ensure!(
+        args.len() == 5,
+        "usage: scanned_floor MESH NAME RECEIVERS REF (see the docs)"
+    );
+    let (mesh, name, receivers) = (&args[1], &args[2], args[3].parse()?);
+    let scene = if mesh == "icosphere" {
+        ScannedScene::new(icosphere(6), name, receivers)?
+    } else {
+        ScannedScene::load(Path::new(mesh), name, receivers)?
+    };
+    let reference: Vec<f32> = if args[4] == "trace" {
+        let bvh = MeshBvh::build(&scene.mesh.positions, &scene.mesh.triangles)?;
+        let s = OcclusionSettings {
+            hitsides: HitSides::Both,
+            ..OcclusionSettings::default()
+        };
+        let rs = scene.receivers(Radii::AreaEquivalent);
+        raytrace_batch(&bvh, &rs, &s, 4096, &|_| {})
+            .iter()
+            .map(|o| o.occlusion)
+            .collect()
+    } else {
+        std::fs::read(&args[4])?
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect()
+    };
+    anyhow::ensure!(
+        reference.len() == receivers,
+        "the reference has {} receivers",
+        reference.len()
+    );
+    let only = std::env::var("ONLY").ok();
+    let picked = |radii: Radii, sides: HitSides| {
+        only.as_ref()
+            .is_none_or(|o| o.eq_ignore_ascii_case(&format!("{}/{sides:?}", radii.name())))
+    };
+    let floor_rays: u32 = env("FLOOR", 0);
+    if floor_rays > 0 {
+        let disks = scene.disks(Radii::AreaEquivalent);
+        let rs = scene.receivers(Radii::AreaEquivalent);
+        for k in [1.0f32, 1.2, std::f32::consts::SQRT_2] {
+            let radii: Vec<f32> = scene
+                .areas
+                .iter()
+                .map(|a| k * (a / std::f32::consts::PI).sqrt())
+                .collect();
+            let bvh = DiskBvh::build_with_radii(&disks, Some(&radii))?;
+            for sides in [HitSides::Front, HitSides::Both] {
+                let s = OcclusionSettings {
+                    hitsides: sides,
+                    ..OcclusionSettings::default()
+                };
+                let out = raytrace_batch(&bvh, &rs, &s, floor_rays, &|_| {});
+                report(
+                    &scene,
+                    &format!("disks traced, {k:.3}·√(A/π), {sides:?}, {floor_rays} rays"),
+                    &out,
+                    &reference,
+                );
+            }
+        }
+        return Ok(());
+    }
+    let (res, maxsa): (usize, f32) = (env("RES", 12), env("MAXSA", 0.03));
+    for radii in Radii::ALL {
+        let disks: Disks = scene.disks(radii);
+        let tree = Octree::build(&disks, &Default::default())?;
+        let rs = scene.receivers(radii);
+        for sides in [HitSides::Front, HitSides::Both] {
+            if !picked(radii, sides) {
+                continue;
+            }
+            let s = OcclusionSettings {
+                clamp: true,
+                maxsolidangle: maxsa,
+                rasterresolution: res,
+                hitsides: sides,
+                ..OcclusionSettings::default()
+            };
+            let t = Instant::now();
+            let out = occlusion_batch(&tree, &rs, &s, &|_| {});
+            let rate = rs.len() as f64 / t.elapsed().as_secs_f64();
+            let what = format!(
+                "point-based, {} radii, {sides:?}, raster {res}, maxsolidangle {maxsa}, {rate:.0} receivers/s",
+                radii.name()
+            );
+            report(&scene, &what, &out, &reference);
+        }
+    }
+    Ok(())
+}
