@@ -14,7 +14,9 @@
 //! reference cached by `umbra bench scanned -cache dir` for the same scene and receiver count,
 //! or `trace` to trace the scene's triangles here (obvhs, two-sided, 4,096 rays). `RES`,
 //! `MAXSA` override the raster resolution and maxsolidangle (12, 0.03); `ONLY=radii/sides`
-//! (e.g. `covering/both`) runs one combination; `WORST=n` lists the `n` worst receivers.
+//! (e.g. `covering/both`) runs one combination; `WORST=n` lists the `n` worst receivers;
+//! `AROUND=i` lists the triangles within 0.01 of receiver `i` (distance, height above its
+//! tangent plane, normal cosine, area-equivalent radius) instead.
 
 use std::path::Path;
 use std::time::Instant;
@@ -195,6 +197,29 @@ fn main() -> anyhow::Result<()> {
         "the reference has {} receivers",
         reference.len()
     );
+    if let Ok(i) = std::env::var("AROUND") {
+        let i: usize = i.parse()?;
+        let r = &scene.receivers[i];
+        let mut near: Vec<(f32, usize)> = (0..scene.centroids.len())
+            .map(|k| ((scene.centroids[k] - r.position).length(), k))
+            .filter(|(d, _)| *d < 0.01)
+            .collect();
+        near.sort_by(|a, b| a.0.total_cmp(&b.0));
+        println!(
+            "receiver {i}: {:?} radius {}",
+            r, scene.area_radii[r.skip as usize]
+        );
+        for (d, k) in near.iter().take(40) {
+            let v = scene.centroids[*k] - r.position;
+            println!(
+                "  #{k} d {d:.5} h {:+.5} n·n {:+.3} radius {:.5}",
+                v.dot(r.normal),
+                scene.normals[*k].dot(r.normal),
+                scene.area_radii[*k]
+            );
+        }
+        return Ok(());
+    }
     let only = std::env::var("ONLY").ok();
     let picked = |radii: Radii, sides: HitSides| {
         only.as_ref()
