@@ -212,7 +212,7 @@ fn main() -> anyhow::Result<()> {
         for (d, k) in near.iter().take(40) {
             let v = scene.centroids[*k] - r.position;
             println!(
-                "  #{k} d {d:.5} h {:+.5} n·n {:+.3} radius {:.5}",
+                "  #{k} d {d:.5} h {:+.3e} n·n {:+.4} radius {:.5}",
                 v.dot(r.normal),
                 scene.normals[*k].dot(r.normal),
                 scene.area_radii[*k]
