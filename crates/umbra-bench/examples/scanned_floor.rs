@@ -16,7 +16,8 @@
 //! `MAXSA` override the raster resolution and maxsolidangle (12, 0.03); `ONLY=radii/sides`
 //! (e.g. `covering/both`) runs one combination; `WORST=n` lists the `n` worst receivers;
 //! `AROUND=i` lists the triangles within 0.01 of receiver `i` (distance, height above its
-//! tangent plane, normal cosine, area-equivalent radius) instead.
+//! tangent plane, normal cosine, the receiver's depth behind the triangle's plane `m·v`,
+//! area-equivalent radius) instead.
 
 use std::path::Path;
 use std::time::Instant;
@@ -212,9 +213,10 @@ fn main() -> anyhow::Result<()> {
         for (d, k) in near.iter().take(40) {
             let v = scene.centroids[*k] - r.position;
             println!(
-                "  #{k} d {d:.5} h {:+.3e} n·n {:+.4} radius {:.5}",
+                "  #{k} d {d:.5} h {:+.3e} n·n {:+.4} m·v {:+.3e} radius {:.5}",
                 v.dot(r.normal),
                 scene.normals[*k].dot(r.normal),
+                scene.normals[*k].dot(v),
                 scene.area_radii[*k]
             );
         }

@@ -307,7 +307,10 @@ pub(crate) fn disk_view<L: Lane>(
     let zero = L::splat(0.0);
     let r = L::splat(dk.radius);
     let d2 = dot(pl.v, pl.v);
-    let lim = r + ql.radius;
+    // Overlapping the receiver's disk at the disk's reach, the radius a near disk is
+    // rasterised with: a neighbour whose near radius reaches over the receiver, just above
+    // its plane on a concave surface, would otherwise be a ceiling over it.
+    let lim = L::splat(dk.reach()) + ql.radius;
     let d = d2.sqrt();
     let away =
         nd.gt(zero) & pl.nn.gt(L::splat(NEIGHBOUR_COS)) & d2.lt(lim * lim) & nd.le(d * pl.sin + ql.plane_eps);

@@ -18,7 +18,7 @@ use crate::octree::{LeafDisk, Octree};
 use crate::raster::splat8::SplatQueue;
 use crate::raster::{tangent_frame, Raster};
 use crate::settings::{HitSides, OcclusionSettings};
-use crate::traversal::{batch_packets, exact_radius, lane_rasters, prepare_raster, Query, Sink, Src};
+use crate::traversal::{batch_packets, lane_rasters, prepare_raster, Query, Sink, Src};
 pub use crate::traversal::{Counters, Scratch, NEAR_SOLID_ANGLE};
 use crate::types::{OcclusionResult, Receiver};
 
@@ -164,7 +164,7 @@ impl Sink for Rast<'_> {
 
     fn near(&mut self, q: &Query, _slot: usize, disk: &LeafDisk, v: Vec3, weight: f32) {
         self.raster
-            .disk_exact(q.local(v), q.local(disk.normal), exact_radius(disk), weight);
+            .disk_exact(q.local(v), q.local(disk.normal), disk.near_radius(), weight);
     }
 
     fn contact(&mut self, _q: &Query, _slot: usize, weight: f32) {

@@ -144,6 +144,15 @@ pub struct LeafDisk {
     pub radius: f32,
 }
 
+/// Near disks are rasterised exactly as disks of radius `NEAR_RADIUS_SCALE · √(A/π)` (`A` the
+/// disk's area), whatever radius the cloud gives them, and combined by union: the area is the
+/// measure of the surface, the radius a convention of whoever wrote the cloud (area-equivalent
+/// disks leave gaps of 10–20 % between them, disks covering a triangle overlap by 2–5 times
+/// and reach beyond its edges). Seen from close by, the disks of a surface must cover it, as
+/// the surface does; √2 closes the gaps of area-equivalent disks on irregular meshes (Aqsis's
+/// point-based occlusion enlarges its near disks by the same factor, for the same reason).
+pub const NEAR_RADIUS_SCALE: f32 = std::f32::consts::SQRT_2;
+
 impl LeafDisk {
     /// Disk `i` of `disks`, its normal normalised (as [`Octree::build`] stores it).
     pub fn of(disks: &Disks, i: usize) -> LeafDisk {
@@ -153,6 +162,20 @@ impl LeafDisk {
             normal: disks.normals[i].normalize(),
             radius: disks.radius(i),
         }
+    }
+
+    /// The radius at which the disk is rasterised exactly when near (see [`NEAR_RADIUS_SCALE`]).
+    #[inline(always)]
+    pub fn near_radius(&self) -> f32 {
+        NEAR_RADIUS_SCALE * (self.area * std::f32::consts::FRAC_1_PI).sqrt()
+    }
+
+    /// How far the disk reaches from its centre: the larger of its geometric radius and
+    /// [`LeafDisk::near_radius`] (the tests that ask whether a disk overlaps the receiver use
+    /// it, so that they agree with what a near disk covers).
+    #[inline(always)]
+    pub fn reach(&self) -> f32 {
+        self.radius.max(self.near_radius())
     }
 
     /// What is wrong with this disk as a source disk, if anything: a position that is not

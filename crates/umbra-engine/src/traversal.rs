@@ -30,6 +30,7 @@ use crate::cull::{
     node_solid_angle, node_straddles, node_view, NodeSolidAngle, QueryLanes,
 };
 use crate::lanes::{dot, splat3, LANES};
+pub use crate::octree::NEAR_RADIUS_SCALE;
 use crate::octree::{LeafDisk, Node, Octree};
 pub(crate) use crate::query::Query;
 pub use crate::query::CLUSTER_EXTENT;
@@ -63,21 +64,6 @@ pub const CLUSTER_FOOTPRINT: f32 = 0.75;
 /// the bundled meshes at rasters 8 and 12 and maxsolidangle 0.03 and 0.1 (the `mesh_profile`
 /// example with `RMSE=4096`).
 pub const DISK_FOOTPRINT: f32 = 0.5;
-
-/// Near disks are rasterised exactly as disks of radius `NEAR_RADIUS_SCALE · √(A/π)` (`A` the
-/// disk's area), whatever radius the cloud gives them, and combined by union: the area is the
-/// measure of the surface, the radius a convention of whoever wrote the cloud (area-equivalent
-/// disks leave gaps of 10–20 % between them, disks covering a triangle overlap by 2–5 times
-/// and reach beyond its edges). Seen from close by, the disks of a surface must cover it, as
-/// the surface does; √2 closes the gaps of area-equivalent disks on irregular meshes (Aqsis's
-/// point-based occlusion enlarges its near disks by the same factor, for the same reason).
-pub const NEAR_RADIUS_SCALE: f32 = std::f32::consts::SQRT_2;
-
-/// The radius at which `dk` is rasterised exactly (see [`NEAR_RADIUS_SCALE`]).
-#[inline(always)]
-pub(crate) fn exact_radius(dk: &LeafDisk) -> f32 {
-    NEAR_RADIUS_SCALE * (dk.area * std::f32::consts::FRAC_1_PI).sqrt()
-}
 
 /// A facing disk in the receiver's plane whose centre lies within this fraction of its radius
 /// of the receiver is the other side of the receiver's own sheet.
@@ -368,7 +354,7 @@ pub(crate) fn coplanar<S: Sink>(
         // The same centre: the other side of a two-sided sheet (a mesh's back-to-back
         // triangles), not a surface resting on the receiver's.
         let twin = l2 <= (TWIN_FRACTION * at.dk.radius).powi(2) && h <= q.plane_eps;
-        let r = at.dk.radius.max(exact_radius(at.dk));
+        let r = at.dk.reach();
         if !twin && l2 <= r * r {
             sink.contact(q, at.slot, s.falloff_weight(at.v.length()));
         }

@@ -187,3 +187,27 @@ fn a_closed_sphere_occludes_the_ground_alike_with_front_and_both() {
         );
     }
 }
+
+#[test]
+fn a_rough_neighbour_reaching_over_the_receiver_is_not_a_ceiling() {
+    // A rough scanned sheet: the receiver (radius 3·10⁻⁴, normal +z) and a neighbour of area
+    // π·(1.44·10⁻³)² a little beyond it, its centre 2.2·10⁻⁵ above the tangent plane and its
+    // normal tilted by 2° away from the receiver, so the receiver sees its back. Rasterised
+    // when near at √2 times its area-equivalent radius, the neighbour's disk reaches over the
+    // receiver; it is the receiver's own surface, not a ceiling 2·10⁻⁵ above it (a surface
+    // seen from behind occludes only what it shows beyond the horizon: a sliver here).
+    let mut g = Geometry::default();
+    let r = 1.44e-3f32;
+    g.positions.push(Vec3::new(1.97e-3, 0.0, 2.2e-5));
+    g.normals.push(Vec3::new(0.0188, 0.029, 1.0).normalize());
+    g.areas.push(std::f32::consts::PI * r * r);
+    let t = build(&g);
+    let rec = Receiver {
+        radius: 3e-4,
+        ..receiver(Vec3::ZERO, Vec3::Z, false)
+    };
+    for sides in [HitSides::Front, HitSides::Both] {
+        let o = occ(&t, &rec, &settings(sides));
+        assert!(o < 0.02, "{sides:?}: {o}");
+    }
+}
