@@ -15,7 +15,7 @@
 //! or `trace` to trace the scene's triangles here (obvhs, two-sided, 4,096 rays). `RES`,
 //! `MAXSA` override the raster resolution and maxsolidangle (12, 0.03); `ONLY=radii/sides`
 //! (e.g. `covering/both`) runs one combination; `WORST=n` lists the `n` worst receivers;
-//! `AROUND=i` lists the triangles within 0.01 of receiver `i` (distance, height above its
+//! `AROUND=i` lists the triangles within 0.01 (the object's within `WITHIN`) of receiver `i` (distance, height above its
 //! tangent plane, normal cosine, the receiver's depth behind the triangle's plane `m·v`,
 //! area-equivalent radius) instead.
 
@@ -201,9 +201,10 @@ fn main() -> anyhow::Result<()> {
     if let Ok(i) = std::env::var("AROUND") {
         let i: usize = i.parse()?;
         let r = &scene.receivers[i];
+        let within: f32 = env("WITHIN", 0.01);
         let mut near: Vec<(f32, usize)> = (0..scene.centroids.len())
             .map(|k| ((scene.centroids[k] - r.position).length(), k))
-            .filter(|(d, _)| *d < 0.01)
+            .filter(|(d, k)| *d < within && (*k < scene.object_triangles || *d < 0.01))
             .collect();
         near.sort_by(|a, b| a.0.total_cmp(&b.0));
         println!(
