@@ -6,7 +6,7 @@ use std::sync::Arc;
 use super::block::block_pad;
 use super::env_cache::EnvCache;
 use super::pixel::{Colors, Coverage, PixelOp};
-use super::tables::RasterTables;
+use super::tables::{RasterTables, SUBSAMPLES};
 
 /// A per-thread coverage (and colour) buffer over shared [`RasterTables`]. The coverage, mass
 /// and colour buffers run on past the pixels by a padding that the 4×4 blocks of squares may
@@ -21,9 +21,11 @@ pub struct Raster {
     /// Colour of each pixel, a channel an array (colour bleeding; cleared by
     /// [`Raster::clear_color`]).
     pub(super) col: Colors,
-    /// The coverage of the near disks of occlusion, combined by union (the largest), merged
-    /// into the coverage and mass at resolve.
+    /// The coverage of the near disks of occlusion, combined by union: the sub-samples they
+    /// cover, one bit each (OR-ed), and for near disks weighted by a falloff the largest
+    /// weighted coverage; merged into the coverage and mass at resolve.
     pub(super) near: Vec<f32>,
+    pub(super) near_bits: Vec<u16>,
     /// Whether `near` holds anything since the clear.
     pub(super) has_near: bool,
     pub(super) span: Vec<f32>,
@@ -45,6 +47,7 @@ impl Raster {
             mass: vec![0.0; padded],
             col: std::array::from_fn(|_| vec![0.0; padded]),
             near: vec![0.0; n],
+            near_bits: vec![0; n],
             has_near: false,
             span,
             spill: false,
@@ -77,6 +80,7 @@ impl Raster {
         self.mass.fill(0.0);
         if self.has_near {
             self.near.fill(0.0);
+            self.near_bits.fill(0);
             self.has_near = false;
         }
         self.spill = false;
@@ -109,16 +113,19 @@ impl Raster {
             return;
         }
         self.has_near = false;
-        for (((c, m), n), w) in self
+        for ((((c, m), n), b), w) in self
             .cov
             .iter_mut()
             .zip(&mut self.mass)
             .zip(&mut self.near)
+            .zip(&mut self.near_bits)
             .zip(&self.tables.weight)
         {
-            *c += *n;
-            *m += *n * w;
+            let v = n.max(b.count_ones() as f32 * (1.0 / SUBSAMPLES as f32));
+            *c += v;
+            *m += v * w;
             *n = 0.0;
+            *b = 0;
         }
     }
 

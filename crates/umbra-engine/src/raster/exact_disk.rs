@@ -1,18 +1,42 @@
 //! Near disks, rasterised exactly: every pixel inside the disk's bounding cone intersects its
 //! ray with the disk's plane and gets the anti-aliased coverage
-//! `clamp(½ + (r − dist)/f, 0, 1)`, `f` the pixel's footprint on the plane.
+//! `clamp(½ + (r − dist)/f, 0, 1)`, `f` the pixel's footprint on the plane. Occlusion's near
+//! disks, which combine by union, write coverage masks instead (an A-buffer, Carpenter 1984):
+//! a pixel whose centre lies within `r − f` of the disk's centre on its plane gets all
+//! [`SUBSAMPLES`] bits, one beyond `r + f` none, and the others the bits of the sub-samples
+//! whose rays meet the disk; the masks are OR-ed, so the overlapping disks of one surface cover
+//! a sub-sample once and the partial pixels of neighbouring disks add up, where the largest
+//! of their coverages (the union of one sample a pixel) would leave the seams between them
+//! open. Weighted by a falloff, a near disk keeps the largest weighted coverage instead.
 
 use glam::Vec3;
 
 use super::buffer::Raster;
 use super::pixel::{Coverage, PixelOp};
-use super::tables::{BORDER, SIDE_FACES};
+use super::tables::{BORDER, SIDE_FACES, SUBSAMPLES};
 use crate::lanes::floor_small;
 
 /// A lower bound of the axis component of a unit direction on its face: 1/√3 = 0.577…,
 /// rounded down to 0.57 (a bound of the interval arithmetic below; the exact value would
 /// tighten the pixel ranges and is not used, so that the pixels visited stay the same).
 const MIN_FACE_AXIS: f32 = 0.57;
+
+/// The bits of the sub-samples (directions `sd`) whose rays meet the disk of centre `c`,
+/// normal `m` and radius `r` beyond `min_t` (`num = m·c`).
+#[inline(always)]
+fn sub_mask(sd: &[[f32; SUBSAMPLES]; 3], c: Vec3, m: Vec3, num: f32, r: f32, min_t: f32) -> u16 {
+    let mut bits = 0u16;
+    let [xs, ys, zs] = sd;
+    for (k, ((&x, &y), &z)) in xs.iter().zip(ys).zip(zs).enumerate() {
+        let s = Vec3::new(x, y, z);
+        let th = num / m.dot(s);
+        // A zero direction (below the horizon) gives NaN or an infinite distance: no bit.
+        if th > min_t && (s * th - c).length_squared() <= r * r {
+            bits |= 1 << k;
+        }
+    }
+    bits
+}
 
 impl Raster {
     /// Rasterises a near disk exactly: centre `c` relative to the receiver and unit normal `m`,
@@ -29,6 +53,7 @@ impl Raster {
             mass,
             col,
             near,
+            near_bits,
             has_near,
             ..
         } = self;
@@ -64,6 +89,14 @@ impl Raster {
             }
             let dist = (u * th - c).length();
             let foot = (th * t.width[i] / den.abs()).min(r);
+            if P::UNION_NEAR && weight >= 1.0 {
+                if dist <= r - foot {
+                    near_bits[i] = u16::MAX;
+                } else if dist < r + foot {
+                    near_bits[i] |= sub_mask(&t.sub_dir[i], c, m, num, r, min_t);
+                }
+                return;
+            }
             let cov = (0.5 + (r - dist) / foot).clamp(0.0, 1.0);
             if P::UNION_NEAR {
                 near[i] = near[i].max(weight * cov);

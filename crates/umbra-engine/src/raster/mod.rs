@@ -35,9 +35,9 @@
 //! exactly: every pixel inside the disk's bounding cone intersects its ray with the disk's
 //! plane and gets the coverage `clamp(½ + (r − dist)/f, 0, 1)` with `f` the pixel's footprint
 //! on the plane (an anti-aliased ray/disk test), at the radius `√2·√(A/π)` of the disk's area;
-//! occlusion's near disks combine by union (each pixel keeps the largest, merged into the
-//! coverage and mass at resolve), so that the overlapping disks of one surface cover a pixel
-//! once. With `-sides both`, occlusion rasterises what shows the receiver its back into a
+//! occlusion's near disks combine by union through coverage masks of 4×4 sub-samples a pixel,
+//! OR-ed and merged into the coverage and mass at resolve, so that the overlapping disks of one
+//! surface cover a sub-sample once and neighbouring disks that share a pixel fill it. With `-sides both`, occlusion rasterises what shows the receiver its back into a
 //! second raster, merged pixel by pixel by the larger coverage and mass (`Raster::merge_back`).
 //!
 //! **Resolve.** Each pixel also accumulates the *mass* of its contributions: a square's share

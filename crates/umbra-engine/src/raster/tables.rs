@@ -24,6 +24,10 @@ pub struct RasterTables {
     pub dir: [Vec<f32>; 3],
     /// Angular size `√dω` of each pixel.
     pub width: Vec<f32>,
+    /// The unit directions of each pixel's [`SUBSAMPLES`] sub-samples (x, y, z arrays; a 4×4
+    /// grid at the centres of its cells; zero in the borders and below the horizon), for the
+    /// coverage masks of the near disks.
+    pub(super) sub_dir: Vec<[[f32; SUBSAMPLES]; 3]>,
     /// Border pixels whose coverage is moved onto a pixel of a neighbouring face at resolve:
     /// `(border, target)` (see [`fold_table`]).
     pub(super) fold: Vec<(u32, u32)>,
@@ -37,6 +41,9 @@ pub struct RasterTables {
     pub(super) cos_pixel: f32,
     pub(super) sin_pixel: f32,
 }
+
+/// Sub-samples of a pixel in a near disk's coverage mask (a 4×4 grid: one bit each).
+pub(crate) const SUBSAMPLES: usize = 16;
 
 /// Face 0 is the top (+n); 1..=4 are the side faces +t, −t, +b, −b.
 pub(crate) const SIDE_FACES: usize = 4;
@@ -93,6 +100,7 @@ impl RasterTables {
                 Vec::with_capacity(n),
             ],
             width: Vec::with_capacity(n),
+            sub_dir: Vec::with_capacity(n),
             fold: Vec::new(),
             horizon: Vec::new(),
             mass_unit: (4.0 / (res * res) as f64 / std::f64::consts::PI) as f32,
@@ -114,6 +122,7 @@ impl RasterTables {
                             t.dir[k].push(0.0);
                         }
                         t.width.push(0.0);
+                        t.sub_dir.push([[0.0; SUBSAMPLES]; 3]);
                         continue;
                     }
                     let (u0, v0) = (-1.0 + i as f64 * ps, -1.0 + j as f64 * ps);
@@ -148,6 +157,19 @@ impl RasterTables {
                         t.dir[k].push((c[k] / lc) as f32);
                     }
                     t.width.push(sa.sqrt() as f32);
+                    let mut sd = [[0.0f32; SUBSAMPLES]; 3];
+                    for k in 0..SUBSAMPLES {
+                        let u = u0 + ((k % 4) as f64 + 0.5) * ps / 4.0;
+                        let v = v0 + ((k / 4) as f64 + 0.5) * ps / 4.0;
+                        let d = face_dir(face, u, v);
+                        let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                        if d[2] > 0.0 {
+                            for (axis, c) in sd.iter_mut().zip(d) {
+                                axis[k] = (c / l) as f32;
+                            }
+                        }
+                    }
+                    t.sub_dir.push(sd);
                 }
             }
         }

@@ -115,3 +115,23 @@ fn full_cover_gives_one() {
     assert!((o - 0.5).abs() < 0.01, "{o}");
     assert!(e.x.abs() < 1e-4 && e.y.abs() < 1e-4);
 }
+
+#[test]
+fn neighbouring_near_disks_leave_no_seam() {
+    // Two disks at height 1 whose edges meet inside one pixel of the top face (res 12, pixel
+    // (6, 6) spans x, y ∈ [0, 1/6]): each covers about half of it, together all of it but the
+    // slivers where their circles part. The largest coverage of the two would leave the pixel
+    // half empty; their sub-sample masks OR-ed cover it.
+    let mut r = Raster::new(12);
+    let rad = 1.08;
+    r.disk_exact(Vec3::new(-1.0, 1.0 / 12.0, 1.0), -Vec3::Z, rad, 1.0);
+    r.disk_exact(Vec3::new(1.0 + 1.0 / 6.0, 1.0 / 12.0, 1.0), -Vec3::Z, rad, 1.0);
+    r.merge_near();
+    let i = r.tables.index(0, 6, 6);
+    assert!(r.cov[i] >= 0.85, "{}", r.cov[i]);
+    // Each alone covers part of it.
+    r.clear();
+    r.disk_exact(Vec3::new(-1.0, 1.0 / 12.0, 1.0), -Vec3::Z, rad, 1.0);
+    r.merge_near();
+    assert!(r.cov[i] > 0.25 && r.cov[i] < 0.75, "{}", r.cov[i]);
+}
