@@ -3,13 +3,15 @@
 //! `clamp(½ + (r − dist)/f, 0, 1)`, `f` the pixel's footprint on the plane. Occlusion's near
 //! disks, which combine by union, write coverage masks instead (an A-buffer, Carpenter 1984):
 //! a pixel whose centre lies within `r − f` of the disk's centre on its plane gets all
-//! [`SUBSAMPLES`] bits, one beyond `r + f` none, and the others the bits of the sub-samples
+//! [`SUBSAMPLES`] bits, one beyond `r + f` none (`f` here the whole footprint, however small
+//! the disk), and the others the bits of the sub-samples
 //! whose rays meet the disk; the masks are OR-ed, so the overlapping disks of one surface cover
 //! a sub-sample once and the partial pixels of neighbouring disks add up, where the largest
 //! of their coverages (the union of one sample a pixel) would leave the seams between them
 //! open. Weighted by a falloff, a near disk keeps the largest weighted coverage instead.
 
 use glam::Vec3;
+use wide::f32x8;
 
 use super::buffer::Raster;
 use super::pixel::{Coverage, PixelOp};
@@ -22,18 +24,20 @@ use crate::lanes::floor_small;
 const MIN_FACE_AXIS: f32 = 0.57;
 
 /// The bits of the sub-samples (directions `sd`) whose rays meet the disk of centre `c`,
-/// normal `m` and radius `r` beyond `min_t` (`num = m·c`).
+/// normal `m` and radius `r` beyond `min_t` (`num = m·c`), eight sub-samples at a time in
+/// SIMD lanes. A zero direction (below the horizon) gives an infinite or NaN distance: no bit.
 #[inline(always)]
 fn sub_mask(sd: &[[f32; SUBSAMPLES]; 3], c: Vec3, m: Vec3, num: f32, r: f32, min_t: f32) -> u16 {
     let mut bits = 0u16;
-    let [xs, ys, zs] = sd;
-    for (k, ((&x, &y), &z)) in xs.iter().zip(ys).zip(zs).enumerate() {
-        let s = Vec3::new(x, y, z);
-        let th = num / m.dot(s);
-        // A zero direction (below the horizon) gives NaN or an infinite distance: no bit.
-        if th > min_t && (s * th - c).length_squared() <= r * r {
-            bits |= 1 << k;
-        }
+    for half in 0..SUBSAMPLES / 8 {
+        let lanes =
+            |a: &[f32; SUBSAMPLES]| f32x8::from(std::array::from_fn::<f32, 8, _>(|l| a[half * 8 + l]));
+        let (x, y, z) = (lanes(&sd[0]), lanes(&sd[1]), lanes(&sd[2]));
+        let th = f32x8::splat(num) / (x * m.x + y * m.y + z * m.z);
+        let (px, py, pz) = (x * th - c.x, y * th - c.y, z * th - c.z);
+        let d2 = px * px + py * py + pz * pz;
+        let hit = th.simd_gt(f32x8::splat(min_t)) & d2.simd_le(f32x8::splat(r * r));
+        bits |= (hit.to_bitmask() as u16) << (8 * half);
     }
     bits
 }
@@ -88,11 +92,12 @@ impl Raster {
                 return;
             }
             let dist = (u * th - c).length();
-            let foot = (th * t.width[i] / den.abs()).min(r);
+            let reach = th * t.width[i] / den.abs();
+            let foot = reach.min(r);
             if P::UNION_NEAR && weight >= 1.0 {
-                if dist <= r - foot {
+                if dist <= r - reach {
                     near_bits[i] = u16::MAX;
-                } else if dist < r + foot {
+                } else if dist < r + reach {
                     near_bits[i] |= sub_mask(&t.sub_dir[i], c, m, num, r, min_t);
                 }
                 return;
