@@ -30,7 +30,6 @@ use crate::cull::{
     node_solid_angle, node_straddles, node_view, NodeSolidAngle, QueryLanes,
 };
 use crate::lanes::{dot, splat3, LANES};
-pub use crate::octree::NEAR_RADIUS_SCALE;
 use crate::octree::{LeafDisk, Node, Octree};
 pub(crate) use crate::query::Query;
 pub use crate::query::CLUSTER_EXTENT;

@@ -92,17 +92,17 @@ impl Raster {
                 return;
             }
             let dist = (u * th - c).length();
-            let reach = th * t.width[i] / den.abs();
-            let foot = reach.min(r);
+            // The pixel's footprint on the disk's plane.
+            let footprint = th * t.width[i] / den.abs();
             if P::UNION_NEAR && weight >= 1.0 {
-                if dist <= r - reach {
+                if dist <= r - footprint {
                     near_bits[i] = u16::MAX;
-                } else if dist < r + reach {
+                } else if dist < r + footprint {
                     near_bits[i] |= sub_mask(&t.sub_dir[i], c, m, num, r, min_t);
                 }
                 return;
             }
-            let cov = (0.5 + (r - dist) / foot).clamp(0.0, 1.0);
+            let cov = (0.5 + (r - dist) / footprint.min(r)).clamp(0.0, 1.0);
             if P::UNION_NEAR {
                 near[i] = near[i].max(weight * cov);
             } else {
