@@ -33,7 +33,9 @@ pub mod types;
 pub use bleeding::bleeding_batch;
 pub use bounces::bounce_radiosity;
 pub use envmap::EnvironmentMap;
-pub use occlusion::{occlusion_batch, packet_counters, Counters, Scratch, NEAR_SOLID_ANGLE};
+pub use occlusion::{
+    occlusion_batch, packet_counters, Counters, Scratch, MASK_NEAR_SOLID_ANGLE, NEAR_SOLID_ANGLE,
+};
 pub use octree::{Octree, OctreeSettings, OctreeStatistics};
 pub use radiosity::RadiosityTree;
 pub use raster::{Raster, RasterTables};

@@ -19,7 +19,7 @@ use crate::raster::splat8::SplatQueue;
 use crate::raster::{tangent_frame, Raster};
 use crate::settings::{HitSides, OcclusionSettings};
 use crate::traversal::{batch_packets, lane_rasters, prepare_raster, Query, Sink, Src};
-pub use crate::traversal::{Counters, Scratch, NEAR_SOLID_ANGLE};
+pub use crate::traversal::{Counters, Scratch, MASK_NEAR_SOLID_ANGLE, NEAR_SOLID_ANGLE};
 use crate::types::{OcclusionResult, Receiver};
 
 /// The clamp-0 sum: occlusion and the occlusion-weighted direction.
@@ -154,6 +154,8 @@ impl<'a> Rast<'a> {
 }
 
 impl Sink for Rast<'_> {
+    const NEAR_SOLID_ANGLE: f32 = MASK_NEAR_SOLID_ANGLE;
+
     #[inline(always)]
     fn add(&mut self, q: &Query, src: Src, w: Vec3, _d: f32, omega: f32, weight: f32) {
         match &mut self.back {

@@ -37,8 +37,18 @@ use crate::raster::Raster;
 use crate::settings::OcclusionSettings;
 use crate::types::Receiver;
 
-/// Disks seen under a larger projected solid angle (sr) are evaluated exactly.
+/// Disks seen under a larger projected solid angle (sr) are evaluated exactly (Christensen's
+/// 2008 memo: 0.05 sr, with the radius enlarged by √2).
 pub const NEAR_SOLID_ANGLE: f32 = 0.05;
+
+/// The same for occlusion at clamp 1, whose near disks are coverage masks combined by union
+/// (an A-buffer, [`crate::raster`]): cheap enough to write every disk seen under more than
+/// about one and a half pixels of the default raster (12², 4π/864 ≈ 0.0145 sr a pixel)
+/// exactly. Squares of disks that large add their partial pixels where the masks of one
+/// surface's disks would share them, and a receiver in contact with a surface then loses a
+/// ring of occlusion just above its horizon, where that surface's disks pass from exact to
+/// squares.
+pub const MASK_NEAR_SOLID_ANGLE: f32 = 0.02;
 
 /// A cluster used whole is rasterised over at least `CLUSTER_FOOTPRINT · R²/d²` sr (part of its
 /// apparent extent, `R` the radius of its bounding sphere) at the density that keeps its mass
@@ -209,6 +219,8 @@ pub(crate) trait Sink {
     fn near(&mut self, q: &Query, slot: usize, disk: &LeafDisk, v: Vec3, weight: f32);
     /// The facing disk in `slot` in contact with the receiver: the whole hemisphere is blocked.
     fn contact(&mut self, q: &Query, slot: usize, weight: f32);
+    /// Disks seen under a larger solid angle (sr) go to [`Sink::near`].
+    const NEAR_SOLID_ANGLE: f32 = NEAR_SOLID_ANGLE;
 }
 
 impl Octree {
@@ -374,7 +386,7 @@ pub(crate) fn emit_disk<S: Sink>(
 ) {
     let dk = at.dk;
     let weight = s.falloff_weight(d);
-    if omega > NEAR_SOLID_ANGLE || d < dk.radius + q.radius {
+    if omega > S::NEAR_SOLID_ANGLE || d < dk.radius + q.radius {
         counters.near_disks += 1;
         sink.near(q, at.slot, dk, at.v, weight);
     } else if omega > 0.0 {
