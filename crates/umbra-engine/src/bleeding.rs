@@ -36,13 +36,13 @@ use glam::Vec3;
 use crate::envmap::EnvironmentMap;
 use crate::lanes::LANES;
 use crate::occlusion::Sum;
-use crate::octree::{LeafDisk, Octree};
+use crate::octree::Octree;
 use crate::radiosity::RadiosityTree;
 use crate::raster::{Front, Mix, Raster, SquareBatch};
 use crate::raytrace_bleeding::BleedingResult;
 use crate::settings::OcclusionSettings;
 use crate::traversal::{
-    batch_packets, lane_rasters, prepare_raster, Item, ItemKind, Items, Query, Scratch, Sink, Src,
+    batch_packets, lane_rasters, prepare_raster, DiskAt, Item, ItemKind, Items, Query, Scratch, Sink, Src,
 };
 use crate::types::Receiver;
 
@@ -71,9 +71,9 @@ impl Sink for BleedSum<'_> {
         }
     }
 
-    fn near(&mut self, q: &Query, slot: usize, disk: &LeafDisk, v: Vec3, weight: f32) {
-        let o = self.sum.add_near(q, disk, v, weight);
-        self.irr += o * self.rad.disk(slot);
+    fn near(&mut self, q: &Query, at: &DiskAt, weight: f32) {
+        let o = self.sum.add_near(q, at.dk, at.v, weight);
+        self.irr += o * self.rad.disk(at.slot);
     }
 
     fn contact(&mut self, q: &Query, slot: usize, weight: f32) {
@@ -112,11 +112,11 @@ impl Sink for BleedRast<'_> {
         self.batch.push::<Mix>(self.raster, q.local(w), omega, weight, c);
     }
 
-    fn near(&mut self, q: &Query, slot: usize, disk: &LeafDisk, v: Vec3, weight: f32) {
+    fn near(&mut self, q: &Query, at: &DiskAt, weight: f32) {
         self.finish();
-        let c = Mix(self.rad.disk(slot));
+        let c = Mix(self.rad.disk(at.slot));
         self.raster
-            .disk_exact_op(c, q.local(v), q.local(disk.normal), disk.radius, weight);
+            .disk_exact_op(c, q.local(at.v), q.local(at.dk.normal), at.dk.radius, weight);
     }
 
     fn contact(&mut self, _q: &Query, slot: usize, weight: f32) {
@@ -157,13 +157,13 @@ impl Sink for Collect<'_> {
         self.push(d, c, weight, ItemKind::Square { d: q.local(w), omega });
     }
 
-    fn near(&mut self, q: &Query, slot: usize, disk: &LeafDisk, v: Vec3, weight: f32) {
+    fn near(&mut self, q: &Query, at: &DiskAt, weight: f32) {
         let what = ItemKind::Near {
-            c: q.local(v),
-            m: q.local(disk.normal),
-            r: disk.radius,
+            c: q.local(at.v),
+            m: q.local(at.dk.normal),
+            r: at.dk.radius,
         };
-        self.push(v.length(), self.rad.disk(slot), weight, what);
+        self.push(at.v.length(), self.rad.disk(at.slot), weight, what);
     }
 
     fn contact(&mut self, _q: &Query, slot: usize, weight: f32) {

@@ -18,7 +18,7 @@ use crate::octree::{LeafDisk, Octree};
 use crate::raster::splat8::SplatQueue;
 use crate::raster::{tangent_frame, Raster};
 use crate::settings::{HitSides, OcclusionSettings};
-use crate::traversal::{batch_packets, lane_rasters, prepare_raster, Query, Sink, Src};
+use crate::traversal::{batch_packets, lane_rasters, prepare_raster, DiskAt, Query, Sink, Src};
 pub use crate::traversal::{Counters, Scratch, MASK_NEAR_SOLID_ANGLE, NEAR_SOLID_ANGLE};
 use crate::types::{OcclusionResult, Receiver};
 
@@ -115,8 +115,8 @@ impl Sink for Sum {
         self.add_source(q, w, omega, weight);
     }
 
-    fn near(&mut self, q: &Query, _slot: usize, disk: &LeafDisk, v: Vec3, weight: f32) {
-        self.add_near(q, disk, v, weight);
+    fn near(&mut self, q: &Query, at: &DiskAt, weight: f32) {
+        self.add_near(q, at.dk, at.v, weight);
     }
 
     fn contact(&mut self, q: &Query, _slot: usize, weight: f32) {
@@ -164,9 +164,9 @@ impl Sink for Rast<'_> {
         }
     }
 
-    fn near(&mut self, q: &Query, _slot: usize, disk: &LeafDisk, v: Vec3, weight: f32) {
+    fn near(&mut self, q: &Query, at: &DiskAt, weight: f32) {
         self.raster
-            .disk_exact(q.local(v), q.local(disk.normal), disk.near_radius(), weight);
+            .disk_exact(q.local(at.v), q.local(at.dk.normal), at.near_radius(), weight);
     }
 
     fn contact(&mut self, _q: &Query, _slot: usize, weight: f32) {

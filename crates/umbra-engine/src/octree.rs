@@ -17,8 +17,8 @@
 //! leaf order, so a cloud decoded straight into that array is never held twice beyond one
 //! gather; the build's temporaries are the 12-byte keys. At most about 85 bytes a disk are
 //! resident at the peak (caller's disks 32, leaf-order disks 32, keys 12, then nodes), and
-//! the finished octree holds the disks (32), the two index maps (8) and the nodes (96 bytes,
-//! about one node per 3–4 disks).
+//! the finished octree holds the disks (32), the two index maps (8), the nodes (96 bytes,
+//! about one node per 3–4 disks) and one bit a disk marking two-sided sheets (`octree/sheets.rs`).
 //!
 //! **Layout**: a flat `Vec` of 96-byte [`Node`]s (the hot data only: tight AABB, centroid,
 //! projected-area lobe, child/disk range); the children of a node are contiguous and always
@@ -42,6 +42,7 @@ use morton::{sorted_keys, Quantizer};
 
 mod build;
 mod morton;
+mod sheets;
 
 /// Build settings (as Embree's build quality settings). `Default` gives the documented values.
 #[derive(Debug, Clone, PartialEq)]
@@ -206,6 +207,8 @@ pub struct Octree {
     pub(crate) original: Vec<u32>,
     /// Caller's index → permuted slot.
     pub(crate) rank: Vec<u32>,
+    /// One bit a slot: one side of a two-sided sheet (`octree/sheets.rs`).
+    sheets: Vec<u64>,
     stats: OctreeStatistics,
 }
 
@@ -277,6 +280,7 @@ impl Octree {
         let original: Vec<u32> = keys.par_iter().map(|k| k.index).collect();
         drop(keys);
         let rank = inverse(&original);
+        let sheets = sheets::sheet_bits(&disks);
         let stats = OctreeStatistics {
             disks: n,
             nodes: nodes.len(),
@@ -286,15 +290,25 @@ impl Octree {
             build_time: t0.elapsed(),
             bytes: nodes.len() * std::mem::size_of::<Node>()
                 + disks.len() * std::mem::size_of::<LeafDisk>()
-                + 8 * n,
+                + 8 * n
+                + 8 * sheets.len(),
         };
         Ok(Octree {
             nodes,
             disks,
             original,
             rank,
+            sheets,
             stats,
         })
+    }
+
+    /// Whether the disk in `slot` is one side of a two-sided sheet: a disk of opposite normal
+    /// shares its centre (a mesh's duplicated triangle with the opposite winding). Such a disk
+    /// in a receiver's tangent plane is not a surface resting on it.
+    #[inline(always)]
+    pub fn in_sheet(&self, slot: usize) -> bool {
+        sheets::bit(&self.sheets, slot)
     }
 
     /// Build statistics.

@@ -38,3 +38,7 @@ pub(crate) const NEIGHBOUR_COS: f32 = 0.8;
 /// the receiver unless its vector area points along the receiver's normal to within this share
 /// of its total area (`m·n ≥ LYING_COS · area`: all its disks are parallel to the receiver).
 pub(crate) const LYING_COS: f32 = 0.99;
+
+/// A facing disk whose centre lies within this fraction of its radius of the receiver's (or of
+/// another disk's, [`crate::octree`]'s sheets) is the other side of a two-sided sheet.
+pub(crate) const TWIN_FRACTION: f32 = 1e-3;

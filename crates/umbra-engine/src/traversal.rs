@@ -35,6 +35,7 @@ pub(crate) use crate::query::Query;
 pub use crate::query::CLUSTER_EXTENT;
 use crate::raster::Raster;
 use crate::settings::OcclusionSettings;
+use crate::tolerance::TWIN_FRACTION;
 use crate::types::Receiver;
 
 /// Disks seen under a larger projected solid angle (sr) are evaluated exactly (Christensen's
@@ -73,10 +74,6 @@ pub const CLUSTER_FOOTPRINT: f32 = 0.75;
 /// the bundled meshes at rasters 8 and 12 and maxsolidangle 0.03 and 0.1 (the `mesh_profile`
 /// example with `RMSE=4096`).
 pub const DISK_FOOTPRINT: f32 = 0.5;
-
-/// A facing disk in the receiver's plane whose centre lies within this fraction of its radius
-/// of the receiver is the other side of the receiver's own sheet.
-pub const TWIN_FRACTION: f32 = 1e-3;
 
 /// Receivers per parallel work item in the batch queries.
 pub(crate) const CHUNK: usize = 256;
@@ -215,8 +212,8 @@ pub(crate) trait Sink {
     /// A source of solid angle `omega` in the unit direction `w` at distance `d`, weighted by
     /// `weight` (the falloff).
     fn add(&mut self, q: &Query, src: Src, w: Vec3, d: f32, omega: f32, weight: f32);
-    /// The near disk in `slot` with centre offset `v` from the receiver.
-    fn near(&mut self, q: &Query, slot: usize, disk: &LeafDisk, v: Vec3, weight: f32);
+    /// The near disk `at`.
+    fn near(&mut self, q: &Query, at: &DiskAt, weight: f32);
     /// The facing disk in `slot` in contact with the receiver: the whole hemisphere is blocked.
     fn contact(&mut self, q: &Query, slot: usize, weight: f32);
     /// Disks seen under a larger solid angle (sr) go to [`Sink::near`].
@@ -316,6 +313,7 @@ impl Octree {
                 slot,
                 dk,
                 v: Vec3::from_array(pl.v),
+                sheet: self.in_sheet(slot),
             };
             if copl {
                 coplanar(q, s, &at, pl.h, pl.nn, sink);
@@ -339,17 +337,47 @@ impl Octree {
     }
 }
 
-/// A disk of a leaf as a query meets it: its leaf-order slot, the disk, and its centre's offset
-/// from the receiver.
+/// A disk of a leaf as a query meets it: its leaf-order slot, the disk, its centre's offset
+/// from the receiver, and whether it is one side of a two-sided sheet ([`Octree::in_sheet`]).
 pub(crate) struct DiskAt<'a> {
     pub slot: usize,
     pub dk: &'a LeafDisk,
     pub v: Vec3,
+    pub sheet: bool,
+}
+
+impl DiskAt<'_> {
+    /// The radius the disk is rasterised with when near: [`LeafDisk::near_radius`], but one side
+    /// of a two-sided sheet keeps the radius of its area `√(A/π)`. Enlarged, a sheet seen
+    /// nearly edge-on (a fin or flap of a mesh, duplicated with the opposite winding) reaches
+    /// over a receiver beside it in its plane as a ceiling; the enlargement closes the gaps of
+    /// a surface seen from close by, and the two sides of a sheet are not two surfaces.
+    #[inline(always)]
+    pub fn near_radius(&self) -> f32 {
+        let r = self.dk.near_radius();
+        if self.sheet {
+            r * std::f32::consts::FRAC_1_SQRT_2
+        } else {
+            r
+        }
+    }
+
+    /// How far the disk reaches over a receiver in its plane: [`LeafDisk::reach`], or for one
+    /// side of a sheet its [`DiskAt::near_radius`] (a sheet lying on the receiver's surface
+    /// covers the receivers under it, as a sheet of paper on a floor, and no others).
+    #[inline(always)]
+    pub fn reach(&self) -> f32 {
+        if self.sheet {
+            self.near_radius()
+        } else {
+            self.dk.reach()
+        }
+    }
 }
 
 /// The disk `at` (height `h` and normal cosine `nn` at `q`) lies in the receiver's plane: its
 /// own surface (parallel) or in contact (facing, not behind the receiver, and over it), as in
-/// the ray-traced reference.
+/// the ray-traced reference (over it: within its [`DiskAt::reach`]).
 #[inline(always)]
 pub(crate) fn coplanar<S: Sink>(
     q: &Query,
@@ -365,7 +393,7 @@ pub(crate) fn coplanar<S: Sink>(
         // The same centre: the other side of a two-sided sheet (a mesh's back-to-back
         // triangles), not a surface resting on the receiver's.
         let twin = l2 <= (TWIN_FRACTION * at.dk.radius).powi(2) && h <= q.plane_eps;
-        let r = at.dk.reach();
+        let r = at.reach();
         if !twin && l2 <= r * r {
             sink.contact(q, at.slot, s.falloff_weight(at.v.length()));
         }
@@ -388,7 +416,7 @@ pub(crate) fn emit_disk<S: Sink>(
     let weight = s.falloff_weight(d);
     if omega > S::NEAR_SOLID_ANGLE || d < dk.radius + q.radius {
         counters.near_disks += 1;
-        sink.near(q, at.slot, dk, at.v, weight);
+        sink.near(q, at, weight);
     } else if omega > 0.0 {
         counters.contributions += 1;
         let foot =

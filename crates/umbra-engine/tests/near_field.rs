@@ -211,3 +211,36 @@ fn a_rough_neighbour_reaching_over_the_receiver_is_not_a_ceiling() {
         assert!(o < 0.02, "{sides:?}: {o}");
     }
 }
+
+#[test]
+fn a_two_sided_sheet_in_the_plane_covers_only_what_lies_under_it() {
+    // A ground z = 0 (disks facing +z, cell 0.05) and on it a sheet of zero thickness: the
+    // same lattice of cells 0.02 twice, facing +z and −z (a mesh's fin of back-to-back
+    // triangles), over x ∈ [0, 0.4]. A receiver on the ground beside the sheet, closer to its
+    // first disks than their enlarged radius (√2 · 0.0113) but beyond their own (0.0113), sees
+    // it edge-on: almost nothing (a sliver at the horizon when the sheet is raised a little).
+    // A receiver under one of the sheet's disks, as under a sheet of paper lying on a floor,
+    // is covered. (Not one in the gaps between its disks' area radii: a sheet's two sides
+    // are not told from a surface of two layers without the enlargement that closes them.)
+    let c = 0.02f32;
+    for lift in [0.0f32, 1e-4] {
+        let mut g = plane(0.0, 2.0, 80);
+        let o = Vec3::new(0.0, -0.2, lift);
+        g.append(&rectangle(o, Vec3::X * 0.4, Vec3::Y * 0.4, 20, 20));
+        g.append(&rectangle(o, Vec3::Y * 0.4, Vec3::X * 0.4, 20, 20));
+        let t = build(&g);
+        for sides in [HitSides::Front, HitSides::Both] {
+            let s = settings(sides);
+            // The first disks' centres are at x = c/2; this receiver is 0.014 from one.
+            let beside = occ(
+                &t,
+                &receiver(Vec3::new(c / 2.0 - 0.014, 0.01, 0.0), Vec3::Z, false),
+                &s,
+            );
+            assert!(beside < 0.05, "lift {lift}, {sides:?}: beside the sheet {beside}");
+            // 0.007 from the disk centred at (0.19, 0.01).
+            let under = occ(&t, &receiver(Vec3::new(0.195, 0.005, 0.0), Vec3::Z, false), &s);
+            assert!(under > 0.97, "lift {lift}, {sides:?}: under the sheet {under}");
+        }
+    }
+}
