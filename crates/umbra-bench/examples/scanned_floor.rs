@@ -24,6 +24,7 @@ use std::time::Instant;
 
 use glam::Vec3;
 use umbra_bench::scanned::{Class, Radii, ScannedScene};
+use umbra_bench::scanned_run::read_reference;
 use umbra_engine::{
     occlusion_batch, raytrace_batch, DiskBvh, Disks, HitSides, MeshBvh, OcclusionResult, OcclusionSettings,
     Octree,
@@ -188,10 +189,7 @@ fn main() -> anyhow::Result<()> {
             .map(|o| o.occlusion)
             .collect()
     } else {
-        std::fs::read(&args[4])?
-            .chunks_exact(4)
-            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-            .collect()
+        read_reference(Path::new(&args[4]))?
     };
     anyhow::ensure!(
         reference.len() == receivers,

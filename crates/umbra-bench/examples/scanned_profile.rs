@@ -16,6 +16,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use umbra_bench::scanned::{Radii, ScannedScene};
+use umbra_bench::scanned_run::read_reference;
 use umbra_engine::{occlusion_batch, HitSides, OcclusionSettings, Octree, OctreeSettings};
 
 fn main() -> anyhow::Result<()> {
@@ -23,13 +24,11 @@ fn main() -> anyhow::Result<()> {
     let mesh = &args[1];
     let name = &args[2];
     let receivers: usize = args[3].parse()?;
-    let reference: Option<Vec<f32>> = args.get(4).filter(|a| !a.is_empty()).map(|f| {
-        std::fs::read(f)
-            .expect("reference")
-            .chunks_exact(4)
-            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-            .collect()
-    });
+    let reference: Option<Vec<f32>> = args
+        .get(4)
+        .filter(|a| !a.is_empty())
+        .map(|f| read_reference(Path::new(f)))
+        .transpose()?;
     let threads: usize = args.get(5).and_then(|a| a.parse().ok()).unwrap_or(2);
     let repeats: usize = args.get(6).and_then(|a| a.parse().ok()).unwrap_or(1);
     let combo: Option<usize> = std::env::var("COMBO").ok().and_then(|v| v.parse().ok());

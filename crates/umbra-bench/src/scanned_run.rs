@@ -130,6 +130,21 @@ fn reseed(rs: &[Receiver]) -> Vec<Receiver> {
 }
 
 /// The reference of `scene` by `tracer`, from `cache` when it holds it.
+/// A reference cached by `bench scanned -cache dir` (one little-endian `f32` a receiver), as
+/// the bench writes it.
+pub fn decode_reference(bytes: &[u8]) -> Vec<f32> {
+    bytes
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect()
+}
+
+/// Reads a reference that `bench scanned -cache dir` wrote.
+pub fn read_reference(file: &Path) -> Result<Vec<f32>> {
+    let bytes = std::fs::read(file).with_context(|| format!("reading {}", file.display()))?;
+    Ok(decode_reference(&bytes))
+}
+
 fn reference(
     scene: &ScannedScene,
     tracer: &dyn OcclusionTracer,
@@ -149,10 +164,7 @@ fn reference(
     if let Some(f) = &file {
         if let Ok(b) = std::fs::read(f) {
             if b.len() == 4 * scene.receivers.len() {
-                return Ok(b
-                    .chunks_exact(4)
-                    .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-                    .collect());
+                return Ok(decode_reference(&b));
             }
         }
     }

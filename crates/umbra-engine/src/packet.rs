@@ -75,15 +75,20 @@ fn lanes3(v: &[f32x8; 3]) -> [[f32; LANES]; 3] {
     v.map(f32x8::to_array)
 }
 
-/// The disk in `slot` as lane `l` meets it (`v`: the offsets of every lane; `sheet`: whether
-/// it is one side of a two-sided sheet).
+/// The disk in `slot` of `tree` as lane `l` meets it (`v`: the offsets of every lane).
 #[inline(always)]
-fn disk_at<'a>(slot: usize, dk: &'a LeafDisk, v: &[[f32; LANES]; 3], l: usize, sheet: bool) -> DiskAt<'a> {
+fn disk_at<'a>(
+    tree: &'a Octree,
+    slot: usize,
+    dk: &'a LeafDisk,
+    v: &[[f32; LANES]; 3],
+    l: usize,
+) -> DiskAt<'a> {
     DiskAt {
+        tree,
         slot,
         dk,
         v: Vec3::new(v[0][l], v[1][l], v[2][l]),
-        sheet,
     }
 }
 
@@ -235,7 +240,7 @@ impl Octree {
             if copl != 0 {
                 let (v, h, nn) = (lanes3(&pl.v), pl.h.to_array(), pl.nn.to_array());
                 for l in each_lane(copl) {
-                    let at = disk_at(slot, dk, &v, l, self.in_sheet(slot));
+                    let at = disk_at(self, slot, dk, &v, l);
                     coplanar(&qs[l], s, &at, h[l], nn[l], &mut sinks[l]);
                 }
                 active &= !copl;
@@ -258,7 +263,7 @@ impl Octree {
             let omega = disk_solid_angle(dk, &view, nd);
             let (v, d, omega) = (lanes3(&pl.v), view.d.to_array(), omega.to_array());
             for l in each_lane(active) {
-                let at = disk_at(slot, dk, &v, l, self.in_sheet(slot));
+                let at = disk_at(self, slot, dk, &v, l);
                 let (d, omega) = (d[l], omega[l]);
                 emit_disk(&qs[l], s, &at, d, omega, counters, &mut sinks[l]);
             }

@@ -310,10 +310,10 @@ impl Octree {
             let dk = &disks[slot];
             let (pl, copl) = disk_plane(ql, dk);
             let at = DiskAt {
+                tree: self,
                 slot,
                 dk,
                 v: Vec3::from_array(pl.v),
-                sheet: self.in_sheet(slot),
             };
             if copl {
                 coplanar(q, s, &at, pl.h, pl.nn, sink);
@@ -337,16 +337,23 @@ impl Octree {
     }
 }
 
-/// A disk of a leaf as a query meets it: its leaf-order slot, the disk, its centre's offset
-/// from the receiver, and whether it is one side of a two-sided sheet ([`Octree::in_sheet`]).
+/// A disk of a leaf as a query meets it: its leaf-order slot, the disk, and its centre's offset
+/// from the receiver (`tree`: the octree it belongs to).
 pub(crate) struct DiskAt<'a> {
+    pub tree: &'a Octree,
     pub slot: usize,
     pub dk: &'a LeafDisk,
     pub v: Vec3,
-    pub sheet: bool,
 }
 
 impl DiskAt<'_> {
+    /// Whether the disk is one side of a two-sided sheet ([`Octree::in_sheet`]), read only for
+    /// the disks that are near or in the receiver's plane.
+    #[inline(always)]
+    pub fn sheet(&self) -> bool {
+        self.tree.in_sheet(self.slot)
+    }
+
     /// The radius the disk is rasterised with when near: [`LeafDisk::near_radius`], but one side
     /// of a two-sided sheet keeps the radius of its area `√(A/π)`. Enlarged, a sheet seen
     /// nearly edge-on (a fin or flap of a mesh, duplicated with the opposite winding) reaches
@@ -355,7 +362,7 @@ impl DiskAt<'_> {
     #[inline(always)]
     pub fn near_radius(&self) -> f32 {
         let r = self.dk.near_radius();
-        if self.sheet {
+        if self.sheet() {
             r * std::f32::consts::FRAC_1_SQRT_2
         } else {
             r
@@ -367,7 +374,7 @@ impl DiskAt<'_> {
     /// covers the receivers under it, as a sheet of paper on a floor, and no others).
     #[inline(always)]
     pub fn reach(&self) -> f32 {
-        if self.sheet {
+        if self.sheet() {
             self.near_radius()
         } else {
             self.dk.reach()
