@@ -43,6 +43,7 @@ use morton::{sorted_keys, Quantizer};
 mod build;
 mod morton;
 mod sheets;
+pub(crate) use sheets::sheets_of;
 
 /// Build settings (as Embree's build quality settings). `Default` gives the documented values.
 #[derive(Debug, Clone, PartialEq)]
@@ -256,16 +257,7 @@ impl Octree {
             });
         }
         let n = caller.len();
-        let inf = || (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-        let (lo, hi) = caller
-            .par_iter()
-            .fold(inf, |(a, b), d| (a.min(d.position), b.max(d.position)))
-            .reduce(inf, |(a, b), (c, d)| (a.min(c), b.max(d)));
-        let size = (hi - lo).max_element().max(f32::MIN_POSITIVE) * (1.0 + 1e-5) + 1e-30;
-        let quant = Quantizer {
-            origin: lo,
-            scale: (1u64 << 21) as f32 / size,
-        };
+        let quant = Quantizer::of_points(n, |i| caller[i].position);
         let keys = sorted_keys(n, |i| caller[i].position, &quant);
         // Leaf order; the caller's array goes before anything else is allocated.
         let disks: Vec<LeafDisk> = keys.par_iter().map(|k| caller[k.index as usize]).collect();

@@ -46,7 +46,11 @@
 //!   coincident with it) occlude each other completely; without this rule a point of the
 //!   ground under the base would see straight through the base at `t = 0`. A receiver behind a
 //!   facing disk by more than `ε` (the two layers of a zero-thickness two-sided sheet) is not
-//!   in contact.
+//!   in contact, nor is one at a facing disk's centre (the other side of the sheet it lies on:
+//!   a mesh's triangle duplicated with the opposite winding); and one side of a two-sided sheet
+//!   (a disk with such a mirror, found at build as the octree finds them) reaches over a
+//!   receiver in its plane by the radius of its area only, so that a fin's covering disks beside
+//!   a receiver are no contact (as the point-based traversal's `DiskAt::reach`).
 //!
 //! `samplebase` moves the ray origin once per receiver, by [`samplebase_offset`] (a
 //! deterministic function of the seed), like the point-based method.
@@ -60,7 +64,7 @@ use rayon::prelude::*;
 use crate::prim_bvh::{PrimBvh, RayFrame};
 use crate::sampling::{estimate_occlusion, samplebase_offset};
 use crate::settings::{HitSides, OcclusionSettings};
-use crate::tolerance::{COPLANAR_COS, EPS_REL, NEIGHBOUR_COS};
+use crate::tolerance::{COPLANAR_COS, EPS_REL, NEIGHBOUR_COS, TWIN_FRACTION};
 use crate::types::{Disks, EngineError, OcclusionResult, Receiver};
 
 /// A disk as the traversal reads it, in BVH primitive order (32 bytes, one half cache line).
@@ -95,6 +99,10 @@ pub struct Hit {
 /// A bounding volume hierarchy over disks, for exact ray queries.
 pub struct DiskBvh {
     t: PrimBvh<PrimDisk>,
+    /// How far each disk (by the caller's index) reaches over a receiver in its plane for the
+    /// contact rule, squared: its radius, or for one side of a two-sided sheet the radius of
+    /// its area (as the point-based traversal's `DiskAt::reach`).
+    contact_r2: Vec<f32>,
 }
 
 impl std::fmt::Debug for DiskBvh {
@@ -107,8 +115,9 @@ impl std::fmt::Debug for DiskBvh {
 }
 
 /// The per-ray constants of a disk query.
-struct Query {
+struct Query<'a> {
     f: RayFrame,
+    contact_r2: &'a [f32],
     skip: u32,
     /// The receiver's radius for a surface query (0: none): a disk seen from behind whose normal
     /// is within [`NEIGHBOUR_COS`] of `n` and that overlaps the receiver's disk is a neighbour on
@@ -116,20 +125,20 @@ struct Query {
     near: f32,
 }
 
-impl std::ops::Deref for Query {
+impl std::ops::Deref for Query<'_> {
     type Target = RayFrame;
     fn deref(&self) -> &RayFrame {
         &self.f
     }
 }
 
-impl std::ops::DerefMut for Query {
+impl std::ops::DerefMut for Query<'_> {
     fn deref_mut(&mut self) -> &mut RayFrame {
         &mut self.f
     }
 }
 
-impl Query {
+impl Query<'_> {
     /// Distance to `p` along the ray if it is an accepted hit before `tmax`, else infinity.
     #[inline(always)]
     fn intersect(&self, p: &PrimDisk, tmax: f32) -> f32 {
@@ -161,9 +170,14 @@ impl Query {
             }
             if c <= -COPLANAR_COS && num <= self.eps_t {
                 // Contact: a facing surface through the origin (or, up to rounding, behind it)
-                // blocks every direction if the origin lies on the disk.
+                // blocks every direction if the origin lies on the disk (within its contact
+                // reach), unless it is centred on the origin: the other side of a two-sided
+                // sheet the receiver lies on, as in the point-based traversal.
                 let h = self.o + p.normal * num - p.center;
-                if h.length_squared() > p.r2 || p.index == self.skip || self.eps_t >= tmax {
+                let l2 = h.length_squared();
+                let twin = l2 <= TWIN_FRACTION * TWIN_FRACTION * p.r2;
+                let reach2 = self.contact_r2.get(p.index as usize).copied().unwrap_or(p.r2);
+                if twin || l2 > reach2 || p.index == self.skip || self.eps_t >= tmax {
                     return f32::INFINITY;
                 }
                 return if t > self.eps_t && t < tmax { t } else { self.eps_t };
@@ -223,8 +237,23 @@ impl DiskBvh {
             .zip(0..n)
             .map(|(p, i)| disk_aabb(p.center, p.normal, disks.radius(i)))
             .collect();
+        let sheets = crate::octree::sheets_of(&disks);
+        let contact_r2 = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let r = if sheets[i] {
+                    disks
+                        .radius(i)
+                        .min((disks.areas[i] / std::f32::consts::PI).sqrt())
+                } else {
+                    disks.radius(i)
+                };
+                r * r
+            })
+            .collect();
         Ok(DiskBvh {
             t: PrimBvh::build(aabbs, prims),
+            contact_r2,
         })
     }
 
@@ -242,8 +271,9 @@ impl DiskBvh {
         EPS_REL * self.t.magnitude.max(origin.abs().max_element())
     }
 
-    fn query(&self, origin: Vec3, dir: Vec3, sides: HitSides, skip: u32) -> Query {
+    fn query(&self, origin: Vec3, dir: Vec3, sides: HitSides, skip: u32) -> Query<'_> {
         Query {
+            contact_r2: &self.contact_r2,
             f: RayFrame {
                 o: origin,
                 d: dir,
@@ -268,11 +298,12 @@ impl DiskBvh {
         dir: Vec3,
         sides: HitSides,
         skip: u32,
-    ) -> Query {
+    ) -> Query<'_> {
         let mut f = RayFrame::surface(origin, normal, radius, sides, self.t.magnitude, self.t.scale);
         f.d = dir;
         Query {
             f,
+            contact_r2: &self.contact_r2,
             skip,
             near: radius.max(0.0),
         }

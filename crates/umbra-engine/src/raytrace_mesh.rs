@@ -19,8 +19,10 @@
 //! largest coordinate); a triangle parallel to the receiver (`|n_t · n_r| ≥ 0.999`) whose plane
 //! passes within `ε + 0.01 ·` receiver radius of the origin is the receiver's own surface and is
 //! ignored; a facing triangle in that slab (in front of the origin, or behind it by no more than
-//! `ε`) that contains the origin's projection is in contact and blocks every ray. Triangles that
-//! `hitsides` rejects (by their winding normal: counter-clockwise is the front) are transparent.
+//! `ε`) that contains the origin's projection is in contact and blocks every ray, unless the
+//! origin is its centroid (the other side of a two-sided sheet the receiver lies on, a mesh's
+//! triangle duplicated with the opposite winding, as the point-based traversal's sheets).
+//! Triangles that `hitsides` rejects (by their winding normal: counter-clockwise is the front) are transparent.
 
 use glam::{Vec3, Vec3A};
 use obvhs::aabb::Aabb;
@@ -30,7 +32,7 @@ use crate::prim_bvh::{PrimBvh, RayFrame};
 use crate::raytrace::{DiskBvh, OcclusionTracer};
 use crate::sampling::estimate_occlusion;
 use crate::settings::OcclusionSettings;
-use crate::tolerance::{COPLANAR_COS, EPS_REL};
+use crate::tolerance::{COPLANAR_COS, EPS_REL, TWIN_FRACTION};
 use crate::types::{EngineError, OcclusionResult, Receiver};
 
 /// A triangle as the traversal reads it, in BVH primitive order.
@@ -72,9 +74,16 @@ impl RayFrame {
                 return f32::INFINITY;
             }
             if c <= -COPLANAR_COS && num <= self.eps_t {
-                // Contact: the origin's projection onto the facing triangle lies inside it.
+                // Contact: the origin's projection onto the facing triangle lies inside it,
+                // unless it is the triangle's centroid: the other side of a two-sided sheet
+                // the receiver lies on (a mesh's back-to-back triangles, the receiver at its
+                // own triangle's centroid), not a surface resting on it.
                 let x = self.o + p.normal * num;
-                return if inside(p, x) && self.eps_t < tmax {
+                let centroid = p.v0 + (p.e1 + p.e2) / 3.0;
+                let area = 0.5 * p.e1.cross(p.e2).length();
+                let twin = (x - centroid).length_squared()
+                    <= TWIN_FRACTION * TWIN_FRACTION * area / std::f32::consts::PI;
+                return if !twin && inside(p, x) && self.eps_t < tmax {
                     self.eps_t
                 } else {
                     f32::INFINITY
@@ -299,6 +308,12 @@ mod tests {
         let both = vec![[0, 1, 2], [0, 2, 3], [0, 2, 1], [0, 3, 2]];
         let bvh = MeshBvh::build(&p, &both).unwrap();
         assert_eq!(mean_occ(&bvh, &s, Vec3::new(0.1, 0.2, 0.0), Vec3::Z, 64), 1.0);
+        // At the centroid of a triangle whose twin of the opposite winding lies on it (a
+        // two-sided sheet, the receiver on one of its sides), the twin is the sheet's other
+        // side, not a surface in contact: nothing occludes.
+        let centroid = Vec3::new(1.0 / 3.0, -1.0 / 3.0, 0.0);
+        assert_eq!(mean_occ(&bvh, &s, centroid, Vec3::Z, 64), 0.0);
+        assert_eq!(mean_occ(&bvh, &s, centroid, -Vec3::Z, 64), 0.0);
     }
 
     #[test]

@@ -73,6 +73,25 @@ impl Quantizer {
     }
 }
 
+impl Quantizer {
+    /// The quantizer of the cubic bound of `n` points (given by index).
+    pub fn of_points(n: usize, position: impl Fn(usize) -> Vec3 + Sync) -> Quantizer {
+        let inf = || (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        let (lo, hi) = (0..n)
+            .into_par_iter()
+            .fold(inf, |(a, b), i| {
+                let p = position(i);
+                (a.min(p), b.max(p))
+            })
+            .reduce(inf, |(a, b), (c, d)| (a.min(c), b.max(d)));
+        let size = (hi - lo).max_element().max(f32::MIN_POSITIVE) * (1.0 + 1e-5) + 1e-30;
+        Quantizer {
+            origin: lo,
+            scale: (1u64 << 21) as f32 / size,
+        }
+    }
+}
+
 /// The keys of `positions` (one per point, given by index), sorted by `(code, index)`.
 pub(super) fn sorted_keys(n: usize, position: impl Fn(usize) -> Vec3 + Sync, q: &Quantizer) -> Vec<Key> {
     let buckets = 1usize << BUCKET_BITS;

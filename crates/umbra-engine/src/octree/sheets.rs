@@ -15,8 +15,10 @@
 
 use rayon::prelude::*;
 
+use super::morton::{sorted_keys, Quantizer};
 use super::LeafDisk;
 use crate::tolerance::TWIN_FRACTION;
+use crate::types::Disks;
 
 /// How many following slots each disk is compared with.
 pub(crate) const SHEET_WINDOW: usize = 4;
@@ -42,6 +44,25 @@ pub(crate) fn sheet_bits(disks: &[LeafDisk]) -> Vec<u64> {
                 .fold(0u64, |m, b| m | (1 << b))
         })
         .collect()
+}
+
+/// Which of `disks` (in their own order) are one side of a sheet, found as at the octree's
+/// build (Morton order of the centres, the next [`SHEET_WINDOW`] slots): for the ray-traced
+/// reference ([`crate::raytrace`]), which keeps the disks in its BVH's order.
+pub(crate) fn sheets_of(disks: &Disks) -> Vec<bool> {
+    let n = disks.len();
+    let quant = Quantizer::of_points(n, |i| disks.positions[i]);
+    let keys = sorted_keys(n, |i| disks.positions[i], &quant);
+    let ordered: Vec<LeafDisk> = keys
+        .par_iter()
+        .map(|k| LeafDisk::of(disks, k.index as usize))
+        .collect();
+    let bits = sheet_bits(&ordered);
+    let mut out = vec![false; n];
+    for (slot, k) in keys.iter().enumerate() {
+        out[k.index as usize] = bit(&bits, slot);
+    }
+    out
 }
 
 /// Whether bit `i` of `bits` is set.

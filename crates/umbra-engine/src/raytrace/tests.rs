@@ -190,6 +190,67 @@ fn flat_plane_of_disks_does_not_occlude_itself() {
     }
 }
 
+/// A ground `z = 0` of disks facing `+z` (cells 0.05) and on it a sheet of zero thickness over
+/// `x ∈ [0, 0.4]`, `y ∈ [−0.2, 0.2]`: the same lattice of cells `c` = 0.02 twice, facing `+z`
+/// and `−z` (a mesh's fin of back-to-back triangles); every disk with the area of its cell and
+/// the covering radius of its square `c/√2` (beyond the cell's area radius `c/√π`).
+fn ground_and_sheet() -> (Scene, Vec<f32>) {
+    let mut sc = Scene::default();
+    let mut radii = Vec::new();
+    let mut lattice = |sc: &mut Scene, x0: f32, y0: f32, cell: f32, k: usize, n: Vec3| {
+        for i in 0..k {
+            for j in 0..k {
+                let p = Vec3::new(x0 + (i as f32 + 0.5) * cell, y0 + (j as f32 + 0.5) * cell, 0.0);
+                sc.p.push(p);
+                sc.n.push(n);
+                sc.a.push(cell * cell);
+                radii.push(cell * std::f32::consts::FRAC_1_SQRT_2);
+            }
+        }
+    };
+    lattice(&mut sc, -1.0, -1.0, 0.05, 40, Vec3::Z);
+    lattice(&mut sc, 0.0, -0.2, 0.02, 20, Vec3::Z);
+    lattice(&mut sc, 0.0, -0.2, 0.02, 20, -Vec3::Z);
+    (sc, radii)
+}
+
+#[test]
+fn a_two_sided_sheet_is_no_contact_beside_it_or_on_it() {
+    let (sc, radii) = ground_and_sheet();
+    let disks = Disks {
+        positions: &sc.p,
+        normals: &sc.n,
+        areas: &sc.a,
+        radii: Some(&radii),
+    };
+    let bvh = DiskBvh::build(&disks).unwrap();
+    let first_up = 1600;
+    for h in [HitSides::Front, HitSides::Both] {
+        let occ = |p: Vec3, n: Vec3, skip: usize| {
+            let r = Receiver {
+                skip: skip as u32,
+                ..receiver(p, n, 7)
+            };
+            bvh.raytrace_occlusion(&r, &sides(h), 256).occlusion
+        };
+        // Beside the sheet, 0.013 from its first disks' centres: within their covering radius
+        // (0.0141), beyond their area's (0.0113). Seen edge-on, a sheet blocks nothing.
+        let beside = occ(
+            Vec3::new(0.01 - 0.013, 0.01, 0.0),
+            Vec3::Z,
+            Receiver::NO_SKIP as usize,
+        );
+        assert!(beside < 1e-3, "{h:?}: beside the sheet {beside}");
+        // On the sheet, at one of its upper disks: the lower disk at the same centre is the
+        // sheet's other side. (The ground under it faces the same way: its own surface.)
+        let on = occ(sc.p[first_up + 210], Vec3::Z, first_up + 210);
+        assert!(on < 1e-3, "{h:?}: on the sheet {on}");
+        // On the ground under the sheet, as under a sheet of paper on a floor: covered.
+        let under = occ(Vec3::new(0.195, 0.005, 0.0), Vec3::Z, Receiver::NO_SKIP as usize);
+        assert!(under > 0.99, "{h:?}: under the sheet {under}");
+    }
+}
+
 #[test]
 fn plane_with_quantised_normals_does_not_occlude_itself() {
     // Normals tilted by up to ~0.5° (the .ptc encoding's error near the poles).
