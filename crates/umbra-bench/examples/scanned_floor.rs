@@ -15,7 +15,9 @@
 //! or `trace` to trace the scene's triangles here (obvhs, two-sided, 4,096 rays). `RES`,
 //! `MAXSA` override the raster resolution and maxsolidangle (12, 0.03); `ONLY=radii/sides`
 //! (e.g. `covering/both`) runs one combination; `WORST=n` lists the `n` worst receivers;
-//! `AROUND=i` lists the triangles within 0.01 (the object's within `WITHIN`) of receiver `i` (distance, height above its
+//! `MESHRAYS=rays` traces the triangles with umbra's own tracer instead (where it and the
+//! reference's tracer disagree); with the `embree` feature, `EMBREE_AT=i` traces receiver `i`
+//! with Embree, with and without its own triangle and its duplicates of either winding; `AROUND=i` lists the triangles within 0.01 (the object's within `WITHIN`) of receiver `i` (distance, height above its
 //! tangent plane, normal cosine, the receiver's depth behind the triangle's plane `m·v`,
 //! area-equivalent radius) instead.
 
@@ -226,6 +228,53 @@ fn main() -> anyhow::Result<()> {
         only.as_ref()
             .is_none_or(|o| o.eq_ignore_ascii_case(&format!("{}/{sides:?}", radii.name())))
     };
+    #[cfg(feature = "embree")]
+    if let Ok(i) = std::env::var("EMBREE_AT") {
+        use umbra_engine::OcclusionTracer;
+        let i: usize = i.parse()?;
+        let e = umbra_bench::embree::EmbreeScene::build(&scene.mesh.positions, &scene.mesh.triangles)?;
+        let s = OcclusionSettings {
+            hitsides: HitSides::Both,
+            ..OcclusionSettings::default()
+        };
+        let r = scene.receivers(Radii::AreaEquivalent)[i];
+        let skip = r.skip as usize;
+        let mut tris = scene.mesh.triangles.clone();
+        let own = tris[skip];
+        tris.retain(|t| {
+            let mut a = *t;
+            let mut b = own;
+            a.sort();
+            b.sort();
+            a != b
+        });
+        let e2 = umbra_bench::embree::EmbreeScene::build(&scene.mesh.positions, &tris)?;
+        println!(
+            "receiver {i}: Embree {:.3}; without its triangle and its twins {:.3} ({} removed)",
+            e.raytrace_occlusion(&r, &s, 4096).occlusion,
+            e2.raytrace_occlusion(&r, &s, 4096).occlusion,
+            scene.mesh.triangles.len() - tris.len()
+        );
+        return Ok(());
+    }
+    let mesh_rays: u32 = env("MESHRAYS", 0);
+    if mesh_rays > 0 {
+        let bvh = MeshBvh::build(&scene.mesh.positions, &scene.mesh.triangles)?;
+        let s = OcclusionSettings {
+            hitsides: HitSides::Both,
+            ..OcclusionSettings::default()
+        };
+        let out = raytrace_batch(
+            &bvh,
+            &scene.receivers(Radii::AreaEquivalent),
+            &s,
+            mesh_rays,
+            &|_| {},
+        );
+        let what = format!("umbra's triangle tracer, two-sided, {mesh_rays} rays");
+        report(&scene, &what, &out, &reference);
+        return Ok(());
+    }
     let floor_rays: u32 = env("FLOOR", 0);
     if floor_rays > 0 {
         let disks = scene.disks(Radii::AreaEquivalent);
