@@ -17,9 +17,10 @@
 //! (e.g. `covering/both`) runs one combination; `WORST=n` lists the `n` worst receivers;
 //! `MESHRAYS=rays` traces the triangles with umbra's own tracer instead (where it and the
 //! reference's tracer disagree); with the `embree` feature, `EMBREE_AT=i` traces receiver `i`
-//! with Embree, with and without its own triangle and its duplicates of either winding; `AROUND=i` lists the triangles within 0.01 (the object's within `WITHIN`) of receiver `i` (distance, height above its
-//! tangent plane, normal cosine, the receiver's depth behind the triangle's plane `m·v`,
-//! area-equivalent radius) instead.
+//! with Embree, with and without its own triangle and its duplicates of either winding;
+//! `AROUND=i` lists the triangles within 0.01 (the object's within `WITHIN`) of receiver `i`
+//! (distance, height above its tangent plane, normal cosine, the receiver's depth behind the
+//! triangle's plane `m·v`, area-equivalent radius) instead.
 
 use std::path::Path;
 use std::time::Instant;
@@ -239,15 +240,13 @@ fn main() -> anyhow::Result<()> {
         };
         let r = scene.receivers(Radii::AreaEquivalent)[i];
         let skip = r.skip as usize;
+        let sorted = |mut t: [u32; 3]| {
+            t.sort();
+            t
+        };
+        let own = sorted(scene.mesh.triangles[skip]);
         let mut tris = scene.mesh.triangles.clone();
-        let own = tris[skip];
-        tris.retain(|t| {
-            let mut a = *t;
-            let mut b = own;
-            a.sort();
-            b.sort();
-            a != b
-        });
+        tris.retain(|&t| sorted(t) != own);
         let e2 = umbra_bench::embree::EmbreeScene::build(&scene.mesh.positions, &tris)?;
         println!(
             "receiver {i}: Embree {:.3}; without its triangle and its twins {:.3} ({} removed)",

@@ -129,7 +129,6 @@ fn reseed(rs: &[Receiver]) -> Vec<Receiver> {
         .collect()
 }
 
-/// The reference of `scene` by `tracer`, from `cache` when it holds it.
 /// A reference cached by `bench scanned -cache dir` (one little-endian `f32` a receiver), as
 /// the bench writes it.
 pub fn decode_reference(bytes: &[u8]) -> Vec<f32> {
@@ -145,6 +144,7 @@ pub fn read_reference(file: &Path) -> Result<Vec<f32>> {
     Ok(decode_reference(&bytes))
 }
 
+/// The reference of `scene` by `tracer`, from `cache` when it holds it.
 fn reference(
     scene: &ScannedScene,
     tracer: &dyn OcclusionTracer,

@@ -65,7 +65,7 @@ use crate::prim_bvh::{PrimBvh, RayFrame};
 use crate::sampling::{estimate_occlusion, samplebase_offset};
 use crate::settings::{HitSides, OcclusionSettings};
 use crate::tolerance::{COPLANAR_COS, EPS_REL, NEIGHBOUR_COS, TWIN_FRACTION};
-use crate::types::{Disks, EngineError, OcclusionResult, Receiver};
+use crate::types::{area_radius, Disks, EngineError, OcclusionResult, Receiver};
 
 /// A disk as the traversal reads it, in BVH primitive order (32 bytes, one half cache line).
 #[derive(Debug, Clone, Copy)]
@@ -176,8 +176,11 @@ impl Query<'_> {
                 let h = self.o + p.normal * num - p.center;
                 let l2 = h.length_squared();
                 let twin = l2 <= TWIN_FRACTION * TWIN_FRACTION * p.r2;
-                let reach2 = self.contact_r2.get(p.index as usize).copied().unwrap_or(p.r2);
-                if twin || l2 > reach2 || p.index == self.skip || self.eps_t >= tmax {
+                if twin
+                    || l2 > self.contact_r2[p.index as usize]
+                    || p.index == self.skip
+                    || self.eps_t >= tmax
+                {
                     return f32::INFINITY;
                 }
                 return if t > self.eps_t && t < tmax { t } else { self.eps_t };
@@ -242,9 +245,7 @@ impl DiskBvh {
             .into_par_iter()
             .map(|i| {
                 let r = if sheets[i] {
-                    disks
-                        .radius(i)
-                        .min((disks.areas[i] / std::f32::consts::PI).sqrt())
+                    disks.radius(i).min(area_radius(disks.areas[i]))
                 } else {
                     disks.radius(i)
                 };

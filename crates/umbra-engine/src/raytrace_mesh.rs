@@ -33,7 +33,7 @@ use crate::raytrace::{DiskBvh, OcclusionTracer};
 use crate::sampling::estimate_occlusion;
 use crate::settings::OcclusionSettings;
 use crate::tolerance::{COPLANAR_COS, EPS_REL, TWIN_FRACTION};
-use crate::types::{EngineError, OcclusionResult, Receiver};
+use crate::types::{area_radius, EngineError, OcclusionResult, Receiver};
 
 /// A triangle as the traversal reads it, in BVH primitive order.
 #[derive(Debug, Clone, Copy)]
@@ -81,8 +81,7 @@ impl RayFrame {
                 let x = self.o + p.normal * num;
                 let centroid = p.v0 + (p.e1 + p.e2) / 3.0;
                 let area = 0.5 * p.e1.cross(p.e2).length();
-                let twin = (x - centroid).length_squared()
-                    <= TWIN_FRACTION * TWIN_FRACTION * area / std::f32::consts::PI;
+                let twin = (x - centroid).length_squared() <= (TWIN_FRACTION * area_radius(area)).powi(2);
                 return if !twin && inside(p, x) && self.eps_t < tmax {
                     self.eps_t
                 } else {

@@ -36,7 +36,7 @@ pub use crate::query::CLUSTER_EXTENT;
 use crate::raster::Raster;
 use crate::settings::OcclusionSettings;
 use crate::tolerance::TWIN_FRACTION;
-use crate::types::Receiver;
+use crate::types::{area_radius, Receiver};
 
 /// Disks seen under a larger projected solid angle (sr) are evaluated exactly (Christensen's
 /// 2008 memo: 0.05 sr, with the radius enlarged by √2).
@@ -361,11 +361,10 @@ impl DiskAt<'_> {
     /// a surface seen from close by, and the two sides of a sheet are not two surfaces.
     #[inline(always)]
     pub fn near_radius(&self) -> f32 {
-        let r = self.dk.near_radius();
         if self.sheet() {
-            r * std::f32::consts::FRAC_1_SQRT_2
+            area_radius(self.dk.area)
         } else {
-            r
+            self.dk.near_radius()
         }
     }
 

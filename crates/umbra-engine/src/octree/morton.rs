@@ -71,9 +71,7 @@ impl Quantizer {
         let q = ((p - self.origin) * self.scale).clamp(Vec3::ZERO, top);
         spread(q.x as u64) << 2 | spread(q.y as u64) << 1 | spread(q.z as u64)
     }
-}
 
-impl Quantizer {
     /// The quantizer of the cubic bound of `n` points (given by index).
     pub fn of_points(n: usize, position: impl Fn(usize) -> Vec3 + Sync) -> Quantizer {
         let inf = || (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
