@@ -34,9 +34,10 @@
 use glam::Vec3;
 
 use crate::envmap::EnvironmentMap;
-use crate::lanes::LANES;
+use crate::lanes::{Lane, LANES, V3};
 use crate::occlusion::Sum;
 use crate::octree::Octree;
+use crate::query::LobeSides;
 use crate::radiosity::RadiosityTree;
 use crate::raster::{Front, Mix, Raster, SquareBatch};
 use crate::raytrace_bleeding::BleedingResult;
@@ -46,13 +47,26 @@ use crate::traversal::{
 };
 use crate::types::Receiver;
 
-/// The colour of a contribution towards the receiver.
+/// The colour of a contribution towards the receiver (a node's, computed by the traversal
+/// through [`Sink::node_colors`]).
 #[inline(always)]
-fn color(rad: &RadiosityTree, q: &Query, src: Src, w: Vec3) -> Vec3 {
+fn color(rad: &RadiosityTree, src: Src) -> Vec3 {
     match src {
-        Src::Node { i, a, .. } => rad.node_color(i as usize, w, q, a),
+        Src::Node { color, .. } => color,
         Src::Disk { slot, .. } => rad.disk(slot as usize),
     }
+}
+
+/// The colour sinks' [`Sink::NODE_COLOR`] and [`Sink::node_colors`], from their radiosity.
+macro_rules! node_colors {
+    () => {
+        const NODE_COLOR: bool = true;
+
+        #[inline(always)]
+        fn node_colors<L: Lane>(&self, i: usize, w: V3<L>, a: L, sides: &LobeSides<L>) -> V3<L> {
+            self.rad.node_colors(i, w, a, sides)
+        }
+    };
 }
 
 /// clamp 0: sums.
@@ -63,11 +77,13 @@ struct BleedSum<'a> {
 }
 
 impl Sink for BleedSum<'_> {
+    node_colors!();
+
     #[inline(always)]
     fn add(&mut self, q: &Query, src: Src, w: Vec3, _d: f32, omega: f32, weight: f32) {
         let o = self.sum.add_source(q, w, omega, weight);
         if o > 0.0 {
-            self.irr += o * color(self.rad, q, src, w);
+            self.irr += o * color(self.rad, src);
         }
     }
 
@@ -106,9 +122,11 @@ impl<'a> BleedRast<'a> {
 }
 
 impl Sink for BleedRast<'_> {
+    node_colors!();
+
     #[inline(always)]
     fn add(&mut self, q: &Query, src: Src, w: Vec3, _d: f32, omega: f32, weight: f32) {
-        let c = color(self.rad, q, src, w);
+        let c = color(self.rad, src);
         self.batch.push::<Mix>(self.raster, q.local(w), omega, weight, c);
     }
 
@@ -151,9 +169,11 @@ impl Collect<'_> {
 }
 
 impl Sink for Collect<'_> {
+    node_colors!();
+
     #[inline(always)]
     fn add(&mut self, q: &Query, src: Src, w: Vec3, d: f32, omega: f32, weight: f32) {
-        let c = color(self.rad, q, src, w);
+        let c = color(self.rad, src);
         self.push(d, c, weight, ItemKind::Square { d: q.local(w), omega });
     }
 

@@ -1,7 +1,7 @@
 //! Lanes: the arithmetic that the scalar and the SIMD paths share, so that each geometric test
 //! is written once over a lane type (as Embree writes its node tests over `vfloat<N>`, and
 //! Mitsuba 3 its integrators over `Float`). A [`Lane`] is one `f32` (its mask a `bool`) or
-//! eight, [`wide::f32x8`] (its mask an `f32x8` of all-ones or all-zeros lanes), or one `f64`
+//! several, [`wide::f32x8`] or [`wide::f32x4`] (its mask of the same type, all-ones or all-zeros lanes), or one `f64`
 //! for the tables built once.
 //!
 //! IEEE `+ − × ÷ √` are correctly rounded in SIMD lanes as in scalar code, so a test written
@@ -9,7 +9,7 @@
 
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
-use wide::f32x8;
+use wide::{f32x4, f32x8};
 
 /// Receivers a packet, squares a SIMD batch: the lanes of [`f32x8`].
 pub(crate) const LANES: usize = 8;
@@ -108,61 +108,70 @@ macro_rules! scalar_lane {
 scalar_lane!(f32, i32);
 scalar_lane!(f64, i64);
 
-impl Lane for f32x8 {
-    type Mask = f32x8;
-    #[inline(always)]
-    fn splat(x: f32) -> f32x8 {
-        f32x8::splat(x)
-    }
-    #[inline(always)]
-    fn from_lanes(f: impl Fn(usize) -> f32) -> f32x8 {
-        f32x8::from(std::array::from_fn::<f32, LANES, _>(f))
-    }
-    #[inline(always)]
-    fn all() -> f32x8 {
-        f32x8::ZERO.simd_eq(f32x8::ZERO)
-    }
-    #[inline(always)]
-    fn abs(self) -> f32x8 {
-        f32x8::abs(self)
-    }
-    #[inline(always)]
-    fn max(self, o: f32x8) -> f32x8 {
-        f32x8::max(self, o)
-    }
-    #[inline(always)]
-    fn min(self, o: f32x8) -> f32x8 {
-        f32x8::min(self, o)
-    }
-    #[inline(always)]
-    fn sqrt(self) -> f32x8 {
-        f32x8::sqrt(self)
-    }
-    #[inline(always)]
-    fn lt(self, o: f32x8) -> f32x8 {
-        self.simd_lt(o)
-    }
-    #[inline(always)]
-    fn le(self, o: f32x8) -> f32x8 {
-        self.simd_le(o)
-    }
-    #[inline(always)]
-    fn gt(self, o: f32x8) -> f32x8 {
-        self.simd_gt(o)
-    }
-    #[inline(always)]
-    fn ge(self, o: f32x8) -> f32x8 {
-        self.simd_ge(o)
-    }
-    #[inline(always)]
-    fn select(m: f32x8, a: f32x8, b: f32x8) -> f32x8 {
-        m.select(a, b)
-    }
-    #[inline(always)]
-    fn trunc_small(self) -> f32x8 {
-        f32x8::from_i32x8(self.trunc_int())
-    }
+/// Several lanes of a `wide` type (`$n` of them): its mask the type itself, all-ones or
+/// all-zeros lanes, as `wide`'s comparisons give.
+macro_rules! wide_lane {
+    ($t:ident, $int:ident, $n:expr) => {
+        impl Lane for $t {
+            type Mask = $t;
+            #[inline(always)]
+            fn splat(x: f32) -> $t {
+                $t::splat(x)
+            }
+            #[inline(always)]
+            fn from_lanes(f: impl Fn(usize) -> f32) -> $t {
+                $t::from(std::array::from_fn::<f32, $n, _>(f))
+            }
+            #[inline(always)]
+            fn all() -> $t {
+                $t::ZERO.simd_eq($t::ZERO)
+            }
+            #[inline(always)]
+            fn abs(self) -> $t {
+                $t::abs(self)
+            }
+            #[inline(always)]
+            fn max(self, o: $t) -> $t {
+                $t::max(self, o)
+            }
+            #[inline(always)]
+            fn min(self, o: $t) -> $t {
+                $t::min(self, o)
+            }
+            #[inline(always)]
+            fn sqrt(self) -> $t {
+                $t::sqrt(self)
+            }
+            #[inline(always)]
+            fn lt(self, o: $t) -> $t {
+                self.simd_lt(o)
+            }
+            #[inline(always)]
+            fn le(self, o: $t) -> $t {
+                self.simd_le(o)
+            }
+            #[inline(always)]
+            fn gt(self, o: $t) -> $t {
+                self.simd_gt(o)
+            }
+            #[inline(always)]
+            fn ge(self, o: $t) -> $t {
+                self.simd_ge(o)
+            }
+            #[inline(always)]
+            fn select(m: $t, a: $t, b: $t) -> $t {
+                m.select(a, b)
+            }
+            #[inline(always)]
+            fn trunc_small(self) -> $t {
+                $t::$int(self.trunc_int())
+            }
+        }
+    };
 }
+
+wide_lane!(f32x8, from_i32x8, LANES);
+wide_lane!(f32x4, from_i32x4, 4);
 
 /// A vector of lanes: `[x, y, z]`, each component a [`Lane`].
 pub(crate) type V3<L> = [L; 3];

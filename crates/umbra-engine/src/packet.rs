@@ -182,6 +182,11 @@ impl Octree {
                 let used = sa.omega.simd_lt(ql.maxsa).to_bitmask() & cand;
                 open &= !used;
                 let emit = used & sa.omega.simd_gt(f32x8::ZERO).to_bitmask();
+                let color = (S::NODE_COLOR && emit != 0).then(|| {
+                    sinks[0]
+                        .node_colors(i as usize, sa.w, sa.a, &ql.sides)
+                        .map(f32x8::to_array)
+                });
                 let sa = sa.to_arrays();
                 if emit == (1u32 << n) - 1 {
                     counters.shared += n as u64;
@@ -189,7 +194,8 @@ impl Octree {
                 for l in each_lane(emit) {
                     counters.contributions += 1;
                     counters.node_contributions += 1;
-                    emit_node(&qs[l], s, i, node, &sa.lane(l), &mut sinks[l]);
+                    let c = color.map_or(Vec3::ZERO, |c| Vec3::new(c[0][l], c[1][l], c[2][l]));
+                    emit_node(&qs[l], s, node, &sa.lane(l), c, &mut sinks[l]);
                 }
             }
             if open == 0 {

@@ -13,8 +13,9 @@
 use glam::Vec3;
 
 use crate::cull::projected_area;
+use crate::lanes::{Lane, V3};
 use crate::octree::Octree;
-use crate::query::Query;
+use crate::query::LobeSides;
 use crate::sh::ClusterLobe;
 use crate::types::EngineError;
 
@@ -109,17 +110,18 @@ impl RadiosityTree {
         self.nodes.is_empty()
     }
 
-    /// The colour of node `i` seen from the receiver of `q` in the unit direction `w`
-    /// (receiver → node), where its projected area is `a > 0`.
+    /// The colour of node `i` seen in the unit directions `w` (receiver → node) where its
+    /// projected area (combined by `sides`) is `a > 0`, one receiver a lane: `P(−ω)/a(−ω)`
+    /// clamped to `[0, max_i B_i]` (see the module docs).
     #[inline(always)]
-    pub(crate) fn node_color(&self, i: usize, w: Vec3, q: &Query, a: f32) -> Vec3 {
+    pub(crate) fn node_colors<L: Lane>(&self, i: usize, w: V3<L>, a: L, sides: &LobeSides<L>) -> V3<L> {
         let np = &self.nodes[i];
-        let inv = 1.0 / a;
-        let mut c = [0.0f32; 3];
-        for (ck, lobe) in c.iter_mut().zip(&np.lobes) {
-            *ck = projected_area(lobe, &q.sides, w.to_array()).0 * inv;
-        }
-        Vec3::from_array(c).clamp(Vec3::ZERO, np.max)
+        let inv = L::splat(1.0) / a;
+        let max = np.max.to_array();
+        std::array::from_fn(|k| {
+            let c = projected_area(&np.lobes[k], sides, w).0 * inv;
+            c.max(L::splat(0.0)).min(L::splat(max[k]))
+        })
     }
 
     /// The radiosity of the disk in leaf-order slot `slot`.

@@ -29,10 +29,10 @@ use crate::cull::{
     disk_above, disk_plane, disk_solid_angle, disk_view, node_beyond, node_gap, node_lying, node_plane,
     node_solid_angle, node_straddles, node_view, NodeSolidAngle, QueryLanes,
 };
-use crate::lanes::{dot, splat3, LANES};
+use crate::lanes::{dot, splat3, Lane, LANES, V3};
 use crate::octree::{LeafDisk, Node, Octree};
-pub(crate) use crate::query::Query;
 pub use crate::query::CLUSTER_EXTENT;
+pub(crate) use crate::query::{LobeSides, Query};
 use crate::raster::Raster;
 use crate::settings::OcclusionSettings;
 use crate::tolerance::TWIN_FRACTION;
@@ -191,8 +191,9 @@ pub(crate) fn prepare_raster(raster: &mut Raster, res: usize) {
 /// a disk facing away, or with `-sides both` a cluster whose area facing away is the larger).
 #[derive(Debug, Clone, Copy)]
 pub(crate) enum Src {
-    /// Node `i` used whole, seen with projected area `a` (> 0).
-    Node { i: u32, a: f32, back: bool },
+    /// A node used whole; its colour towards the receiver where the sink asks for one
+    /// ([`Sink::NODE_COLOR`]), else 0.
+    Node { back: bool, color: Vec3 },
     /// The disk in leaf-order slot `i`.
     Disk { slot: u32, back: bool },
 }
@@ -218,6 +219,16 @@ pub(crate) trait Sink {
     fn contact(&mut self, q: &Query, slot: usize, weight: f32);
     /// Disks seen under a larger solid angle (sr) go to [`Sink::near`].
     const NEAR_SOLID_ANGLE: f32 = NEAR_SOLID_ANGLE;
+    /// Whether a node's contribution comes with its colour, [`Sink::node_colors`] computed in
+    /// the traversal's lanes (eight receivers at once in a packet).
+    const NODE_COLOR: bool = false;
+    /// The colour of node `i` seen in the unit directions `w` (receiver → node) under projected
+    /// areas `a > 0` combined by `sides`, one receiver a lane. The sinks of a packet share what
+    /// this reads, so the first computes it for every lane.
+    #[inline(always)]
+    fn node_colors<L: Lane>(&self, _i: usize, _w: V3<L>, _a: L, _sides: &LobeSides<L>) -> V3<L> {
+        [L::splat(0.0); 3]
+    }
 }
 
 impl Octree {
@@ -276,7 +287,12 @@ impl Octree {
                     if sa.omega > 0.0 {
                         counters.contributions += 1;
                         counters.node_contributions += 1;
-                        emit_node(q, s, i, node, &sa.one(), sink);
+                        let color = if S::NODE_COLOR {
+                            Vec3::from_array(sink.node_colors(i as usize, sa.w, sa.a, &ql.sides))
+                        } else {
+                            Vec3::ZERO
+                        };
+                        emit_node(q, s, node, &sa.one(), color, sink);
                     }
                     continue;
                 }
@@ -447,17 +463,16 @@ pub(crate) fn emit_disk<S: Sink>(
 pub(crate) fn emit_node<S: Sink>(
     q: &Query,
     s: &OcclusionSettings,
-    i: u32,
     node: &Node,
     sa: &NodeSolidAngle<f32, Vec3>,
+    color: Vec3,
     sink: &mut S,
 ) {
     let foot = (CLUSTER_FOOTPRINT * node.radius2 * (sa.inv * sa.inv)).max(sa.omega);
     let weight = s.falloff_weight(sa.d) * (sa.omega / foot);
     let src = Src::Node {
-        i,
-        a: sa.a,
         back: sa.side > 0.0,
+        color,
     };
     sink.add(q, src, sa.w, sa.d, foot, weight);
 }

@@ -3,7 +3,7 @@
 //! (`sortbleeding 1`).
 
 use glam::Vec3;
-use wide::f32x8;
+use wide::f32x4;
 
 use crate::lanes::Lane;
 
@@ -88,47 +88,38 @@ fn add_color<P: ColorPixel>(c: Vec3, cov: &mut [f32], col: &mut Colors, i: usize
     added
 }
 
-/// Two rows of four pixels, from `i0` and `i1`, in the lanes of an `f32x8`.
+/// The four pixels from `i` (one bounds check for the load and the store).
 #[inline(always)]
-fn load2(v: &[f32], i0: usize, i1: usize) -> f32x8 {
-    let (a, b) = (&v[i0..i0 + 4], &v[i1..i1 + 4]);
-    f32x8::from([a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]])
+fn four(v: &mut [f32], i: usize) -> &mut [f32; 4] {
+    (&mut v[i..i + 4]).try_into().expect("four pixels")
 }
 
-#[inline(always)]
-fn store2(v: &mut [f32], i0: usize, i1: usize, x: f32x8) {
-    let a = x.to_array();
-    v[i0..i0 + 4].copy_from_slice(&a[..4]);
-    v[i1..i1 + 4].copy_from_slice(&a[4..]);
-}
-
-/// [`PixelOp::add_quad`] of a colour operation through its pixel, two rows at a time in
-/// SIMD lanes (the same pixels as the scalar rows, bit for bit).
+/// [`PixelOp::add_quad`] of a colour operation through its pixel, a row of four pixels at a
+/// time in SIMD lanes (the same pixels as the scalar rows, bit for bit). A row of weight 0 is
+/// skipped, as it would leave its pixels as they were: the 3×3 form's fourth row, and rows
+/// clipped off the face.
 #[inline(always)]
 fn add_color_quad<P: ColorPixel>(c: Vec3, cov: &mut [f32], mass: &mut [f32], col: &mut Colors, q: &Quad) {
-    let c = [f32x8::splat(c.x), f32x8::splat(c.y), f32x8::splat(c.z)];
-    let [w0, w1, w2, w3] = q.wx;
-    let wx = f32x8::from([w0, w1, w2, w3, w0, w1, w2, w3]);
-    let k = f32x8::splat(q.k);
-    for pair in 0..2 {
-        let i0 = q.base + 2 * pair * q.stride;
-        let i1 = i0 + q.stride;
-        let (s0, s1) = (q.wy[2 * pair], q.wy[2 * pair + 1]);
-        // The row's scale times the column weight, as the scalar rows compute it.
-        let a = f32x8::from([s0, s0, s0, s0, s1, s1, s1, s1]) * wx;
-        let mut cv = load2(cov, i0, i1);
-        let mut cl = [
-            load2(&col[0], i0, i1),
-            load2(&col[1], i0, i1),
-            load2(&col[2], i0, i1),
-        ];
-        let added = P::pixel(c, a, &mut cv, &mut cl);
-        store2(cov, i0, i1, cv);
-        for (ch, v) in col.iter_mut().zip(cl) {
-            store2(ch, i0, i1, v);
+    let c = [f32x4::splat(c.x), f32x4::splat(c.y), f32x4::splat(c.z)];
+    let wx = f32x4::from(q.wx);
+    let k = f32x4::splat(q.k);
+    let [c0, c1, c2] = col;
+    for (r, &s) in q.wy.iter().enumerate() {
+        if s == 0.0 {
+            continue;
         }
-        let m = load2(mass, i0, i1) + added * k;
-        store2(mass, i0, i1, m);
+        let i = q.base + r * q.stride;
+        // The row's scale times the column weight, as the scalar rows compute it.
+        let a = f32x4::splat(s) * wx;
+        let (pc, p0, p1, p2, pm) = (four(cov, i), four(c0, i), four(c1, i), four(c2, i), four(mass, i));
+        let mut cv = f32x4::from(*pc);
+        let mut cl = [f32x4::from(*p0), f32x4::from(*p1), f32x4::from(*p2)];
+        let added = P::pixel(c, a, &mut cv, &mut cl);
+        *pc = cv.to_array();
+        *p0 = cl[0].to_array();
+        *p1 = cl[1].to_array();
+        *p2 = cl[2].to_array();
+        *pm = (f32x4::from(*pm) + added * k).to_array();
     }
 }
 
