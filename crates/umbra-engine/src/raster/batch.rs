@@ -62,11 +62,14 @@ const PARTS: usize = 3 * LANES;
 
 /// The parts of the squares of a batch in the span form, in square order, and their geometry.
 struct Spans {
-    owner: [usize; PARTS],
+    /// The lane of each part's square (parts of a lane are consecutive, `first[i]..first[i + 1]`).
+    owner: [u8; PARTS],
+    first: [u8; LANES + 1],
     face: [f32; PARTS],
     m: [f32; PARTS],
     len: usize,
-    base: [f32; PARTS],
+    /// The first pixel of a part's block (exact small integers, converted in lanes).
+    base: [i32; PARTS],
     wx: [[f32; PARTS]; 4],
     wy: [[f32; PARTS]; 4],
     empty: u32,
@@ -92,10 +95,11 @@ impl Spans {
         let z = [0.0; PARTS];
         Spans {
             owner: [0; PARTS],
+            first: [0; LANES + 1],
             face: z,
             m: z,
             len: 0,
-            base: z,
+            base: [0; PARTS],
             wx: [z; 4],
             wy: [z; 4],
             empty: 0,
@@ -111,7 +115,7 @@ impl Spans {
     #[inline(always)]
     fn push(&mut self, owner: usize, face: f32, m: f32) {
         let j = self.len;
-        self.owner[j] = owner;
+        self.owner[j] = owner as u8;
         self.face[j] = face;
         self.m[j] = m;
         self.len = j + 1;
@@ -125,7 +129,9 @@ impl Spans {
             let o = g * LANES;
             let at = |a: &[f32; PARTS]| f32x8::from(std::array::from_fn::<f32, LANES, _>(|j| a[o + j]));
             let by_owner = |a: &[f32; LANES]| {
-                f32x8::from(std::array::from_fn::<f32, LANES, _>(|j| a[self.owner[o + j]]))
+                f32x8::from(std::array::from_fn::<f32, LANES, _>(|j| {
+                    a[usize::from(self.owner[o + j]) % LANES]
+                }))
             };
             let d = [by_owner(&l.d[0]), by_owner(&l.d[1]), by_owner(&l.d[2])];
             let p = square_pos::<f32x8>(t, at(&self.face), at(&self.m), d, by_owner(&l.omega), fold);
@@ -146,7 +152,7 @@ impl Spans {
                 sb
             };
             let put = |dst: &mut [f32; PARTS], v: f32x8| dst[o..o + LANES].copy_from_slice(&v.to_array());
-            put(&mut self.base, b.base);
+            self.base[o..o + LANES].copy_from_slice(&b.base.trunc_int().to_array());
             for c in 0..4 {
                 put(&mut self.wx[c], b.wx[c]);
                 put(&mut self.wy[c], b.wy[c]);
@@ -165,13 +171,11 @@ impl Spans {
     #[inline(always)]
     fn write<P: PixelOp>(&self, r: &mut Raster, op: P, j: usize, weight: f32) {
         if self.small & (1 << j) != 0 {
-            let b = Block {
-                base: self.base[j],
-                wx: std::array::from_fn(|c| self.wx[c][j]),
-                wy: std::array::from_fn(|c| self.wy[c][j]),
-                empty: self.empty & (1 << j) != 0,
-            };
-            r.write_block(op, &b, self.k[j]);
+            if self.empty & (1 << j) == 0 {
+                let wx = std::array::from_fn(|c| self.wx[c][j]);
+                let wy = std::array::from_fn(|c| self.wy[c][j]);
+                r.write_quad(op, self.base[j] as usize, wx, wy, self.k[j]);
+            }
         } else {
             let p = Pos {
                 x: self.x[j],
@@ -239,7 +243,7 @@ impl SquareBatch {
         let others = p.others.to_bitmask() & valid;
         let fb = fast_block(t, &p, weight);
         let (fbase, fwx, fwy, fk) = (
-            fb.base.to_array(),
+            fb.base.trunc_int().to_array(),
             fb.wx.map(f32x8::to_array),
             fb.wy.map(f32x8::to_array),
             p.k.to_array(),
@@ -249,7 +253,11 @@ impl SquareBatch {
         // the other faces with a component above 0.2·m (as `splat_others`).
         let spans = &mut *self.spans;
         spans.clear();
-        for i in lanes_of(valid) {
+        for i in 0..LANES {
+            spans.first[i] = spans.len as u8;
+            if valid & (1 << i) == 0 {
+                continue;
+            }
             if fast & (1 << i) == 0 {
                 spans.push(i, pface[i], pm[i]);
             }
@@ -264,22 +272,17 @@ impl SquareBatch {
                 }
             }
         }
+        spans.first[LANES] = spans.len as u8;
         spans.geometry(raster, l, P::FOLD);
-        let mut j = 0;
         for i in lanes_of(valid) {
             let op = P::with(self.color[i]);
             if fast & (1 << i) != 0 {
-                let b = Block {
-                    base: fbase[i],
-                    wx: std::array::from_fn(|c| fwx[c][i]),
-                    wy: std::array::from_fn(|c| fwy[c][i]),
-                    empty: false,
-                };
-                raster.write_block(op, &b, fk[i]);
+                let wx = std::array::from_fn(|c| fwx[c][i]);
+                let wy = std::array::from_fn(|c| fwy[c][i]);
+                raster.write_quad(op, fbase[i] as usize, wx, wy, fk[i]);
             }
-            while j < spans.len && spans.owner[j] == i {
+            for j in usize::from(spans.first[i])..usize::from(spans.first[i + 1]) {
                 spans.write(raster, op, j, l.weight[i]);
-                j += 1;
             }
         }
     }

@@ -93,14 +93,20 @@ impl Raster {
     /// Writes `b` (unless empty) through `op`, mass `k` a unit of coverage.
     #[inline(always)]
     pub(super) fn write_block<P: PixelOp>(&mut self, op: P, b: &Block<f32>, k: f32) {
-        if b.empty {
-            return;
+        if !b.empty {
+            self.write_quad(op, b.base as usize, b.wx, b.wy, k);
         }
+    }
+
+    /// Writes the 4×4 pixels from `base`, pixel `(c, r)` coverage `wy[r]·wx[c]`, through `op`,
+    /// mass `k` a unit of coverage.
+    #[inline(always)]
+    pub(super) fn write_quad<P: PixelOp>(&mut self, op: P, base: usize, wx: [f32; 4], wy: [f32; 4], k: f32) {
         let q = Quad {
-            base: b.base as usize,
+            base,
             stride: self.tables.stride(),
-            wx: b.wx,
-            wy: b.wy,
+            wx,
+            wy,
             k,
         };
         op.add_quad(&mut self.cov, &mut self.mass, &mut self.col, &q);
