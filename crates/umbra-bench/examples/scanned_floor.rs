@@ -18,6 +18,8 @@
 //! `MESHRAYS=rays` traces the triangles with umbra's own tracer instead (where it and the
 //! reference's tracer disagree); with the `embree` feature, `EMBREE_AT=i` traces receiver `i`
 //! with Embree, with and without its own triangle and its duplicates of either winding;
+//! `AT=i,j,...` prints, instead of the tables, each combination's occlusion at those receivers
+//! beside the reference (and, point-based, also `-sides back` alone: what `both` merges in);
 //! `AROUND=i` lists the triangles within 0.01 (the object's within `WITHIN`) of receiver `i`
 //! (distance, height above its tangent plane, normal cosine, the receiver's depth behind the
 //! triangle's plane `m·v`, area-equivalent radius) instead.
@@ -224,6 +226,19 @@ fn main() -> anyhow::Result<()> {
         }
         return Ok(());
     }
+    // `AT=i,j,...`: the receivers whose values are printed instead of the tables.
+    let at: Option<Vec<usize>> = match std::env::var("AT") {
+        Ok(v) => Some(v.split(',').map(str::parse).collect::<Result<_, _>>()?),
+        Err(_) => None,
+    };
+    let print_at = |what: &str, out: &[OcclusionResult]| {
+        for &i in at.iter().flatten() {
+            println!(
+                "{what} #{i}: reference {:.3} got {:.3}",
+                reference[i], out[i].occlusion
+            );
+        }
+    };
     let only = std::env::var("ONLY").ok();
     let picked = |radii: Radii, sides: HitSides| {
         only.as_ref()
@@ -291,12 +306,12 @@ fn main() -> anyhow::Result<()> {
                     ..OcclusionSettings::default()
                 };
                 let out = raytrace_batch(&bvh, &rs, &s, floor_rays, &|_| {});
-                report(
-                    &scene,
-                    &format!("disks traced, {k:.3}·√(A/π), {sides:?}, {floor_rays} rays"),
-                    &out,
-                    &reference,
-                );
+                let what = format!("disks traced, {k:.3}·√(A/π), {sides:?}, {floor_rays} rays");
+                if at.is_some() {
+                    print_at(&what, &out);
+                } else {
+                    report(&scene, &what, &out, &reference);
+                }
             }
         }
         return Ok(());
@@ -306,8 +321,12 @@ fn main() -> anyhow::Result<()> {
         let disks: Disks = scene.disks(radii);
         let tree = Octree::build(&disks, &Default::default())?;
         let rs = scene.receivers(radii);
-        for sides in [HitSides::Front, HitSides::Both] {
-            if !picked(radii, sides) {
+        let back = at.as_ref().map(|_| HitSides::Back);
+        for sides in [Some(HitSides::Front), Some(HitSides::Both), back]
+            .into_iter()
+            .flatten()
+        {
+            if sides != HitSides::Back && !picked(radii, sides) {
                 continue;
             }
             let s = OcclusionSettings {
@@ -324,7 +343,11 @@ fn main() -> anyhow::Result<()> {
                 "point-based, {} radii, {sides:?}, raster {res}, maxsolidangle {maxsa}, {rate:.0} receivers/s",
                 radii.name()
             );
-            report(&scene, &what, &out, &reference);
+            if at.is_some() {
+                print_at(&what, &out);
+            } else {
+                report(&scene, &what, &out, &reference);
+            }
         }
     }
     Ok(())
