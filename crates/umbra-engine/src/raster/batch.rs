@@ -241,16 +241,32 @@ impl SquareBatch {
         let p = square_pos::<f32x8>(t, f.face, f.m, [x, y, z], omega, P::FOLD);
         let fast = p.fast.to_bitmask() & valid;
         let others = p.others.to_bitmask() & valid;
+        // The squares' own parts as 4×4 blocks: the 3×3 form, or under two pixels wide the span
+        // form (the wider ones go through the scalar span loop, with the other faces' parts).
+        let small = (p.h.simd_lt(f32x8::ONE) | p.fast).to_bitmask() & valid;
         let fb = fast_block(t, &p, weight);
-        let (fbase, fwx, fwy, fk) = (
-            fb.base.trunc_int().to_array(),
-            fb.wx.map(f32x8::to_array),
-            fb.wy.map(f32x8::to_array),
+        let own = if small & !fast != 0 {
+            let sb = span_block(t, &p, weight);
+            let pick = |a: f32x8, b: f32x8| p.fast.select(a, b);
+            Block {
+                base: pick(fb.base, sb.base),
+                wx: std::array::from_fn(|c| pick(fb.wx[c], sb.wx[c])),
+                wy: std::array::from_fn(|c| pick(fb.wy[c], sb.wy[c])),
+                empty: sb.empty & !p.fast,
+            }
+        } else {
+            fb
+        };
+        let (obase, owx, owy, ok) = (
+            own.base.trunc_int().to_array(),
+            own.wx.map(f32x8::to_array),
+            own.wy.map(f32x8::to_array),
             p.k.to_array(),
         );
+        let write_own = small & !own.empty.to_bitmask();
         let (pface, pm) = (f.face.to_array(), f.m.to_array());
-        // The parts in the span form: the square's own where not in the 3×3 form, and those on
-        // the other faces with a component above 0.2·m (as `splat_others`).
+        // The parts in the span form: the square's own where two pixels wide or more, and
+        // those on the other faces with a component above 0.2·m (as `splat_others`).
         let spans = &mut *self.spans;
         spans.clear();
         for i in 0..LANES {
@@ -258,7 +274,7 @@ impl SquareBatch {
             if valid & (1 << i) == 0 {
                 continue;
             }
-            if fast & (1 << i) == 0 {
+            if small & (1 << i) == 0 {
                 spans.push(i, pface[i], pm[i]);
             }
             if others & (1 << i) != 0 {
@@ -276,10 +292,10 @@ impl SquareBatch {
         spans.geometry(raster, l, P::FOLD);
         for i in lanes_of(valid) {
             let op = P::with(self.color[i]);
-            if fast & (1 << i) != 0 {
-                let wx = std::array::from_fn(|c| fwx[c][i]);
-                let wy = std::array::from_fn(|c| fwy[c][i]);
-                raster.write_quad(op, fbase[i] as usize, wx, wy, fk[i]);
+            if write_own & (1 << i) != 0 {
+                let wx = std::array::from_fn(|c| owx[c][i]);
+                let wy = std::array::from_fn(|c| owy[c][i]);
+                raster.write_quad(op, obase[i] as usize, wx, wy, ok[i]);
             }
             for j in usize::from(spans.first[i])..usize::from(spans.first[i + 1]) {
                 spans.write(raster, op, j, l.weight[i]);
