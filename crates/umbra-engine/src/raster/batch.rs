@@ -14,9 +14,8 @@
 use glam::Vec3;
 use wide::f32x8;
 
-use super::block::{fast_block, span_block, square_pos, Block, Pos};
+use super::block::{fast_block, reaches_over, span_block, square_pos, Block, Pos};
 use super::buffer::Raster;
-use super::tables::RasterTables;
 use super::pixel::{Front, Mix, PixelOp};
 use super::splat8::{Lanes, PRIMARY};
 use crate::lanes::{largest_face, side_faces, LANES};
@@ -193,24 +192,6 @@ impl Spans {
     }
 }
 
-/// Pixels of margin for rounding in [`reaches_over`].
-const REACH_MARGIN: f32 = 0.01;
-
-/// The lanes whose square (solid angle `omega`, largest component `m`) has a part on the other
-/// face of axis component `c` that `splat_others` rasterises (`c > 0.2·m`) and that may write a
-/// pixel there. On that face the square's centre lies `(m/c − 1)·res/2` pixels beyond the edge
-/// it shares with the square's own face, its half side being `h = ½·√(Ω·c)/c²·res/2`; the span
-/// form's pixels reach `h + ½` beyond the centre's pixel edge, so the part is empty when the
-/// centre lies farther out (a necessary condition, kept with a margin for rounding: the parts
-/// it drops write no pixel).
-#[inline(always)]
-fn reaches_over(t: &RasterTables, m: f32x8, c: f32x8, omega: f32x8) -> u32 {
-    let half_res = f32x8::splat(0.5 * t.res as f32);
-    let beyond = (m / c - f32x8::ONE) * half_res;
-    let h = f32x8::splat(0.5) * (omega * c).sqrt() / (c * c) * half_res;
-    (c.simd_gt(f32x8::splat(0.2) * m) & beyond.simd_lt(h + f32x8::splat(0.5 + REACH_MARGIN))).to_bitmask()
-}
-
 /// The lanes set in `mask`, in order.
 fn lanes_of(mut mask: u32) -> impl Iterator<Item = usize> {
     std::iter::from_fn(move || {
@@ -283,7 +264,7 @@ impl SquareBatch {
             p.k.to_array(),
         );
         let write_own = small & !own.empty.to_bitmask();
-        let reach = [z, x.abs(), y.abs()].map(|c| reaches_over(t, f.m, c, omega));
+        let reach = [z, x.abs(), y.abs()].map(|c| reaches_over(t, f.m, c, omega).to_bitmask());
         let (pface, pm) = (f.face.to_array(), f.m.to_array());
         // The parts in the span form: the square's own where two pixels wide or more, and
         // those on the other faces with a component above 0.2·m (as `splat_others`).
@@ -300,7 +281,10 @@ impl SquareBatch {
             if others & (1 << i) != 0 {
                 let d = [l.d[0][i], l.d[1][i], l.d[2][i]];
                 let (fx, fy) = side_faces(d[0], d[1]);
-                for ((face, c), r) in [(0.0, d[2]), (fx, d[0].abs()), (fy, d[1].abs())].into_iter().zip(reach) {
+                for ((face, c), r) in [(0.0, d[2]), (fx, d[0].abs()), (fy, d[1].abs())]
+                    .into_iter()
+                    .zip(reach)
+                {
                     if face != pface[i] && r & (1 << i) != 0 {
                         spans.push(i, face, c);
                     }

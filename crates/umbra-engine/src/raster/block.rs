@@ -29,6 +29,25 @@ pub(super) fn block_pad(t: &RasterTables) -> usize {
     3 * t.stride() + 4
 }
 
+/// Pixels of margin for rounding in [`reaches_over`].
+const REACH_MARGIN: f32 = 0.01;
+
+/// Whether the square of solid angle `omega` on a face of axis component `m` has a part to
+/// rasterise on another face, of axis component `c`: one that the splats queue (`c > 0.2·m`,
+/// as they always have) and that may write a pixel there. On that face the square's centre lies
+/// `(m/c − 1)·res/2` pixels beyond the edge it shares with the square's own face, and its half
+/// side is `h = ½·√(Ω·c)/c²·res/2`. With the tent filter its pixels reach `h + ½` beyond the
+/// pixel edge nearest its centre ([`span_block`], [`fast_block`]), so the part writes nothing
+/// when its centre lies farther out. The test is a necessary condition, kept with a margin for
+/// rounding: the parts it drops would have written no pixel.
+#[inline(always)]
+pub(crate) fn reaches_over<L: Lane>(t: &RasterTables, m: L, c: L, omega: L) -> L::Mask {
+    let half_res = L::splat(0.5 * t.res as f32);
+    let beyond = (m / c - L::splat(1.0)) * half_res;
+    let h = L::splat(0.5) * (omega * c).sqrt() / (c * c) * half_res;
+    c.gt(L::splat(0.2) * m) & beyond.lt(h + L::splat(0.5 + REACH_MARGIN))
+}
+
 /// Where the part of a square on one face lies, one square a lane (see the module docs).
 #[derive(Clone, Copy)]
 pub(crate) struct Pos<L: Lane> {

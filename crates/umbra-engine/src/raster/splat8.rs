@@ -22,6 +22,7 @@
 use glam::Vec3;
 use wide::f32x8;
 
+use super::block::reaches_over;
 use super::buffer::Raster;
 #[cfg(test)]
 use super::pixel::NoSpill;
@@ -145,6 +146,9 @@ struct Blocks {
     block: u32,
     /// Lanes valid but wider (the scalar path).
     wide: u32,
+    /// The lanes that reach the top face, the side face of the x axis and that of the y axis
+    /// from their own ([`reaches_over`]).
+    reach: [u32; 3],
     inside: u32,
     /// Index of each block's first pixel.
     base: [f32; 8],
@@ -194,7 +198,7 @@ impl Raster {
             if b.inside & (1 << i) == 0 && lanes.face[i] == PRIMARY {
                 // Clipped to the face; the other faces get their part.
                 if let Some(next) = next.as_deref_mut() {
-                    push_others(lanes, i, b.face[i] as usize, b.m[i], next);
+                    push_others(lanes, i, b.face[i] as usize, b.reach, next);
                 }
             }
         }
@@ -213,14 +217,20 @@ impl Raster {
     }
 }
 
-/// Queues square `i` of `lanes` (on `primary`, axis component `m`) on the other faces with a
-/// component above `0.2·m`, as [`Raster::splat`] does.
-fn push_others<const M: usize>(lanes: &Lanes, i: usize, primary: usize, m: f32, next: &mut Lanes<M>) {
+/// Queues square `i` of `lanes` (on `primary`) on the other faces it reaches, as
+/// [`Raster::splat`] does: `reach` holds the lanes that reach the top face, the side face of
+/// the x axis and that of the y axis ([`reaches_over`]).
+fn push_others<const M: usize>(
+    lanes: &Lanes,
+    i: usize,
+    primary: usize,
+    reach: [u32; 3],
+    next: &mut Lanes<M>,
+) {
     let d = Vec3::new(lanes.d[0][i], lanes.d[1][i], lanes.d[2][i]);
-    let lim = 0.2 * m;
     let (fx, fy) = side_faces(d.x, d.y);
-    for (f, c) in [(0.0, d.z), (fx, d.x.abs()), (fy, d.y.abs())] {
-        if f != primary as f32 && c > lim {
+    for (f, r) in [0.0, fx, fy].into_iter().zip(reach) {
+        if f != primary as f32 && r & (1 << i) != 0 {
             next.push(d, lanes.omega[i], lanes.weight[i], f);
         }
     }
@@ -298,7 +308,10 @@ fn blocks(t: &RasterTables, lanes: &Lanes) -> Blocks {
     // Only the queued lanes (the others hold stale squares).
     let valid = valid.to_bitmask() & ((1u32 << lanes.len) - 1);
     let mass = z.max(f32x8::ZERO) * m * m * m * f32x8::splat(t.mass_unit);
+    let omega = f32x8::from(lanes.omega);
+    let reach = [z, x.abs(), y.abs()].map(|c| reaches_over(t, m, c, omega).to_bitmask());
     Blocks {
+        reach,
         face: face.to_array(),
         m: m.to_array(),
         mass: mass.to_array(),

@@ -4,7 +4,7 @@
 
 use glam::Vec3;
 
-use super::block::{fast_block, span_block, square_pos, Block, Pos};
+use super::block::{fast_block, reaches_over, span_block, square_pos, Block, Pos};
 use super::buffer::Raster;
 use super::pixel::{Coverage, NoSpill, PixelOp, Quad, Row};
 use super::tables::BORDER;
@@ -43,7 +43,7 @@ impl Raster {
     }
 
     /// The parts of a square that crosses an edge of its `primary` face (`m`: `d`'s component
-    /// along that face's axis) on the other faces with a positive component.
+    /// along that face's axis) on the other faces it reaches ([`reaches_over`]).
     #[inline]
     pub(crate) fn splat_others<P: PixelOp>(
         &mut self,
@@ -57,14 +57,15 @@ impl Raster {
         let (ax, ay) = (d.x.abs(), d.y.abs());
         let (fx, fy) = side_faces(d.x, d.y);
         let (fx, fy) = (fx as usize, fy as usize);
-        let lim = 0.2 * m;
-        if primary != 0 && d.z > lim {
+        let t = &*self.tables;
+        let reach = [d.z, ax, ay].map(|c| reaches_over(t, m, c, omega));
+        if primary != 0 && reach[0] {
             self.face(op, 0, d, d.z, omega, weight);
         }
-        if primary != fx && ax > lim {
+        if primary != fx && reach[1] {
             self.face(op, fx, d, ax, omega, weight);
         }
-        if primary != fy && ay > lim {
+        if primary != fy && reach[2] {
             self.face(op, fy, d, ay, omega, weight);
         }
     }

@@ -135,3 +135,59 @@ fn neighbouring_near_disks_leave_no_seam() {
     r.merge_near();
     assert!(r.cov[i] > 0.25 && r.cov[i] < 0.75, "{}", r.cov[i]);
 }
+
+#[test]
+fn a_part_that_does_not_reach_over_writes_nothing() {
+    // Every part of a square on another face that `reaches_over` leaves out, rasterised there
+    // alone, writes no pixel; and it leaves out some of them (most parts queued by `c > 0.2·m`
+    // alone were empty).
+    use super::block::reaches_over;
+    use crate::lanes::{largest_face, side_faces};
+    let n = 4000;
+    let mut dirs: Vec<Vec3> = (0..n)
+        .map(|k| {
+            // The upper hemisphere, denser near the cube's edges.
+            let z = 1.0 - (k as f32 + 0.5) / n as f32;
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            let a = k as f32 * 2.399_963;
+            Vec3::new(r * a.cos(), r * a.sin(), z)
+        })
+        .collect();
+    dirs.extend(
+        [
+            Vec3::new(1.0, 0.0, 1.0),
+            Vec3::new(1.0, 1.0, 1.0),
+            Vec3::new(0.3, 1.0, 0.0),
+        ]
+        .map(Vec3::normalize),
+    );
+    let (mut left_out, mut kept) = (0, 0);
+    for res in [2, 3, 4, 8, 12, 13] {
+        let mut r = Raster::new(res);
+        for (k, &d) in dirs.iter().enumerate() {
+            let omega = [1e-4f32, 0.003, 0.02, 0.2, 0.6][k % 5];
+            let f = largest_face(d.x, d.y, d.z);
+            let (fx, fy) = side_faces(d.x, d.y);
+            for (face, c) in [(0.0, d.z), (fx, d.x.abs()), (fy, d.y.abs())] {
+                if face == f.face || c <= 0.2 * f.m {
+                    continue;
+                }
+                if reaches_over(r.tables(), f.m, c, omega) {
+                    kept += 1;
+                    continue;
+                }
+                left_out += 1;
+                r.clear();
+                r.splat_face(d, face as usize, c, omega, 1.0);
+                assert!(
+                    r.cov.iter().chain(&r.mass).all(|&v| v == 0.0),
+                    "res {res}, d {d}, omega {omega}, face {face}"
+                );
+            }
+        }
+    }
+    assert!(
+        left_out > kept / 4 && kept > 0,
+        "{left_out} left out, {kept} kept"
+    );
+}
