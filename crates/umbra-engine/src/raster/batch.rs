@@ -7,9 +7,10 @@
 //! time: the same results bit for bit, which front-to-back compositing (`sortbleeding 1`)
 //! needs, its squares arriving sorted by distance.
 //!
-//! The 3×3 form of the squares under a pixel wide is computed for the eight; the other parts
-//! (the span form: wider squares, and the parts on other faces) are gathered and computed
-//! eight at a time in their turn.
+//! The squares' own parts under two pixels wide (the 3×3 form, or the span form as a 4×4 block)
+//! are computed for the eight; the other parts (wider squares' own, and the parts on the other
+//! faces they reach, [`super::block::reaches_over`]) are gathered and computed eight at a time
+//! in their turn.
 
 use glam::Vec3;
 use wide::f32x8;
@@ -267,7 +268,7 @@ impl SquareBatch {
         let reach = [z, x.abs(), y.abs()].map(|c| reaches_over(t, f.m, c, omega).to_bitmask());
         let (pface, pm) = (f.face.to_array(), f.m.to_array());
         // The parts in the span form: the square's own where two pixels wide or more, and
-        // those on the other faces with a component above 0.2·m (as `splat_others`).
+        // those on the other faces it reaches (`reaches_over`, as `splat_others`).
         let spans = &mut *self.spans;
         spans.clear();
         for i in 0..LANES {

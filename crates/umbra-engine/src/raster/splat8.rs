@@ -12,8 +12,9 @@
 //! face's one-pixel border and is folded onto the neighbouring face at resolve
 //! (`Raster::fold_borders`). A square crossing an edge is clipped to each face it reaches, as
 //! the scalar [`Raster::splat`] does: its block (moved to lie within the face and its border)
-//! gets no weight outside the face, and its parts on the other faces (those with a component
-//! above 0.2·m) wait in a second queue, rasterised eight at a time in the same way. Squares
+//! gets no weight outside the face, and its parts on the other faces it reaches
+//! ([`super::block::reaches_over`]) wait in a second queue, rasterised eight at a time in the
+//! same way. Squares
 //! wider than two pixels go to the scalar path.
 //!
 //! The faces, positions, clipping, block origins and the 2×4 tent weights of eight squares are
