@@ -361,9 +361,9 @@ fn resolve_raster(
     s: &OcclusionSettings,
     env: Option<&EnvironmentMap>,
 ) -> BleedingResult {
-    let (occlusion, e) = raster.resolve(s.envdirs);
+    let (occlusion, e, irradiance) = raster.resolve_with_color(s.envdirs);
     BleedingResult {
-        irradiance: raster.resolve_color(),
+        irradiance,
         occlusion,
         envdir: if s.envdirs { q.world_dir(e) } else { q.n },
         envcolor: env.map_or(Vec3::ZERO, |m| raster.resolve_env(q.t, q.b, q.n, m)),

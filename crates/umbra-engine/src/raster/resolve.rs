@@ -47,51 +47,51 @@ impl Raster {
     /// (receiver frame), each pixel occluded by the share `o = min(1, occluded/weight)`.
     #[inline]
     pub fn resolve(&mut self, envdir: bool) -> (f32, Vec3) {
+        let (occ, e, _) = self.resolve_pass::<false>(envdir);
+        (occ, e)
+    }
+
+    /// [`Raster::resolve`] and the irradiance of the colour buffer, `Σ_pixels colour·∫ cos
+    /// dω/π`, in one pass over the pixels. Each pixel's colour is divided by its coverage where
+    /// that exceeds 1 (`sortbleeding 0`; with front-to-back compositing the coverage never
+    /// does), and where the pixel counts as full (`Raster::full`): a covered pixel shows the
+    /// mean colour of what covers it, as the occlusion counts it whole (inside a closed sphere
+    /// of radiosity `c` the squares' gaps would otherwise take 1–3 % off `c` at maxsolidangle
+    /// 0.03).
+    #[inline]
+    pub fn resolve_with_color(&mut self, envdir: bool) -> (f32, Vec3, Vec3) {
+        self.resolve_pass::<true>(envdir)
+    }
+
+    /// The resolves' pass: the occlusion, the unoccluded direction and, with `COLOR`, the
+    /// irradiance, each summed over the pixels in their order.
+    #[inline(always)]
+    fn resolve_pass<const COLOR: bool>(&mut self, envdir: bool) -> (f32, Vec3, Vec3) {
         self.fold_borders();
         self.merge_near();
         let t = &*self.tables;
         let mut occ = 0.0f32;
         let mut e = Vec3::ZERO;
+        let mut irr = Vec3::ZERO;
         let [wx, wy, wz] = &t.wdir;
         for (i, &w) in t.weight.iter().enumerate() {
             if w <= 0.0 {
                 continue;
             }
-            let o = self.occluded(i, w);
+            let full = self.full(i);
+            let o = if full { w } else { self.mass[i] };
             occ += o;
             if envdir {
                 let f = 1.0 - (o / w).min(1.0);
                 e += f * Vec3::new(wx[i], wy[i], wz[i]);
             }
-        }
-        (occ.min(1.0), e)
-    }
-
-    /// The irradiance of the colour buffer, `Σ_pixels colour·∫ cos dω/π`, each pixel's colour
-    /// divided by its coverage where that exceeds 1 (`sortbleeding 0`; with front-to-back
-    /// compositing the coverage never does), and where the pixel counts as
-    /// full (`Raster::full`): a covered pixel shows the mean colour of what covers it, as the
-    /// occlusion counts it whole (inside a closed sphere of radiosity `c` the squares' gaps
-    /// would otherwise take 1–3 % off `c` at maxsolidangle 0.03).
-    #[inline]
-    pub fn resolve_color(&mut self) -> Vec3 {
-        self.fold_borders();
-        self.merge_near();
-        let t = &*self.tables;
-        let mut irr = Vec3::ZERO;
-        for (i, &w) in t.weight.iter().enumerate() {
-            if w <= 0.0 {
-                continue;
+            if COLOR {
+                let cov = self.cov[i];
+                let share = if cov > 0.0 && full { cov } else { cov.max(1.0) };
+                irr += self.color(i) * (w / share);
             }
-            let cov = self.cov[i];
-            let share = if cov > 0.0 && self.full(i) {
-                cov
-            } else {
-                cov.max(1.0)
-            };
-            irr += self.color(i) * (w / share);
         }
-        irr
+        (occ.min(1.0), e, irr)
     }
 
     /// The environment illumination through the uncovered part of each pixel:
