@@ -1,8 +1,8 @@
 //! Lanes: the arithmetic that the scalar and the SIMD paths share, so that each geometric test
 //! is written once over a lane type (as Embree writes its node tests over `vfloat<N>`, and
-//! Mitsuba 3 its integrators over `Float`). A [`Lane`] is one `f32` (its mask a `bool`) or
-//! several, [`wide::f32x8`] or [`wide::f32x4`] (its mask of the same type, all-ones or all-zeros lanes), or one `f64`
-//! for the tables built once.
+//! Mitsuba 3 its integrators over `Float`). A [`Lane`] is one `f32` (its mask a `bool`),
+//! eight or four, [`wide::f32x8`] or [`wide::f32x4`] (its mask of the same type, all-ones or
+//! all-zeros lanes), or one `f64` for the tables built once.
 //!
 //! IEEE `+ − × ÷ √` are correctly rounded in SIMD lanes as in scalar code, so a test written
 //! once gives every lane of the packet the scalar result bit for bit.
