@@ -15,7 +15,7 @@
 use glam::Vec3;
 use wide::f32x8;
 
-use super::block::{fast_block, reaches_over, span_block, square_pos, Block, Pos};
+use super::block::{either_block, fast_block, reaches_over, span_block, square_pos, Pos};
 use super::buffer::Raster;
 use super::pixel::{Front, Mix, PixelOp};
 use super::splat8::{Lanes, PRIMARY};
@@ -141,14 +141,7 @@ impl Spans {
             // face's edge), as through the scalar splat.
             let sb = span_block(t, &p, wgt);
             let b = if p.fast.any() {
-                let fb = fast_block(t, &p, wgt);
-                let pick = |a: f32x8, b: f32x8| p.fast.select(a, b);
-                Block {
-                    base: pick(fb.base, sb.base),
-                    wx: std::array::from_fn(|c| pick(fb.wx[c], sb.wx[c])),
-                    wy: std::array::from_fn(|c| pick(fb.wy[c], sb.wy[c])),
-                    empty: sb.empty & !p.fast,
-                }
+                either_block(p.fast, &fast_block(t, &p, wgt), &sb)
             } else {
                 sb
             };
@@ -247,14 +240,7 @@ impl SquareBatch {
         let small = (p.h.simd_lt(f32x8::ONE) | p.fast).to_bitmask() & valid;
         let fb = fast_block(t, &p, weight);
         let own = if small & !fast != 0 {
-            let sb = span_block(t, &p, weight);
-            let pick = |a: f32x8, b: f32x8| p.fast.select(a, b);
-            Block {
-                base: pick(fb.base, sb.base),
-                wx: std::array::from_fn(|c| pick(fb.wx[c], sb.wx[c])),
-                wy: std::array::from_fn(|c| pick(fb.wy[c], sb.wy[c])),
-                empty: sb.empty & !p.fast,
-            }
+            either_block(p.fast, &fb, &span_block(t, &p, weight))
         } else {
             fb
         };

@@ -181,6 +181,19 @@ pub(crate) fn fast_block<L: Lane>(t: &RasterTables, p: &Pos<L>, weight: L) -> Bl
     }
 }
 
+/// The block of a part in the form that holds it: the 3×3 form `fb` where `fast`, else the span
+/// form `sb`.
+#[inline(always)]
+pub(crate) fn either_block<L: Lane>(fast: L::Mask, fb: &Block<L>, sb: &Block<L>) -> Block<L> {
+    let pick = |a: L, b: L| L::select(fast, a, b);
+    Block {
+        base: pick(fb.base, sb.base),
+        wx: std::array::from_fn(|c| pick(fb.wx[c], sb.wx[c])),
+        wy: std::array::from_fn(|c| pick(fb.wy[c], sb.wy[c])),
+        empty: sb.empty & !fast,
+    }
+}
+
 /// The span form of a part under two pixels wide (`h < 1`): the pixels the square and its
 /// filter reach, clipped to the face, coverage scaled by `weight`.
 #[inline(always)]
