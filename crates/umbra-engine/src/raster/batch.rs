@@ -251,7 +251,11 @@ impl SquareBatch {
             p.k.to_array(),
         );
         let write_own = small & !own.empty.to_bitmask();
-        let reach = [z, x.abs(), y.abs()].map(|c| reaches_over(t, f.m, c, omega).to_bitmask());
+        let reach = if others != 0 {
+            [z, x.abs(), y.abs()].map(|c| reaches_over(t, f.m, c, omega).to_bitmask())
+        } else {
+            [0; 3]
+        };
         let (pface, pm) = (f.face.to_array(), f.m.to_array());
         // The parts in the span form: the square's own where two pixels wide or more, and
         // those on the other faces it reaches (`reaches_over`, as `splat_others`).

@@ -32,10 +32,10 @@ impl Raster {
     }
 
     /// The occluded cosine-weighted solid angle of real pixel `i` (weight `w`): `w` when
-    /// [full](Raster::full), else the mass of its contributions.
+    /// [full](Raster::full) (`full`, as tested), else the mass of its contributions.
     #[inline(always)]
-    fn occluded(&self, i: usize, w: f32) -> f32 {
-        if self.full(i) {
+    fn occluded(&self, full: bool, i: usize, w: f32) -> f32 {
+        if full {
             w
         } else {
             self.mass[i]
@@ -79,7 +79,7 @@ impl Raster {
                 continue;
             }
             let full = self.full(i);
-            let o = if full { w } else { self.mass[i] };
+            let o = self.occluded(full, i, w);
             occ += o;
             if envdir {
                 let f = 1.0 - (o / w).min(1.0);
@@ -137,7 +137,7 @@ impl Raster {
         let mut free = Vec3::ZERO;
         for (i, &w) in t.weight.iter().enumerate() {
             if w > 0.0 {
-                let o = (self.occluded(i, w) / w).min(1.0);
+                let o = (self.occluded(self.full(i), i, w) / w).min(1.0);
                 free += (1.0 - o) * self.env.e[i];
             }
         }

@@ -310,7 +310,12 @@ fn blocks(t: &RasterTables, lanes: &Lanes) -> Blocks {
     let valid = valid.to_bitmask() & ((1u32 << lanes.len) - 1);
     let mass = z.max(f32x8::ZERO) * m * m * m * f32x8::splat(t.mass_unit);
     let omega = f32x8::from(lanes.omega);
-    let reach = [z, x.abs(), y.abs()].map(|c| reaches_over(t, m, c, omega).to_bitmask());
+    // Only squares on their primary face have parts elsewhere (the crossing queue's are parts).
+    let reach = if given.simd_lt(f32x8::ZERO).any() {
+        [z, x.abs(), y.abs()].map(|c| reaches_over(t, m, c, omega).to_bitmask())
+    } else {
+        [0; 3]
+    };
     Blocks {
         reach,
         face: face.to_array(),
