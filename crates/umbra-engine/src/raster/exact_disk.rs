@@ -16,7 +16,7 @@ use wide::f32x8;
 use super::buffer::Raster;
 use super::pixel::{Coverage, PixelOp};
 use super::tables::{BORDER, SIDE_FACES, SUBSAMPLES};
-use crate::lanes::floor_small;
+use crate::lanes::{dot, floor_small, scale, splat3, sub, Lane, LANES, V3};
 
 /// A lower bound of the axis component of a unit direction on its face: 1/√3 = 0.577…,
 /// rounded down to 0.57 (a bound of the interval arithmetic below; the exact value would
@@ -40,6 +40,36 @@ fn sub_mask(sd: &[[f32; SUBSAMPLES]; 3], c: Vec3, m: Vec3, num: f32, r: f32, min
         bits |= (hit.to_bitmask() as u16) << (8 * half);
     }
     bits
+}
+
+/// A near disk against pixel directions, in lanes: the centre direction `dir` and the cone
+/// `cos_lim` that bounds the disk widened by a pixel, the centre `c`, normal `m`, `num = m·c`,
+/// and the least ray distance `min_t`.
+struct DiskGeom<L> {
+    dir: V3<L>,
+    cos_lim: L,
+    c: V3<L>,
+    m: V3<L>,
+    num: L,
+    min_t: L,
+}
+
+impl<L: Lane> DiskGeom<L> {
+    /// For pixels of unit centre direction `u`, cosine weight `w` and angular size `width`:
+    /// whether the disk can reach each (a pixel of the hemisphere, inside the cone, whose ray
+    /// meets the disk's plane beyond `min_t`), the distance on the plane from the ray's hit to
+    /// the disk's centre, and the pixel's footprint on the plane. Infinite or NaN distances
+    /// (a ray parallel to the plane) compare false with every radius.
+    #[inline(always)]
+    fn pixels(&self, u: V3<L>, w: L, width: L) -> (L::Mask, L, L) {
+        let zero = L::splat(0.0);
+        let inside = w.gt(zero) & !dot(u, self.dir).lt(self.cos_lim);
+        let den = dot(self.m, u);
+        let th = self.num / den;
+        let reach = inside & th.gt(self.min_t);
+        let v = sub(scale(u, th), self.c);
+        (reach, dot(v, v).sqrt(), th * width / den.abs())
+    }
 }
 
 impl Raster {
@@ -81,38 +111,57 @@ impl Raster {
         let num = m.dot(c);
         let min_t = 1e-5 * r;
         let [dx, dy, dz] = &t.dir;
-        let mut pixel = |i: usize| {
-            let u = Vec3::new(dx[i], dy[i], dz[i]);
-            if t.weight[i] == 0.0 || u.dot(dir) < cos_lim {
+        let geom = DiskGeom {
+            dir: splat3(dir),
+            cos_lim: f32x8::splat(cos_lim),
+            c: splat3(c),
+            m: splat3(m),
+            num: f32x8::splat(num),
+            min_t: f32x8::splat(min_t),
+        };
+        // Pixels `i..i + n` (`n` at most eight, one row of a face or a run of the whole
+        // raster): their geometry in SIMD lanes, then each pixel the disk reaches written.
+        let mut run = |i: usize, n: usize| {
+            let load = |a: &[f32]| match a.get(i..i + LANES) {
+                Some(s) => f32x8::from(<[f32; LANES]>::try_from(s).unwrap()),
+                None => f32x8::from_lanes(|l| a.get(i + l).copied().unwrap_or(0.0)),
+            };
+            let (u, w, width) = ([load(dx), load(dy), load(dz)], load(&t.weight), load(&t.width));
+            let (reach, dist, footprint) = geom.pixels(u, w, width);
+            let mut reach = reach.to_bitmask() & ((1u32 << n) - 1);
+            if reach == 0 {
                 return;
             }
-            let den = m.dot(u);
-            let th = num / den;
-            if th.is_nan() || th <= min_t {
-                return;
-            }
-            let dist = (u * th - c).length();
-            // The pixel's footprint on the disk's plane.
-            let footprint = th * t.width[i] / den.abs();
+            let (dist, footprint) = (dist.to_array(), footprint.to_array());
             if P::UNION_NEAR && weight >= 1.0 {
-                if dist <= r - footprint {
-                    near_bits[i] = u16::MAX;
-                } else if dist < r + footprint {
-                    near_bits[i] |= sub_mask(&t.sub_dir[i], c, m, num, r, min_t);
+                while reach != 0 {
+                    let l = reach.trailing_zeros() as usize;
+                    reach &= reach - 1;
+                    let (d, f) = (dist[l], footprint[l]);
+                    if d <= r - f {
+                        near_bits[i + l] = u16::MAX;
+                    } else if d < r + f {
+                        near_bits[i + l] |= sub_mask(&t.sub_dir[i + l], c, m, num, r, min_t);
+                    }
                 }
                 return;
             }
-            let cov = (0.5 + (r - dist) / footprint.min(r)).clamp(0.0, 1.0);
-            if P::UNION_NEAR {
-                near[i] = near[i].max(weight * cov);
-            } else {
-                let a = op.add(covb, col, i, weight * cov);
-                mass[i] += a * t.weight[i];
+            while reach != 0 {
+                let l = reach.trailing_zeros() as usize;
+                reach &= reach - 1;
+                let cov = (0.5 + (r - dist[l]) / footprint[l].min(r)).clamp(0.0, 1.0);
+                if P::UNION_NEAR {
+                    near[i + l] = near[i + l].max(weight * cov);
+                } else {
+                    let a = op.add(covb, col, i + l, weight * cov);
+                    mass[i + l] += a * t.weight[i + l];
+                }
             }
         };
         if cos_lim <= 0.0 {
             // A cone as wide as the hemisphere: every pixel.
-            (0..t.pixels()).for_each(pixel);
+            let n = t.pixels();
+            (0..n).step_by(LANES).for_each(|i| run(i, (n - i).min(LANES)));
             return;
         }
         // The pixels whose centres can lie in the cone of half-angle θ (cos θ = cos_lim) around
@@ -161,8 +210,10 @@ impl Raster {
             let off = t.face_offset(face);
             for j in j0..j1 {
                 let base = off + (j as usize + BORDER - row0) * stride + BORDER;
-                for i in i0..i1 {
-                    pixel(base + i as usize);
+                let (mut i, end) = (base + i0 as usize, base + i1.max(i0) as usize);
+                while i < end {
+                    run(i, (end - i).min(LANES));
+                    i += LANES;
                 }
             }
         }
