@@ -173,6 +173,30 @@ macro_rules! wide_lane {
 wide_lane!(f32x8, from_i32x8, LANES);
 wide_lane!(f32x4, from_i32x4, 4);
 
+/// `a[at..at + 8]` in eight lanes, zero where the index lies outside `a` (`at` may be
+/// negative).
+#[inline(always)]
+pub(crate) fn load8(a: &[f32], at: isize) -> f32x8 {
+    if at >= 0 {
+        if let Some(s) = a.get(at as usize..at as usize + LANES) {
+            return f32x8::from(<[f32; LANES]>::try_from(s).unwrap());
+        }
+    }
+    f32x8::from_lanes(|l| {
+        usize::try_from(at + l as isize)
+            .ok()
+            .and_then(|j| a.get(j).copied())
+            .unwrap_or(0.0)
+    })
+}
+
+/// The sum of the lanes, in a fixed order (pairs, then pairs of pairs).
+#[inline(always)]
+pub(crate) fn sum8(v: f32x8) -> f32 {
+    let a = v.to_array();
+    ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]))
+}
+
 /// A vector of lanes: `[x, y, z]`, each component a [`Lane`].
 pub(crate) type V3<L> = [L; 3];
 

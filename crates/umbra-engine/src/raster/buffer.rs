@@ -31,6 +31,9 @@ pub struct Raster {
     pub(super) span: Vec<f32>,
     /// Whether the borders may hold spill to fold ([`PixelOp::FOLD`] splats since the clear).
     pub(super) spill: bool,
+    /// Whether the colour buffer is in use (a new raster, or [`Raster::clear_color`] since the
+    /// last [`Raster::clear`]): only then does the fold move colours.
+    pub(super) color: bool,
     pub(super) env: EnvCache,
 }
 
@@ -51,6 +54,7 @@ impl Raster {
             has_near: false,
             span,
             spill: false,
+            color: true,
             env: EnvCache::default(),
         }
     }
@@ -84,6 +88,7 @@ impl Raster {
             self.has_near = false;
         }
         self.spill = false;
+        self.color = false;
     }
 
     /// Merges `back` (the raster of the sources that show the receiver their back) into this
@@ -133,6 +138,7 @@ impl Raster {
     #[inline]
     pub fn clear_color(&mut self) {
         self.col.iter_mut().for_each(|c| c.fill(0.0));
+        self.color = true;
     }
 
     /// The colour of pixel `i`, in the layout of [`Raster::coverage`].

@@ -16,7 +16,7 @@ use wide::f32x8;
 use super::buffer::Raster;
 use super::pixel::{Coverage, PixelOp};
 use super::tables::{BORDER, SIDE_FACES, SUBSAMPLES};
-use crate::lanes::{dot, floor_small, scale, splat3, sub, Lane, LANES, V3};
+use crate::lanes::{dot, floor_small, load8, scale, splat3, sub, Lane, LANES, V3};
 
 /// A lower bound of the axis component of a unit direction on its face: 1/√3 = 0.577…,
 /// rounded down to 0.57 (a bound of the interval arithmetic below; the exact value would
@@ -122,10 +122,7 @@ impl Raster {
         // Pixels `i..i + n` (`n` at most eight, one row of a face or a run of the whole
         // raster): their geometry in SIMD lanes, then each pixel the disk reaches written.
         let mut run = |i: usize, n: usize| {
-            let load = |a: &[f32]| match a.get(i..i + LANES) {
-                Some(s) => f32x8::from(<[f32; LANES]>::try_from(s).unwrap()),
-                None => f32x8::from_lanes(|l| a.get(i + l).copied().unwrap_or(0.0)),
-            };
+            let load = |a: &[f32]| load8(a, i as isize);
             let (u, w, width) = ([load(dx), load(dy), load(dz)], load(&t.weight), load(&t.width));
             let (reach, dist, footprint) = geom.pixels(u, w, width);
             let mut reach = reach.to_bitmask() & ((1u32 << n) - 1);

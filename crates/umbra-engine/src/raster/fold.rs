@@ -6,13 +6,15 @@ use super::buffer::Raster;
 impl Raster {
     /// Moves the coverage (and mass and colour) that the tent filter of squares inside a face spilled
     /// into its border onto the neighbouring faces' pixels holding the same directions
-    /// ([`RasterTables`](super::RasterTables)'s fold table), and clears the borders (so a second call does nothing).
+    /// ([`RasterTables`](super::RasterTables)'s fold table), and clears the borders (so a second call does nothing). Colours move only where the colour
+    /// buffer is in use.
     pub(crate) fn fold_borders(&mut self) {
         if !self.spill {
             return;
         }
         self.spill = false;
         let fold = &self.tables.fold;
+        let col = if self.color { &mut self.col[..] } else { &mut [] };
         for &(b, t) in fold {
             let (b, t) = (b as usize, t as usize);
             let c = self.cov[b];
@@ -20,7 +22,7 @@ impl Raster {
                 self.cov[t] += c;
                 let m = self.mass[b];
                 self.mass[t] += m;
-                for ch in &mut self.col {
+                for ch in col.iter_mut() {
                     let k = ch[b];
                     ch[t] += k;
                 }
@@ -29,7 +31,7 @@ impl Raster {
         for &(b, _) in fold {
             self.cov[b as usize] = 0.0;
             self.mass[b as usize] = 0.0;
-            for ch in &mut self.col {
+            for ch in col.iter_mut() {
                 ch[b as usize] = 0.0;
             }
         }

@@ -4,31 +4,37 @@
 
 use glam::Vec3;
 
+use wide::f32x8;
+
 use super::buffer::Raster;
 use crate::envmap::EnvironmentMap;
+use crate::lanes::{load8, sum8, Lane, LANES};
 
 /// A pixel whose coverage, and the coverage of each of its four neighbours on its face, is at
 /// least this is fully covered (see the module docs, **Resolve**).
 pub const FULL_COVERAGE: f32 = 0.8;
 
+/// Whether a real pixel of coverage `c` counts as fully covered: its coverage is at least 1,
+/// or it and its four neighbours on its face (coverages `nc`, weights `nw`) are at least
+/// [`FULL_COVERAGE`] (border pixels, of weight 0, do not count against it).
+#[inline(always)]
+fn full<L: Lane>(c: L, nc: [L; 4], nw: [L; 4]) -> L::Mask {
+    let (f, zero) = (L::splat(FULL_COVERAGE), L::splat(0.0));
+    let mut all = c.ge(f);
+    for k in 0..4 {
+        all = all & (nw[k].le(zero) | nc[k].ge(f));
+    }
+    c.ge(L::splat(1.0)) | all
+}
+
 impl Raster {
-    /// Whether real pixel `i` counts as fully covered: its coverage is at least 1, or it and
-    /// its four neighbours on its face are at least [`FULL_COVERAGE`] (border pixels do not
-    /// count against it).
+    /// Whether real pixel `i` counts as fully covered ([`full`]).
     #[inline(always)]
     fn full(&self, i: usize) -> bool {
-        let c = self.cov[i];
-        if c >= 1.0 {
-            return true;
-        }
-        if c < FULL_COVERAGE {
-            return false;
-        }
         let st = self.tables.stride();
-        let w = &self.tables.weight;
-        [i - 1, i + 1, i - st, i + st]
-            .into_iter()
-            .all(|j| w[j] <= 0.0 || self.cov[j] >= FULL_COVERAGE)
+        let (c, w) = (&self.cov, &self.tables.weight);
+        let near = [i - 1, i + 1, i - st, i + st];
+        full(c[i], near.map(|j| c[j]), near.map(|j| w[j]))
     }
 
     /// The occluded cosine-weighted solid angle of real pixel `i` (weight `w`): `w` when
@@ -70,28 +76,24 @@ impl Raster {
         self.fold_borders();
         self.merge_near();
         let t = &*self.tables;
-        let mut occ = 0.0f32;
-        let mut e = Vec3::ZERO;
-        let mut irr = Vec3::ZERO;
-        let [wx, wy, wz] = &t.wdir;
-        for (i, &w) in t.weight.iter().enumerate() {
-            if w <= 0.0 {
-                continue;
-            }
-            let full = self.full(i);
-            let o = self.occluded(full, i, w);
-            occ += o;
-            if envdir {
-                let f = 1.0 - (o / w).min(1.0);
-                e += f * Vec3::new(wx[i], wy[i], wz[i]);
-            }
-            if COLOR {
-                let cov = self.cov[i];
-                let share = if cov > 0.0 && full { cov } else { cov.max(1.0) };
-                irr += self.color(i) * (w / share);
-            }
+        let mut acc = Sums::default();
+        // Eight pixels at a time. The first and last rows are borders: the chunks between them
+        // load their neighbours without a bounds test.
+        let (n, st) = (t.pixels() as isize, t.stride() as isize);
+        let mut i = st;
+        while i + st + LANES as isize <= n {
+            acc.chunk::<COLOR>(self, i, envdir, |a, j| {
+                let j = j as usize;
+                f32x8::from(<[f32; LANES]>::try_from(&a[j..j + LANES]).unwrap())
+            });
+            i += LANES as isize;
         }
-        (occ.min(1.0), e, irr)
+        while i < n {
+            acc.chunk::<COLOR>(self, i, envdir, load8);
+            i += LANES as isize;
+        }
+        let v3 = |a: [f32x8; 3]| Vec3::new(sum8(a[0]), sum8(a[1]), sum8(a[2]));
+        (sum8(acc.occ).min(1.0), v3(acc.e), v3(acc.irr))
     }
 
     /// The environment illumination through the uncovered part of each pixel:
@@ -143,5 +145,60 @@ impl Raster {
         }
         let share = Vec3::select(total.cmpgt(Vec3::ZERO), free / total, Vec3::ZERO);
         env.irradiance(n) * share
+    }
+}
+
+/// The resolve's sums in lanes: occlusion, unoccluded direction, irradiance.
+#[derive(Default)]
+struct Sums {
+    occ: f32x8,
+    e: [f32x8; 3],
+    irr: [f32x8; 3],
+}
+
+impl Sums {
+    /// Adds pixels `i..i + 8` of `r` (`ld` loads eight lanes of an array from an index); the
+    /// borders and the pixels below the horizon (weight 0) add nothing.
+    #[inline(always)]
+    fn chunk<const COLOR: bool>(
+        &mut self,
+        r: &Raster,
+        i: isize,
+        envdir: bool,
+        ld: impl Fn(&[f32], isize) -> f32x8,
+    ) {
+        let t = &*r.tables;
+        let (zero, one) = (f32x8::ZERO, f32x8::ONE);
+        let w = ld(&t.weight, i);
+        let real = w.simd_gt(zero);
+        if real.none() {
+            return;
+        }
+        let st = t.stride() as isize;
+        let c = ld(&r.cov, i);
+        let (l, rt, u, d) = (i - 1, i + 1, i - st, i + st);
+        let nc = [ld(&r.cov, l), ld(&r.cov, rt), ld(&r.cov, u), ld(&r.cov, d)];
+        let nw = [
+            ld(&t.weight, l),
+            ld(&t.weight, rt),
+            ld(&t.weight, u),
+            ld(&t.weight, d),
+        ];
+        let full = full(c, nc, nw);
+        let o = real.select(full.select(w, ld(&r.mass, i)), zero);
+        self.occ += o;
+        if envdir {
+            let f = real.select(one - (o / w).min(one), zero);
+            for (k, e) in self.e.iter_mut().enumerate() {
+                *e += f * ld(&t.wdir[k], i);
+            }
+        }
+        if COLOR {
+            let share = (c.simd_gt(zero) & full).select(c, c.max(one));
+            let k = real.select(w / share, zero);
+            for (ch, irr) in self.irr.iter_mut().enumerate() {
+                *irr += ld(&r.col[ch], i) * k;
+            }
+        }
     }
 }
