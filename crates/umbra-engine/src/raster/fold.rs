@@ -15,24 +15,22 @@ impl Raster {
         self.spill = false;
         let fold = &self.tables.fold;
         let col = if self.color { &mut self.col[..] } else { &mut [] };
+        // A border pixel appears once in the table and a target is a real pixel, so each
+        // border is cleared as it is moved (one that holds no coverage holds no mass or colour).
         for &(b, t) in fold {
             let (b, t) = (b as usize, t as usize);
             let c = self.cov[b];
             if c != 0.0 {
                 self.cov[t] += c;
+                self.cov[b] = 0.0;
                 let m = self.mass[b];
                 self.mass[t] += m;
+                self.mass[b] = 0.0;
                 for ch in col.iter_mut() {
                     let k = ch[b];
                     ch[t] += k;
+                    ch[b] = 0.0;
                 }
-            }
-        }
-        for &(b, _) in fold {
-            self.cov[b as usize] = 0.0;
-            self.mass[b as usize] = 0.0;
-            for ch in col.iter_mut() {
-                ch[b as usize] = 0.0;
             }
         }
         // The mass the filter spilled below the horizon belongs to the bottom row (the
