@@ -176,7 +176,11 @@ mod imp {
                 seed: 3,
                 flipped: false,
             };
-            let s = OcclusionSettings::default();
+            // Two-sided, as the bench traces (the square faces away from the receiver).
+            let s = OcclusionSettings {
+                hitsides: umbra_engine::HitSides::Both,
+                ..OcclusionSettings::default()
+            };
             let a = e.raytrace_occlusion(&r, &s, 4096).occlusion;
             let b = m.raytrace_occlusion(&r, &s, 4096).occlusion;
             // The same rays: identical up to hits exactly on the shared edge.

@@ -36,7 +36,7 @@ pub struct ScannedOptions {
     pub rays: Vec<u32>,
     /// The point-based settings (clamp, maxsolidangle, …; `hitsides` is swept).
     pub settings: OcclusionSettings,
-    /// Runs of each timing, the fastest kept.
+    /// Rounds of timings over all the methods, each method keeping its fastest.
     pub repeats: u32,
     /// Where references are kept between runs (`None`: computed each time).
     pub cache: Option<PathBuf>,
@@ -102,17 +102,33 @@ pub struct ScannedResult {
     pub points: Vec<PointRow>,
 }
 
-/// The fastest of `repeats` runs of `f`: its result and receivers/s for `n` receivers.
-fn timed<T>(repeats: u32, n: usize, mut f: impl FnMut() -> T) -> (T, f64) {
-    let mut best = f64::INFINITY;
-    let mut out = None;
-    for _ in 0..repeats.max(1) {
+/// A method's timings over the rounds: its result (the first run's; every run gives the same)
+/// and its shortest time.
+struct Timing<T> {
+    result: Option<T>,
+    best: f64,
+}
+
+impl<T> Timing<T> {
+    fn new() -> Self {
+        Timing {
+            result: None,
+            best: f64::INFINITY,
+        }
+    }
+
+    /// Runs `f` once more, keeping the shorter time.
+    fn run(&mut self, f: impl FnOnce() -> T) {
         let t = Instant::now();
         let r = f();
-        best = best.min(t.elapsed().as_secs_f64());
-        out = Some(r);
+        self.best = self.best.min(t.elapsed().as_secs_f64());
+        self.result.get_or_insert(r);
     }
-    (out.expect("one run"), n as f64 / best.max(1e-9))
+
+    /// The result and receivers/s for `n` receivers.
+    fn finish(self, n: usize) -> (T, f64) {
+        (self.result.expect("one run"), n as f64 / self.best.max(1e-9))
+    }
 }
 
 fn occlusions(r: &[umbra_engine::OcclusionResult]) -> Vec<f32> {
@@ -185,20 +201,17 @@ fn reference(
     Ok(r)
 }
 
-/// A tracer's curve over `o.rays`.
+/// A tracer's curve over `o.rays` from its timings.
 fn curve(
-    scene: &ScannedScene,
-    tracer: &dyn OcclusionTracer,
-    s: &OcclusionSettings,
+    timings: Vec<Timing<Vec<umbra_engine::OcclusionResult>>>,
     refr: &[f32],
     o: &ScannedOptions,
 ) -> Vec<TracerRow> {
     o.rays
         .iter()
-        .map(|&rays| {
-            let (r, rate) = timed(o.repeats, scene.receivers.len(), || {
-                raytrace_batch(tracer, &scene.receivers, s, rays, &|_| {})
-            });
+        .zip(timings)
+        .map(|(&rays, t)| {
+            let (r, rate) = t.finish(refr.len());
             TracerRow {
                 rays,
                 errors: Errors::between(&occlusions(&r), refr),
@@ -242,59 +255,84 @@ pub fn run_scene(scene: &ScannedScene, o: &ScannedOptions) -> Result<ScannedResu
             "umbra's triangle tracer (obvhs)",
         ),
     };
-    let embree_rows = match &emb {
-        Some(e) => curve(scene, e, &two_sided, &refr, o),
-        None => Vec::new(),
-    };
-    let obvhs_rows = curve(scene, &obvhs, &two_sided, &refr, o);
-    let mut points = Vec::new();
+    let mut trees = Vec::new();
     for radii in Radii::ALL {
         let t = Instant::now();
         let tree = Octree::build(&scene.disks(radii), &OctreeSettings::default())?;
-        let build = t.elapsed().as_secs_f64();
-        let rs = scene.receivers(radii);
-        for sides in [HitSides::Front, HitSides::Both] {
-            let s = OcclusionSettings {
-                hitsides: sides,
-                ..o.settings
-            };
-            let (r, rate) = timed(o.repeats, rs.len(), || occlusion_batch(&tree, &rs, &s, &|_| {}));
-            let occ = occlusions(&r);
-            let classes = Class::ALL.map(|c| {
-                Errors::from_differences(
-                    occ.iter()
-                        .zip(&refr)
-                        .zip(&scene.classes)
-                        .filter(|(_, k)| **k == c)
-                        .map(|((a, b), _)| (*a - *b) as f64),
-                )
-            });
-            let errors = Errors::between(&occ, &refr);
-            // Within the tracer's measured errors, or at most a factor 2 beyond them (a curve
-            // that flattens, a tracer whose error stops falling, extrapolates to nonsense).
-            let ratio = |c: &[TracerRow]| {
-                let (lo, hi) = c.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), t| {
-                    (lo.min(t.errors.rmse), hi.max(t.errors.rmse))
-                });
-                if !(errors.rmse >= 0.5 * lo && errors.rmse <= 2.0 * hi) {
-                    return None;
-                }
-                rate_at_error(&points_of(c), errors.rmse).map(|i| Interpolated {
-                    value: rate / i.value,
-                    ..i
-                })
-            };
-            points.push(PointRow {
-                radii,
-                sides,
-                errors,
-                classes,
-                rate,
-                build,
-                vs_embree: ratio(&embree_rows),
-                vs_obvhs: ratio(&obvhs_rows),
-            });
+        trees.push((radii, tree, t.elapsed().as_secs_f64(), scene.receivers(radii)));
+    }
+    let combos: Vec<(usize, HitSides)> = (0..trees.len())
+        .flat_map(|k| [(k, HitSides::Front), (k, HitSides::Both)])
+        .collect();
+    let settings = |sides| OcclusionSettings {
+        hitsides: sides,
+        ..o.settings
+    };
+    // Every method is timed once a round, in rounds over all of them, and keeps its shortest
+    // time: a slow spell of the machine then falls on every method alike, not on one.
+    let mut embree_t: Vec<_> = o.rays.iter().map(|_| Timing::new()).collect();
+    let mut obvhs_t: Vec<_> = o.rays.iter().map(|_| Timing::new()).collect();
+    let mut points_t: Vec<_> = combos.iter().map(|_| Timing::new()).collect();
+    for _ in 0..o.repeats.max(1) {
+        if let Some(e) = &emb {
+            for (t, &rays) in embree_t.iter_mut().zip(&o.rays) {
+                t.run(|| raytrace_batch(e, &scene.receivers, &two_sided, rays, &|_| {}));
+            }
         }
+        for (t, &rays) in obvhs_t.iter_mut().zip(&o.rays) {
+            t.run(|| raytrace_batch(&obvhs, &scene.receivers, &two_sided, rays, &|_| {}));
+        }
+        for (t, &(k, sides)) in points_t.iter_mut().zip(&combos) {
+            let (_, tree, _, rs) = &trees[k];
+            t.run(|| occlusion_batch(tree, rs, &settings(sides), &|_| {}));
+        }
+    }
+    let embree_rows = if emb.is_some() {
+        curve(embree_t, &refr, o)
+    } else {
+        Vec::new()
+    };
+    let obvhs_rows = curve(obvhs_t, &refr, o);
+    let mut points = Vec::new();
+    for (t, &(k, sides)) in points_t.into_iter().zip(&combos) {
+        let (radii, _, build, _) = &trees[k];
+        let (radii, build) = (*radii, *build);
+        let (r, rate) = t.finish(refr.len());
+        let occ = occlusions(&r);
+        let classes = Class::ALL.map(|c| {
+            Errors::from_differences(
+                occ.iter()
+                    .zip(&refr)
+                    .zip(&scene.classes)
+                    .filter(|(_, k)| **k == c)
+                    .map(|((a, b), _)| (*a - *b) as f64),
+            )
+        });
+        let errors = Errors::between(&occ, &refr);
+        // Within the tracer's measured errors, or at most a factor 2 beyond them (a curve
+        // that flattens, a tracer whose error stops falling, extrapolates to nonsense).
+        let ratio = |c: &[TracerRow]| {
+            let (lo, hi) = c.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), t| {
+                (lo.min(t.errors.rmse), hi.max(t.errors.rmse))
+            });
+            if !(errors.rmse >= 0.5 * lo && errors.rmse <= 2.0 * hi) {
+                return None;
+            }
+            rate_at_error(&points_of(c), errors.rmse).map(|i| Interpolated {
+                value: rate / i.value,
+                ..i
+            })
+        };
+        points.push(PointRow {
+            radii,
+            sides,
+            errors,
+            classes,
+            rate,
+            build,
+            vs_embree: ratio(&embree_rows),
+            vs_obvhs: ratio(&obvhs_rows),
+        });
     }
     Ok(ScannedResult {
         name: scene.name.clone(),
