@@ -177,10 +177,8 @@ wide_lane!(f32x4, from_i32x4, 4);
 /// negative).
 #[inline(always)]
 pub(crate) fn load8(a: &[f32], at: isize) -> f32x8 {
-    if at >= 0 {
-        if let Some(s) = a.get(at as usize..at as usize + LANES) {
-            return f32x8::from(<[f32; LANES]>::try_from(s).unwrap());
-        }
+    if at >= 0 && at as usize + LANES <= a.len() {
+        return load8_within(a, at as usize);
     }
     f32x8::from_lanes(|l| {
         usize::try_from(at + l as isize)
@@ -188,6 +186,24 @@ pub(crate) fn load8(a: &[f32], at: isize) -> f32x8 {
             .and_then(|j| a.get(j).copied())
             .unwrap_or(0.0)
     })
+}
+
+/// The lanes set in `mask`, lowest first.
+#[inline(always)]
+pub(crate) fn each_lane(mut mask: u32) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        (mask != 0).then(|| {
+            let l = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            l
+        })
+    })
+}
+
+/// `a[at..at + 8]` in eight lanes, the range inside `a`.
+#[inline(always)]
+pub(crate) fn load8_within(a: &[f32], at: usize) -> f32x8 {
+    f32x8::from(<[f32; LANES]>::try_from(&a[at..at + LANES]).unwrap())
 }
 
 /// The sum of the lanes, in a fixed order (pairs, then pairs of pairs).

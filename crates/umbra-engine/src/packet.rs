@@ -22,7 +22,7 @@ use crate::cull::{
     disk_above, disk_plane, disk_solid_angle, disk_view, node_beyond, node_gap, node_lying, node_plane,
     node_solid_angle, node_straddles, node_view, QueryLanes,
 };
-use crate::lanes::{dot, splat3, LANES};
+use crate::lanes::{dot, each_lane, splat3, LANES};
 use crate::octree::{LeafDisk, Node, Octree};
 use crate::query::Query;
 use crate::settings::OcclusionSettings;
@@ -55,18 +55,6 @@ pub(crate) fn prefetch<T>(items: &[T]) {
             unsafe { std::arch::x86_64::_mm_prefetch(p.add(off), std::arch::x86_64::_MM_HINT_T0) };
         }
     }
-}
-
-/// The lanes set in `mask`, lowest first.
-#[inline(always)]
-fn each_lane(mut mask: u32) -> impl Iterator<Item = usize> {
-    std::iter::from_fn(move || {
-        (mask != 0).then(|| {
-            let l = mask.trailing_zeros() as usize;
-            mask &= mask - 1;
-            l
-        })
-    })
 }
 
 /// The lanes of a vector of lanes as arrays.

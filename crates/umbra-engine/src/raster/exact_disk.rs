@@ -16,7 +16,7 @@ use wide::f32x8;
 use super::buffer::Raster;
 use super::pixel::{Coverage, PixelOp};
 use super::tables::{BORDER, SIDE_FACES, SUBSAMPLES};
-use crate::lanes::{dot, floor_small, load8, scale, splat3, sub, Lane, LANES, V3};
+use crate::lanes::{dot, each_lane, floor_small, load8, scale, splat3, sub, Lane, LANES, V3};
 
 /// A lower bound of the axis component of a unit direction on its face: 1/√3 = 0.577…,
 /// rounded down to 0.57 (a bound of the interval arithmetic below; the exact value would
@@ -125,15 +125,13 @@ impl Raster {
             let load = |a: &[f32]| load8(a, i as isize);
             let (u, w, width) = ([load(dx), load(dy), load(dz)], load(&t.weight), load(&t.width));
             let (reach, dist, footprint) = geom.pixels(u, w, width);
-            let mut reach = reach.to_bitmask() & ((1u32 << n) - 1);
+            let reach = reach.to_bitmask() & ((1u32 << n) - 1);
             if reach == 0 {
                 return;
             }
             let (dist, footprint) = (dist.to_array(), footprint.to_array());
             if P::UNION_NEAR && weight >= 1.0 {
-                while reach != 0 {
-                    let l = reach.trailing_zeros() as usize;
-                    reach &= reach - 1;
+                for l in each_lane(reach) {
                     let (d, f) = (dist[l], footprint[l]);
                     if d <= r - f {
                         near_bits[i + l] = u16::MAX;
@@ -143,9 +141,7 @@ impl Raster {
                 }
                 return;
             }
-            while reach != 0 {
-                let l = reach.trailing_zeros() as usize;
-                reach &= reach - 1;
+            for l in each_lane(reach) {
                 let cov = (0.5 + (r - dist[l]) / footprint[l].min(r)).clamp(0.0, 1.0);
                 if P::UNION_NEAR {
                     near[i + l] = near[i + l].max(weight * cov);

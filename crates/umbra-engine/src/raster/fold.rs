@@ -4,10 +4,10 @@
 use super::buffer::Raster;
 
 impl Raster {
-    /// Moves the coverage (and mass and colour) that the tent filter of squares inside a face spilled
-    /// into its border onto the neighbouring faces' pixels holding the same directions
-    /// ([`RasterTables`](super::RasterTables)'s fold table), and clears the borders (so a second call does nothing). Colours move only where the colour
-    /// buffer is in use.
+    /// Moves the coverage (and mass and colour) that the tent filter of squares inside a face
+    /// spilled into its border onto the neighbouring faces' pixels holding the same directions
+    /// ([`RasterTables`](super::RasterTables)'s fold table), and clears the borders (so a
+    /// second call does nothing). Colours move only where the colour buffer is in use.
     pub(crate) fn fold_borders(&mut self) {
         if !self.spill {
             return;

@@ -8,7 +8,7 @@ use wide::f32x8;
 
 use super::buffer::Raster;
 use crate::envmap::EnvironmentMap;
-use crate::lanes::{load8, sum8, Lane, LANES};
+use crate::lanes::{load8, load8_within, sum8, Lane, LANES};
 
 /// A pixel whose coverage, and the coverage of each of its four neighbours on its face, is at
 /// least this is fully covered (see the module docs, **Resolve**).
@@ -78,14 +78,11 @@ impl Raster {
         let t = &*self.tables;
         let mut acc = Sums::default();
         // Eight pixels at a time. The first and last rows are borders: the chunks between them
-        // load their neighbours without a bounds test.
+        // load their neighbours without the test for the arrays' ends.
         let (n, st) = (t.pixels() as isize, t.stride() as isize);
         let mut i = st;
         while i + st + LANES as isize <= n {
-            acc.chunk::<COLOR>(self, i, envdir, |a, j| {
-                let j = j as usize;
-                f32x8::from(<[f32; LANES]>::try_from(&a[j..j + LANES]).unwrap())
-            });
+            acc.chunk::<COLOR>(self, i, envdir, |a, j| load8_within(a, j as usize));
             i += LANES as isize;
         }
         while i < n {
