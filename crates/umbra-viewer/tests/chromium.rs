@@ -70,8 +70,25 @@ fn json_array(text: &str, key: &str) -> Vec<f32> {
         .collect()
 }
 
-/// The page at `url` after it has loaded, as headless Chromium dumps it.
+/// The page at `url` after it has loaded, as headless Chromium dumps it. A machine under load
+/// can make Chromium dump a page before its scripts ran (seen once in a CI run beside other
+/// heavy work): the load is tried up to three times before the test fails.
 fn dump_dom(chromium: &Path, url: &str) -> String {
+    let mut dom = String::new();
+    for _ in 0..3 {
+        dom = dump_once(chromium, url);
+        if dom.contains("data-ready=\"1\"") {
+            return dom;
+        }
+    }
+    panic!(
+        "the page did not finish loading:\n{}",
+        &dom[..dom.len().min(3000)]
+    );
+}
+
+/// One headless Chromium dump of the page at `url`.
+fn dump_once(chromium: &Path, url: &str) -> String {
     let profile = tempfile::tempdir().unwrap();
     let t = Instant::now();
     let mut child = Command::new(chromium)
@@ -109,11 +126,6 @@ fn dump_dom(chromium: &Path, url: &str) -> String {
     }
     let dom = reader.join().unwrap().unwrap();
     eprintln!("chromium: {:.1} s", t.elapsed().as_secs_f64());
-    assert!(
-        dom.contains("data-ready=\"1\""),
-        "the page did not finish loading:\n{}",
-        &dom[..dom.len().min(3000)]
-    );
     dom
 }
 
