@@ -81,6 +81,20 @@ impl Raster {
 
     /// [`Raster::disk_exact`] writing through `op`.
     pub(crate) fn disk_exact_op<P: PixelOp>(&mut self, op: P, c: Vec3, m: Vec3, r: f32, weight: f32) {
+        self.disk_exact_in::<P, true>(op, c, m, r, weight);
+    }
+
+    /// [`Raster::disk_exact_op`], the pixels visited bounded by the disk's box (`BOX`) as well
+    /// as by its cone; without the box (for the tests: the same pixels must come out) by the
+    /// cone alone.
+    pub(super) fn disk_exact_in<P: PixelOp, const BOX: bool>(
+        &mut self,
+        op: P,
+        c: Vec3,
+        m: Vec3,
+        r: f32,
+        weight: f32,
+    ) {
         let Raster {
             tables,
             cov: covb,
@@ -151,25 +165,41 @@ impl Raster {
                 }
             }
         };
-        if cos_lim <= 0.0 {
-            // A cone as wide as the hemisphere: every pixel.
-            let n = t.pixels();
-            (0..n).step_by(LANES).for_each(|i| run(i, (n - i).min(LANES)));
-            return;
-        }
         // The pixels whose centres can lie in the cone of half-angle θ (cos θ = cos_lim) around
         // `dir`: each component w_k of a unit direction in the cone lies in
         // [cos(φ_k + θ), cos(max(0, φ_k − θ))] with cos φ_k = dir_k; a face's (u, v) are ratios of
         // components, bounded by interval arithmetic (the face axis component is at least
-        // 1/√3 on its face), widened by a pixel against rounding.
+        // 1/√3 on its face), widened by a pixel against rounding. A cone as wide as the
+        // hemisphere (`cos_lim` ≤ 0) bounds nothing.
         let sin_lim = (1.0 - cos_lim * cos_lim).max(0.0).sqrt();
         let range = |a: f32| -> (f32, f32) {
+            if cos_lim <= 0.0 {
+                return (-1.0, 1.0);
+            }
             let s = (1.0 - a * a).max(0.0).sqrt() * sin_lim;
             let hi = if a >= cos_lim { 1.0 } else { a * cos_lim + s };
             let lo = if a <= -cos_lim { -1.0 } else { a * cos_lim - s };
             (lo, hi)
         };
         let (rx, ry, rz) = (range(dir.x), range(dir.y), range(dir.z));
+        // The disk's own bounds, which are much tighter than the cone for a disk seen obliquely
+        // (the neighbours of the receiver's surface, the ground seen from near it): the axis-aligned
+        // box of the points a pixel can take from it, the disk of radius `bound`
+        // (`c_k ± bound·√(1 − m_k²)`). A mask pixel takes bits only from sub-samples whose rays
+        // meet the disk, and sub-samples lie inside their pixel; a coverage pixel is non-zero only
+        // where its centre's ray meets the plane within r + min(f, r)/2 ≤ 1.5·r. A box point on a
+        // face has an axis component of at least |p|/√3 ≥ (d − bound)/√3.
+        let bound = if P::UNION_NEAR && weight >= 1.0 {
+            r
+        } else {
+            1.5 * r
+        };
+        let axis_min = ((d - bound) * MIN_FACE_AXIS).max(f32::MIN_POSITIVE);
+        let extent = |c: f32, m: f32| {
+            let e = bound * (1.0 - m * m).max(0.0).sqrt();
+            (c - e, c + e)
+        };
+        let (bx, by, bz) = (extent(c.x, m.x), extent(c.y, m.y), extent(c.z, m.z));
         let neg = |(lo, hi): (f32, f32)| (-hi, -lo);
         let res = t.res as i32;
         let ps = 2.0 / t.res as f32;
@@ -180,26 +210,38 @@ impl Raster {
             let i1 = floor_small((hi.min(1.5) + 1.0) / ps - 0.5) as i32 + 2;
             (i0.max(first), i1.min(res))
         };
-        let ratio = |(alo, ahi): (f32, f32), (flo, fhi): (f32, f32)| -> (f32, f32) {
-            let flo = flo.max(MIN_FACE_AXIS);
+        // Bounds of a/f over the intervals of a and of the face axis f, f at least `floor`.
+        let ratio = |(alo, ahi): (f32, f32), (flo, fhi): (f32, f32), floor: f32| -> (f32, f32) {
+            let flo = flo.max(floor);
             let lo = alo / if alo < 0.0 { flo } else { fhi };
             let hi = ahi / if ahi > 0.0 { flo } else { fhi };
             (lo, hi)
         };
+        // A face's axis and (u, v) components of the intervals of x, y and z.
+        let on_face = |face: usize, x, y, z| match face {
+            0 => (z, x, y),
+            1 => (x, y, z),
+            2 => (neg(x), y, z),
+            3 => (y, x, z),
+            _ => (neg(y), x, z),
+        };
         for face in 0..=SIDE_FACES {
-            let (f, a, b) = match face {
-                0 => (rz, rx, ry),
-                1 => (rx, ry, rz),
-                2 => (neg(rx), ry, rz),
-                3 => (ry, rx, rz),
-                _ => (neg(ry), rx, rz),
-            };
-            if f.1 <= 0.0 {
+            let (f, a, b) = on_face(face, rx, ry, rz);
+            let (bf, ba, bb) = on_face(face, bx, by, bz);
+            if f.1 <= 0.0 || (BOX && bf.1 <= 0.0) {
                 continue;
             }
             let row0 = if face == 0 { 0 } else { t.side_row0 };
-            let (i0, i1) = span(ratio(a, f), 0);
-            let (j0, j1) = span(ratio(b, f), row0 as i32);
+            let both = |a, f, ba, bf, first: i32| {
+                let (i0, i1) = span(ratio(a, f, MIN_FACE_AXIS), first);
+                if !BOX {
+                    return (i0, i1);
+                }
+                let (k0, k1) = span(ratio(ba, bf, axis_min), first);
+                (i0.max(k0), i1.min(k1))
+            };
+            let (i0, i1) = both(a, f, ba, bf, 0);
+            let (j0, j1) = both(b, f, bb, bf, row0 as i32);
             let off = t.face_offset(face);
             for j in j0..j1 {
                 let base = off + (j as usize + BORDER - row0) * stride + BORDER;

@@ -191,3 +191,52 @@ fn a_part_that_does_not_reach_over_writes_nothing() {
         "{left_out} left out, {kept} kept"
     );
 }
+
+/// Bits of every buffer a near disk writes, to compare two rasters exactly.
+fn written(r: &Raster) -> Vec<u32> {
+    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let mut out = bits(&r.cov);
+    out.extend(bits(&r.mass));
+    out.extend(bits(&r.near));
+    r.col.iter().for_each(|c| out.extend(bits(c)));
+    out.extend(r.near_bits.iter().map(|&b| b as u32));
+    out
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(400))]
+
+    /// The disk's box only skips pixels that a near disk leaves as they were: its masks (weight
+    /// 1), its weighted coverage and colour bleeding's compositing come out bit for bit as with
+    /// the cone's bounds alone, for disks at any distance, tilt and size, edge-on ones and ones
+    /// reaching below the horizon included.
+    #[test]
+    fn a_near_disk_writes_the_same_pixels_within_its_box(
+        dir in (-1.0f32..1.0, -1.0f32..1.0, -0.3f32..1.0),
+        d in 0.05f32..4.0,
+        normal in (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0),
+        edge_on in 0.0f32..1.0,
+        size in 0.02f32..2.5,
+        weight in proptest::prop_oneof![proptest::strategy::Just(1.0f32), 0.1f32..1.0],
+        res in proptest::prop_oneof![proptest::strategy::Just(12usize), proptest::strategy::Just(8)],
+    ) {
+        let c = Vec3::new(dir.0, dir.1, dir.2).normalize_or(Vec3::Z) * d;
+        let mut m = Vec3::new(normal.0, normal.1, normal.2).normalize_or(Vec3::X);
+        if edge_on < 0.3 {
+            // Seen edge-on from the receiver: the normal perpendicular to the centre's direction.
+            m = (m - m.dot(c) / c.length_squared() * c).normalize_or(Vec3::X);
+        }
+        let r = size * d;
+        let mut a = Raster::new(res);
+        let mut b = Raster::new(res);
+        a.disk_exact_in::<super::pixel::Coverage, true>(super::pixel::Coverage, c, m, r, weight);
+        b.disk_exact_in::<super::pixel::Coverage, false>(super::pixel::Coverage, c, m, r, weight);
+        proptest::prop_assert!(written(&a) == written(&b));
+        let front = super::pixel::Front(Vec3::new(0.2, 0.5, 0.9));
+        a.clear_color();
+        b.clear_color();
+        a.disk_exact_in::<_, true>(front, c, m, r, weight);
+        b.disk_exact_in::<_, false>(front, c, m, r, weight);
+        proptest::prop_assert!(written(&a) == written(&b));
+    }
+}
