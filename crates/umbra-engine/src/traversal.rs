@@ -371,13 +371,19 @@ impl DiskAt<'_> {
     }
 
     /// The radius the disk is rasterised with when near: [`LeafDisk::near_radius`], but one side
-    /// of a two-sided sheet keeps the radius of its area `√(A/π)`. Enlarged, a sheet seen
-    /// nearly edge-on (a fin or flap of a mesh, duplicated with the opposite winding) reaches
-    /// over a receiver beside it in its plane as a ceiling; the enlargement closes the gaps of
-    /// a surface seen from close by, and the two sides of a sheet are not two surfaces.
+    /// of a two-sided sheet, and a disk that shows the receiver its back (`-sides both`), keep
+    /// the radius of their area `√(A/π)`. The enlargement closes the gaps of a surface seen
+    /// from close by. Enlarged, a sheet seen nearly edge-on (a fin or flap of a mesh,
+    /// duplicated with the opposite winding) reaches over a receiver beside it in its plane as
+    /// a ceiling: the two sides of a sheet are not two surfaces. The back of a closed surface
+    /// lies behind its front, which closes the gaps already; enlarged, its disks reach out past
+    /// the front's silhouette, where nothing is (under the bunny's belly a ground receiver got
+    /// 0.917 from the front alone and 0.973 with the enlarged back, against 0.812 traced). An
+    /// open surface seen from its back keeps its gaps (the open Utah teapot's `both` RMSE 0.0076
+    /// → 0.0100, the closed bunny's 0.0053 → 0.0041; `docs/performance.md`).
     #[inline(always)]
     pub fn near_radius(&self) -> f32 {
-        if self.sheet() {
+        if self.sheet() || self.dk.normal.dot(self.v) > 0.0 {
             area_radius(self.dk.area)
         } else {
             self.dk.near_radius()

@@ -1,6 +1,6 @@
 //! The near field of point-based occlusion against closed forms: surfaces in contact, a point
-//! just above another surface, a surface seen from its back, and `-sides both` on a closed
-//! shell. The disks have the area-equivalent radius `√(A/π)` (no radius given), which leaves
+//! just above another surface, a surface seen from its back, and `-sides both` on closed
+//! shells (a sphere, a thin slab). The disks have the area-equivalent radius `√(A/π)` (no radius given), which leaves
 //! gaps between neighbours: the near field must not show them.
 
 use glam::Vec3;
@@ -241,6 +241,69 @@ fn a_two_sided_sheet_in_the_plane_covers_only_what_lies_under_it() {
             // 0.007 from the disk centred at (0.19, 0.01).
             let under = occ(&t, &receiver(Vec3::new(0.195, 0.005, 0.0), Vec3::Z, false), &s);
             assert!(under > 0.97, "lift {lift}, {sides:?}: under the sheet {under}");
+        }
+    }
+}
+
+/// The form factor from a point (normal +z) to the rectangle `[0, a] × [0, b]` parallel to its
+/// plane at height `h`, a corner above the point (Howell's catalogue, C-11).
+fn corner_rectangle(a: f32, b: f32, h: f32) -> f32 {
+    let (x, y) = (a / h, b / h);
+    let (sx, sy) = ((1.0 + x * x).sqrt(), (1.0 + y * y).sqrt());
+    (x / sx * (y / sx).atan() + y / sy * (x / sy).atan()) / (2.0 * std::f32::consts::PI)
+}
+
+#[test]
+fn a_thin_closed_slab_over_the_ground_occludes_alike_with_front_and_both() {
+    // A closed slab 1 × 1 × t hovering h above the ground, its six faces tiled with disks: a
+    // ground point under it sees only the slab's bottom face (its sides and top hide behind
+    // it), whose occlusion is the form factor of a parallel rectangle. With `-sides both` the
+    // top face's disks, which show the point their back, are near disks too (t is a few disk
+    // radii); enlarged as the bottom's are, they reached out past the slab's edges into the
+    // slit through which the point sees out.
+    let (h, t) = (0.01f32, 0.02f32);
+    let n = 48;
+    let mut g = plane(0.0, 2.0, 160);
+    let x = Vec3::X;
+    let y = Vec3::Y;
+    let z = Vec3::Z * t;
+    for (origin, u, v, nu, nv) in [
+        (Vec3::new(0.5, -0.5, h), -x, y, n, n),
+        (Vec3::new(-0.5, -0.5, h + t), x, y, n, n),
+        (Vec3::new(0.5, -0.5, h), y, z, n, 1),
+        (Vec3::new(-0.5, 0.5, h), -y, z, n, 1),
+        (Vec3::new(0.5, 0.5, h), -x, z, n, 1),
+        (Vec3::new(-0.5, -0.5, h), x, z, n, 1),
+    ] {
+        g.append(&rectangle(origin, u, v, nu, nv));
+    }
+    let tree = build(&g);
+    for e in [0.005f32, 0.01, 0.02, 0.04, 0.08, 0.2] {
+        // A point e inside the slab's edge x = 0.5, off the disks' lattice in y.
+        let p = Vec3::new(0.5 - e, 0.013, 0.0);
+        let (ax, bx) = (0.5 + p.x, 0.5 - p.x);
+        let (ay, by) = (0.5 + p.y, 0.5 - p.y);
+        let want = corner_rectangle(ax, ay, h)
+            + corner_rectangle(ax, by, h)
+            + corner_rectangle(bx, ay, h)
+            + corner_rectangle(bx, by, h);
+        let front = occ(&tree, &receiver(p, Vec3::Z, false), &settings(HitSides::Front));
+        let both = occ(&tree, &receiver(p, Vec3::Z, false), &settings(HitSides::Both));
+        // The slab is closed: what `both` adds lies behind what `front` sees (with the top's
+        // disks enlarged: up to 0.036 more, at e = h).
+        assert!(
+            (both - front).abs() < 0.005,
+            "e = {e}: both {both}, front {front}"
+        );
+        // Four slit heights in from the edge and beyond, both within 0.01 of the form factor.
+        // (Nearer the edge the bottom face's own enlarged disks close part of the slit: front
+        // 0.853 against 0.723 at e = h/2, the near-ground error of the bench's scenes.)
+        if e >= 4.0 * h {
+            assert!(
+                (front - want).abs() < 0.01,
+                "e = {e}: front {front} against {want}"
+            );
+            assert!((both - want).abs() < 0.01, "e = {e}: both {both} against {want}");
         }
     }
 }
