@@ -1,5 +1,6 @@
-//! Near disks, rasterised exactly: every pixel inside the disk's bounding cone intersects its
-//! ray with the disk's plane and gets the anti-aliased coverage
+//! Near disks, rasterised exactly: every pixel inside the disk's bounding cone (and within the
+//! projection of its bounding box, which bounds a disk seen obliquely much more tightly)
+//! intersects its ray with the disk's plane and gets the anti-aliased coverage
 //! `clamp(½ + (r − dist)/f, 0, 1)`, `f` the pixel's footprint on the plane. Occlusion's near
 //! disks, which combine by union, write coverage masks instead (an A-buffer, Carpenter 1984):
 //! a pixel whose centre lies within `r − f` of the disk's centre on its plane gets all
