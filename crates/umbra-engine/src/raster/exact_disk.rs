@@ -196,11 +196,20 @@ impl Raster {
             1.5 * r
         };
         let axis_min = ((d - bound) * MIN_FACE_AXIS).max(f32::MIN_POSITIVE);
-        let extent = |c: f32, m: f32| {
-            let e = bound * (1.0 - m * m).max(0.0).sqrt();
+        // The extent along axis k is `bound·√(m_j² + m_l²)` from the other two components (in
+        // f32, `1 − m_k²` loses them when m_k rounds to 1: a disk seen exactly edge-on, its
+        // plane through the receiver, whose rays' hits a few ulps off the plane still count),
+        // widened by 10⁻⁵·(d + bound) against the rounding of the hits.
+        let slack = 1e-5 * (d + bound);
+        let extent = |c: f32, a: f32, b: f32| {
+            let e = bound * (a * a + b * b).sqrt() + slack;
             (c - e, c + e)
         };
-        let (bx, by, bz) = (extent(c.x, m.x), extent(c.y, m.y), extent(c.z, m.z));
+        let (bx, by, bz) = (
+            extent(c.x, m.y, m.z),
+            extent(c.y, m.x, m.z),
+            extent(c.z, m.x, m.y),
+        );
         let neg = |(lo, hi): (f32, f32)| (-hi, -lo);
         let res = t.res as i32;
         let ps = 2.0 / t.res as f32;

@@ -222,11 +222,26 @@ proptest::proptest! {
     ) {
         let c = Vec3::new(dir.0, dir.1, dir.2).normalize_or(Vec3::Z) * d;
         let mut m = Vec3::new(normal.0, normal.1, normal.2).normalize_or(Vec3::X);
+        let mut c = c;
         if edge_on < 0.3 {
             // Seen edge-on from the receiver: the normal perpendicular to the centre's direction.
             m = (m - m.dot(c) / c.length_squared() * c).normalize_or(Vec3::X);
+        } else if edge_on < 0.4 {
+            // A wall meeting the receiver's surface: its plane through the receiver, its normal
+            // along an axis but for a few 10⁻⁵ (whose rays' hits, a few ulps off the plane, still
+            // meet it).
+            let k = ((edge_on - 0.3) * 30.0) as usize % 3;
+            let mut a = [normal.0 * 3e-5, normal.1 * 3e-5, normal.2 * 3e-5];
+            a[k] = if normal.0 > 0.0 { 1.0 } else { -1.0 };
+            m = Vec3::from_array(a).normalize();
+            let mut p = c.to_array();
+            p[k] = 0.0;
+            c = Vec3::from_array(p);
+            if c.length() < 1e-3 {
+                c = Vec3::new(0.0, 0.0, d);
+            }
         }
-        let r = size * d;
+        let r = size * c.length();
         let mut a = Raster::new(res);
         let mut b = Raster::new(res);
         a.disk_exact_in::<super::pixel::Coverage, true>(super::pixel::Coverage, c, m, r, weight);
