@@ -295,8 +295,7 @@ pub fn run_scene(scene: &ScannedScene, o: &ScannedOptions) -> Result<ScannedResu
     let obvhs_rows = curve(obvhs_t, &refr, o);
     let mut points = Vec::new();
     for (t, &(k, sides)) in points_t.into_iter().zip(&combos) {
-        let (radii, _, build, _) = &trees[k];
-        let (radii, build) = (*radii, *build);
+        let &(radii, _, build, _) = &trees[k];
         let (r, rate) = t.finish(refr.len());
         let occ = occlusions(&r);
         let classes = Class::ALL.map(|c| {

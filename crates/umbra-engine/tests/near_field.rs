@@ -1,7 +1,7 @@
 //! The near field of point-based occlusion against closed forms: surfaces in contact, a point
 //! just above another surface, a surface seen from its back, and `-sides both` on closed
-//! shells (a sphere, a thin slab). The disks have the area-equivalent radius `√(A/π)` (no radius given), which leaves
-//! gaps between neighbours: the near field must not show them.
+//! shells (a sphere, a thin slab). The disks have the area-equivalent radius `√(A/π)` (no
+//! radius given), which leaves gaps between neighbours: the near field must not show them.
 
 use glam::Vec3;
 use umbra_engine::testgeom::{plane, point_receiver, rectangle, sphere, Geometry};

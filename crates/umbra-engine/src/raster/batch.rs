@@ -19,7 +19,7 @@ use super::block::{either_block, fast_block, reaches_over, span_block, square_po
 use super::buffer::Raster;
 use super::pixel::{Front, Mix, PixelOp};
 use super::splat8::{Lanes, PRIMARY};
-use crate::lanes::{largest_face, side_faces, LANES};
+use crate::lanes::{each_lane, largest_face, side_faces, LANES};
 
 /// A pixel operation carrying a contribution's colour.
 pub(crate) trait ColorOp: PixelOp {
@@ -186,17 +186,6 @@ impl Spans {
     }
 }
 
-/// The lanes set in `mask`, in order.
-fn lanes_of(mut mask: u32) -> impl Iterator<Item = usize> {
-    std::iter::from_fn(move || {
-        (mask != 0).then(|| {
-            let i = mask.trailing_zeros() as usize;
-            mask &= mask - 1;
-            i
-        })
-    })
-}
-
 impl SquareBatch {
     /// Queues a square of solid angle `omega` in the unit direction `d` (receiver frame),
     /// coverage scaled by `weight`, of colour `color` (written through `P::with(color)`);
@@ -284,7 +273,7 @@ impl SquareBatch {
         }
         spans.first[LANES] = spans.len as u8;
         spans.geometry(raster, l, P::FOLD);
-        for i in lanes_of(valid) {
+        for i in each_lane(valid) {
             let op = P::with(self.color[i]);
             if write_own & (1 << i) != 0 {
                 let wx = std::array::from_fn(|c| owx[c][i]);

@@ -185,8 +185,7 @@ impl Raster {
         let (rx, ry, rz) = (range(dir.x), range(dir.y), range(dir.z));
         // The disk's own bounds, which are much tighter than the cone for a disk seen obliquely
         // (the neighbours of the receiver's surface, the ground seen from near it): the axis-aligned
-        // box of the points a pixel can take from it, the disk of radius `bound`
-        // (`c_k ± bound·√(1 − m_k²)`). A mask pixel takes bits only from sub-samples whose rays
+        // box of the points a pixel can take from it, the disk of radius `bound`. A mask pixel takes bits only from sub-samples whose rays
         // meet the disk, and sub-samples lie inside their pixel; a coverage pixel is non-zero only
         // where its centre's ray meets the plane within r + min(f, r)/2 ≤ 1.5·r. A box point on a
         // face has an axis component of at least |p|/√3 ≥ (d − bound)/√3.

@@ -220,9 +220,8 @@ proptest::proptest! {
         weight in proptest::prop_oneof![proptest::strategy::Just(1.0f32), 0.1f32..1.0],
         res in proptest::prop_oneof![proptest::strategy::Just(12usize), proptest::strategy::Just(8)],
     ) {
-        let c = Vec3::new(dir.0, dir.1, dir.2).normalize_or(Vec3::Z) * d;
+        let mut c = Vec3::new(dir.0, dir.1, dir.2).normalize_or(Vec3::Z) * d;
         let mut m = Vec3::new(normal.0, normal.1, normal.2).normalize_or(Vec3::X);
-        let mut c = c;
         if edge_on < 0.3 {
             // Seen edge-on from the receiver: the normal perpendicular to the centre's direction.
             m = (m - m.dot(c) / c.length_squared() * c).normalize_or(Vec3::X);
