@@ -151,6 +151,12 @@ pub struct Counters {
 }
 
 impl Scratch {
+    /// The raster of the last `clamp 1` occlusion query through [`Octree::occlusion`] (one
+    /// receiver), as its resolve left it: for looking at a receiver's pixels.
+    pub fn raster(&self) -> &Raster {
+        &self.raster
+    }
+
     /// Scratch for queries with `settings` (its raster resolution).
     pub fn new(settings: &OcclusionSettings) -> Scratch {
         Scratch {

@@ -77,6 +77,12 @@ impl Raster {
         &self.cov[..self.tables.pixels()]
     }
 
+    /// The mass of each pixel (`Σ share·Ω·max(0, cos θ)/π` of its contributions), in the layout
+    /// of [`Raster::coverage`].
+    pub fn mass(&self) -> &[f32] {
+        &self.mass[..self.tables.pixels()]
+    }
+
     /// Clears the coverage.
     #[inline]
     pub fn clear(&mut self) {

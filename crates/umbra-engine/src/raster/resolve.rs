@@ -48,6 +48,17 @@ impl Raster {
         }
     }
 
+    /// For real pixel `i` (weight above 0) of a resolved raster: whether it counts as fully
+    /// covered, and the occluded cosine-weighted solid angle the resolve counts for it (its
+    /// weight, or its mass). `None` for border pixels and those below the horizon.
+    pub fn pixel_occlusion(&self, i: usize) -> Option<(bool, f32)> {
+        let w = *self.tables.weight.get(i)?;
+        (w > 0.0).then(|| {
+            let full = self.full(i);
+            (full, self.occluded(full, i, w))
+        })
+    }
+
     /// `(occlusion, Σ (1 − o)·∫ cos ω dω / π)`: the occlusion `Σ_pixels` of the full pixels'
     /// weights and the other pixels' masses, and the unnormalised mean unoccluded direction
     /// (receiver frame), each pixel occluded by the share `o = min(1, occluded/weight)`.

@@ -200,7 +200,7 @@ impl RasterTables {
 
     /// Distance between rows of a face (borders included).
     #[inline(always)]
-    pub(crate) fn stride(&self) -> usize {
+    pub fn stride(&self) -> usize {
         self.res + 2 * BORDER
     }
 

@@ -254,3 +254,28 @@ proptest::proptest! {
         proptest::prop_assert!(written(&a) == written(&b));
     }
 }
+
+#[test]
+fn the_pixels_occlusion_sums_to_the_resolve() {
+    // A square straight up and one near the horizon: the pixels' occluded solid angles, as
+    // `pixel_occlusion` reports them, add up to the resolve's occlusion; the borders report
+    // nothing, and a filled raster is full everywhere with each pixel's own weight.
+    let mut r = Raster::new(12);
+    r.splat(Vec3::Z, 0.6, 1.0);
+    r.splat(Vec3::new(0.9, 0.1, 0.2).normalize(), 0.01, 1.0);
+    let (occ, _) = r.resolve(false);
+    let n = r.tables().pixels();
+    let sum: f32 = (0..n).filter_map(|i| r.pixel_occlusion(i)).map(|(_, o)| o).sum();
+    assert!((sum - occ).abs() < 1e-5, "{sum} {occ}");
+    assert!((0..n).any(|i| r.pixel_occlusion(i).is_some_and(|(full, _)| full)));
+    assert_eq!(r.pixel_occlusion(0), None);
+    let mut f = Raster::new(12);
+    f.fill(1.0);
+    f.resolve(false);
+    for i in 0..n {
+        if let Some((full, o)) = f.pixel_occlusion(i) {
+            assert!(full);
+            assert_eq!(o, f.tables().weight[i]);
+        }
+    }
+}
