@@ -307,3 +307,26 @@ fn a_thin_closed_slab_over_the_ground_occludes_alike_with_front_and_both() {
         }
     }
 }
+
+#[test]
+fn spheres_hidden_inside_a_sphere_add_no_occlusion() {
+    // A unit sphere resting on the ground with two smaller ones inside it (radii 0.8 and 0.6,
+    // the same centre): seen from the ground they lie wholly behind the outer sphere, so the
+    // ground's occlusion is the outer sphere's alone, R³/d³ (as in the test above). Their
+    // squares add to the outer sphere's in the pixels they share, which count as full, rightly;
+    // but the tent filter's spill of those pixels lands in their partial neighbours at the outer
+    // sphere's silhouette three layers deep. Without taking back the spill beyond each full
+    // pixel's visible share the ground gets +0.003 to +0.006 (+9 % at ρ = 3); with it, under
+    // 0.0016.
+    let mut g = sphere(Vec3::Z, 1.0, 6000, false);
+    g.append(&sphere(Vec3::Z, 0.8, 4000, false));
+    g.append(&sphere(Vec3::Z, 0.6, 2500, false));
+    g.append(&plane(0.0, 4.0, 120));
+    let t = build(&g);
+    for rho in [1.2f32, 1.6, 2.2, 3.0] {
+        let p = Vec3::new(rho * 0.6, rho * 0.8, 0.0);
+        let want = (1.0 + rho * rho).powf(-1.5);
+        let got = occ(&t, &receiver(p, Vec3::Z, false), &settings(HitSides::Front));
+        assert!((got - want).abs() < 0.002, "at ρ = {rho}: {got} against {want}");
+    }
+}

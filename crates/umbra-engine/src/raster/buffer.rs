@@ -2,10 +2,14 @@
 
 use glam::Vec3;
 use std::sync::Arc;
+use wide::f32x8;
+
+use crate::lanes::{load8, load8_within, LANES};
 
 use super::block::block_pad;
 use super::env_cache::EnvCache;
 use super::pixel::{Colors, Coverage, PixelOp};
+use super::resolve::surplus;
 use super::tables::{RasterTables, SUBSAMPLES};
 
 /// A per-thread coverage (and colour) buffer over shared [`RasterTables`]. The coverage, mass
@@ -29,6 +33,13 @@ pub struct Raster {
     /// Whether `near` holds anything since the clear.
     pub(super) has_near: bool,
     pub(super) span: Vec<f32>,
+    /// Per pixel, the mass of the squares in it beyond what it can show, set at resolve where
+    /// the pixel is covered (`resolve`, [`super::resolve::surplus`]): the tent filter spilled
+    /// a share of it into the neighbours, which the resolve takes back. Padded as `cov`.
+    pub(super) surplus: Vec<f32>,
+    /// Whether the borders are folded, the near disks merged and the surplus set (the
+    /// resolve's first steps) since the clear.
+    pub(super) settled: bool,
     /// Whether the borders may hold spill to fold ([`PixelOp::FOLD`] splats since the clear).
     pub(super) spill: bool,
     /// Whether the colour buffer is in use (a new raster, or [`Raster::clear_color`] since the
@@ -53,6 +64,8 @@ impl Raster {
             near_bits: vec![0; n],
             has_near: false,
             span,
+            surplus: vec![0.0; padded],
+            settled: false,
             spill: false,
             color: true,
             env: EnvCache::default(),
@@ -94,6 +107,7 @@ impl Raster {
             self.has_near = false;
         }
         self.spill = false;
+        self.settled = false;
         self.color = false;
     }
 
@@ -116,27 +130,45 @@ impl Raster {
         }
     }
 
-    /// Merges the near disks' coverage into the coverage and mass (so a second call does
-    /// nothing).
+    /// Merges the near disks' coverage into the coverage and mass, and sets each pixel's
+    /// [surplus](super::resolve::surplus) from its squares' coverage and mass and its near
+    /// disks' coverage (so a second call does nothing).
     #[inline]
     pub(crate) fn merge_near(&mut self) {
         if !self.has_near {
+            self.set_surplus();
             return;
         }
         self.has_near = false;
-        for ((((c, m), n), b), w) in self
-            .cov
+        let n = self.tables.pixels();
+        for (((((c, m), nr), b), w), x) in self.cov[..n]
             .iter_mut()
-            .zip(&mut self.mass)
+            .zip(&mut self.mass[..n])
             .zip(&mut self.near)
             .zip(&mut self.near_bits)
             .zip(&self.tables.weight)
+            .zip(&mut self.surplus[..n])
         {
-            let v = n.max(b.count_ones() as f32 * (1.0 / SUBSAMPLES as f32));
+            let v = nr.max(b.count_ones() as f32 * (1.0 / SUBSAMPLES as f32));
+            *x = surplus(*w, *c, v, *m);
             *c += v;
             *m += v * w;
-            *n = 0.0;
+            *nr = 0.0;
             *b = 0;
+        }
+    }
+
+    /// Sets each pixel's [surplus](super::resolve::surplus) without near disks, eight pixels at
+    /// a time.
+    fn set_surplus(&mut self) {
+        let n = self.tables.pixels();
+        let zero = f32x8::ZERO;
+        let mut i = 0;
+        while i < n {
+            let w = load8(&self.tables.weight, i as isize);
+            let x = surplus(w, load8_within(&self.cov, i), zero, load8_within(&self.mass, i));
+            self.surplus[i..i + LANES].copy_from_slice(&x.to_array());
+            i += LANES;
         }
     }
 

@@ -14,6 +14,12 @@ use crate::lanes::{load8, load8_within, sum8, Lane, LANES};
 /// least this is fully covered (see the module docs, **Resolve**).
 pub const FULL_COVERAGE: f32 = 0.8;
 
+/// The share of a pixel's squares' mass that the tent filter (one pixel's half-width) gives to
+/// each neighbour sharing an edge with it, and to each sharing a corner, for squares spread
+/// evenly over the pixel: per axis ⅙ goes each way and ⅔ stays, so `⅙·⅔` and `⅙·⅙`.
+const EDGE_SHARE: f32 = 1.0 / 9.0;
+const CORNER_SHARE: f32 = 1.0 / 36.0;
+
 /// Whether a real pixel of coverage `c` counts as fully covered: its coverage is at least 1,
 /// or it and its four neighbours on its face (coverages `nc`, weights `nw`) are at least
 /// [`FULL_COVERAGE`] (border pixels, of weight 0, do not count against it).
@@ -27,6 +33,36 @@ fn full<L: Lane>(c: L, nc: [L; 4], nw: [L; 4]) -> L::Mask {
     c.ge(L::splat(1.0)) | all
 }
 
+/// The mass of the squares in a pixel (weight `w`, squares' coverage `cs` and mass `m`, near
+/// disks' coverage `v`) that the pixel cannot show: where it is covered (`cs + v > 1`) its
+/// squares show at most the `1 − v` that the near disks leave, a share
+/// `min(1, max(0, 1 − v)/cs)` of them. The rest lies behind what covers the pixel, as do the
+/// inner surfaces of a closed body or a stack of layers; the pixel counts its weight whatever
+/// its mass, but the tent filter spilled the same share of that rest into its neighbours as of
+/// the rest, which the resolve takes back from those that are partial ([`spill_back`]).
+#[inline(always)]
+pub(crate) fn surplus<L: Lane>(w: L, cs: L, v: L, m: L) -> L {
+    let (zero, one) = (L::splat(0.0), L::splat(1.0));
+    let shown = ((one - v).max(zero) / cs).min(one);
+    let covered = w.gt(zero) & cs.gt(zero) & (cs + v).gt(one);
+    L::select(covered, m * (one - shown), zero)
+}
+
+/// The surplus the tent filter spilled into a pixel from its neighbours (`edge`: the surpluses
+/// of the four sharing an edge with it; `corner`: of the four sharing a corner).
+#[inline(always)]
+fn spill_back<L: Lane>(edge: [L; 4], corner: [L; 4]) -> L {
+    let sum = |a: [L; 4]| (a[0] + a[1]) + (a[2] + a[3]);
+    L::splat(EDGE_SHARE) * sum(edge) + L::splat(CORNER_SHARE) * sum(corner)
+}
+
+/// A real pixel's occluded cosine-weighted solid angle: its weight `w` where it is full, else its
+/// mass `m` less the surplus its neighbours spilled into it (`back`, [`spill_back`]).
+#[inline(always)]
+fn occluded_of<L: Lane>(full: L::Mask, w: L, m: L, back: L) -> L {
+    L::select(full, w, (m - back).max(L::splat(0.0)))
+}
+
 impl Raster {
     /// Whether real pixel `i` counts as fully covered ([`full`]).
     #[inline(always)]
@@ -37,14 +73,26 @@ impl Raster {
         full(c[i], near.map(|j| c[j]), near.map(|j| w[j]))
     }
 
-    /// The occluded cosine-weighted solid angle of real pixel `i` (weight `w`): `w` when
-    /// [full](Raster::full) (`full`, as tested), else the mass of its contributions.
+    /// The occluded cosine-weighted solid angle of real pixel `i` (weight `w`; `full`, as
+    /// tested): [`occluded_of`].
     #[inline(always)]
     fn occluded(&self, full: bool, i: usize, w: f32) -> f32 {
-        if full {
-            w
-        } else {
-            self.mass[i]
+        let st = self.tables.stride();
+        let x = &self.surplus;
+        let back = spill_back(
+            [x[i - 1], x[i + 1], x[i - st], x[i + st]],
+            [x[i - st - 1], x[i - st + 1], x[i + st - 1], x[i + st + 1]],
+        );
+        occluded_of(full, w, self.mass[i], back)
+    }
+
+    /// The resolve's first steps, once after a clear: folds the borders, merges the near disks
+    /// and sets each pixel's [`surplus`].
+    fn settle(&mut self) {
+        self.fold_borders();
+        if !self.settled {
+            self.settled = true;
+            self.merge_near();
         }
     }
 
@@ -84,15 +132,16 @@ impl Raster {
     /// irradiance, each summed over the pixels in their order.
     #[inline(always)]
     fn resolve_pass<const COLOR: bool>(&mut self, envdir: bool) -> (f32, Vec3, Vec3) {
-        self.fold_borders();
-        self.merge_near();
+        self.settle();
         let t = &*self.tables;
         let mut acc = Sums::default();
         // Eight pixels at a time. The first and last rows are borders: the chunks between them
         // load their neighbours without the test for the arrays' ends.
         let (n, st) = (t.pixels() as isize, t.stride() as isize);
-        let mut i = st;
-        while i + st + LANES as isize <= n {
+        // The first chunk's corner neighbours start before the arrays.
+        acc.chunk::<COLOR>(self, st, envdir, load8);
+        let mut i = st + LANES as isize;
+        while i + st + 1 + LANES as isize <= n {
             acc.chunk::<COLOR>(self, i, envdir, |a, j| load8_within(a, j as usize));
             i += LANES as isize;
         }
@@ -113,8 +162,7 @@ impl Raster {
     /// `Σ (1 − min(1, cov))·E·w` but exact with nothing occluded (432 point lookups of a map of
     /// small bright lights err by ±5 %) and 0 with everything occluded.
     pub fn resolve_env(&mut self, t_axis: Vec3, b_axis: Vec3, n: Vec3, env: &EnvironmentMap) -> Vec3 {
-        self.fold_borders();
-        self.merge_near();
+        self.settle();
         let t = &*self.tables;
         let cache = &mut self.env;
         if cache.map != env.id() {
@@ -193,7 +241,12 @@ impl Sums {
             ld(&t.weight, d),
         ];
         let full = full(c, nc, nw);
-        let o = real.select(full.select(w, ld(&r.mass, i)), zero);
+        let x = &r.surplus;
+        let back = spill_back(
+            [ld(x, l), ld(x, rt), ld(x, u), ld(x, d)],
+            [ld(x, u - 1), ld(x, u + 1), ld(x, d - 1), ld(x, d + 1)],
+        );
+        let o = real.select(occluded_of(full, w, ld(&r.mass, i), back), zero);
         self.occ += o;
         if envdir {
             let f = real.select(one - (o / w).min(one), zero);
