@@ -157,6 +157,27 @@ fn a_point_on_a_wall_just_above_the_ground_gets_the_form_factor() {
     }
 }
 
+/// Spheres centred one unit above a 4 × 4 ground plane, `(radius, disks)` each, wound outwards.
+fn spheres_on_ground(spheres: &[(f32, usize)]) -> Geometry {
+    let mut g = plane(0.0, 4.0, 120);
+    for &(r, n) in spheres {
+        g.append(&sphere(Vec3::Z, r, n, false));
+    }
+    g
+}
+
+/// Ground points at distances ρ from where a unit sphere centred one unit up touches the
+/// ground, with the sphere's exact occlusion there, R³/d³ (`d² = ρ² + R²`): `(ρ, point, occlusion)`.
+fn around_the_unit_sphere() -> impl Iterator<Item = (f32, Vec3, f32)> {
+    [1.2f32, 1.6, 2.2, 3.0].into_iter().map(|rho| {
+        (
+            rho,
+            Vec3::new(rho * 0.6, rho * 0.8, 0.0),
+            (1.0 + rho * rho).powf(-1.5),
+        )
+    })
+}
+
 #[test]
 fn a_closed_sphere_occludes_the_ground_alike_with_front_and_both() {
     // A unit sphere resting on the ground: from a ground point at distance ρ from the contact
@@ -165,12 +186,8 @@ fn a_closed_sphere_occludes_the_ground_alike_with_front_and_both() {
     // near side: the same occlusion as `front`. (Summing both sides, as the lobes of a cluster
     // did, gave 43 % too much at ρ = 1.2; each side's cluster approximation now errs by under
     // 0.01, and the two by under 0.01 from each other.)
-    let mut g = sphere(Vec3::Z, 1.0, 6000, false);
-    g.append(&plane(0.0, 4.0, 120));
-    let t = build(&g);
-    for rho in [1.2f32, 1.6, 2.2, 3.0] {
-        let p = Vec3::new(rho * 0.6, rho * 0.8, 0.0);
-        let want = (1.0 + rho * rho).powf(-1.5);
+    let t = build(&spheres_on_ground(&[(1.0, 6000)]));
+    for (rho, p, want) in around_the_unit_sphere() {
         let front = occ(&t, &receiver(p, Vec3::Z, false), &settings(HitSides::Front));
         let both = occ(&t, &receiver(p, Vec3::Z, false), &settings(HitSides::Both));
         assert!(
@@ -318,14 +335,8 @@ fn spheres_hidden_inside_a_sphere_add_no_occlusion() {
     // sphere's silhouette three layers deep. Without taking back the spill beyond each full
     // pixel's visible share the ground gets +0.003 to +0.006 (+9 % at ρ = 3); with it, under
     // 0.0016.
-    let mut g = sphere(Vec3::Z, 1.0, 6000, false);
-    g.append(&sphere(Vec3::Z, 0.8, 4000, false));
-    g.append(&sphere(Vec3::Z, 0.6, 2500, false));
-    g.append(&plane(0.0, 4.0, 120));
-    let t = build(&g);
-    for rho in [1.2f32, 1.6, 2.2, 3.0] {
-        let p = Vec3::new(rho * 0.6, rho * 0.8, 0.0);
-        let want = (1.0 + rho * rho).powf(-1.5);
+    let t = build(&spheres_on_ground(&[(1.0, 6000), (0.8, 4000), (0.6, 2500)]));
+    for (rho, p, want) in around_the_unit_sphere() {
         let got = occ(&t, &receiver(p, Vec3::Z, false), &settings(HitSides::Front));
         assert!((got - want).abs() < 0.002, "at ρ = {rho}: {got} against {want}");
     }
