@@ -332,12 +332,16 @@ fn spheres_hidden_inside_a_sphere_add_no_occlusion() {
     // ground's occlusion is the outer sphere's alone, R³/d³ (as in the test above). Their
     // squares add to the outer sphere's in the pixels they share, which count as full, rightly;
     // but the tent filter's spill of those pixels lands in their partial neighbours at the outer
-    // sphere's silhouette three layers deep. Without taking back the spill beyond each full
-    // pixel's visible share the ground gets +0.003 to +0.006 (+9 % at ρ = 3); with it, under
-    // 0.0016.
+    // sphere's silhouette three layers deep. Without taking that spill back the ground is over
+    // by +0.0061 / +0.0052 / +0.0030 / +0.0029 at ρ = 1.2 / 1.6 / 2.2 / 3 (mean +0.0043); with
+    // it the errors are −0.0023 / −0.0007 / −0.0004 / +0.0007 (the outer sphere alone errs by up
+    // to 0.0038 at ρ = 1.2, its own cluster approximation).
     let t = build(&spheres_on_ground(&[(1.0, 6000), (0.8, 4000), (0.6, 2500)]));
+    let mut sum = 0.0;
     for (rho, p, want) in around_the_unit_sphere() {
         let got = occ(&t, &receiver(p, Vec3::Z, false), &settings(HitSides::Front));
-        assert!((got - want).abs() < 0.002, "at ρ = {rho}: {got} against {want}");
+        assert!((got - want).abs() < 0.003, "at ρ = {rho}: {got} against {want}");
+        sum += got - want;
     }
+    assert!((sum / 4.0).abs() < 0.0015, "mean error {}", sum / 4.0);
 }

@@ -2,14 +2,10 @@
 
 use glam::Vec3;
 use std::sync::Arc;
-use wide::f32x8;
-
-use crate::lanes::{load8, load8_within, LANES};
 
 use super::block::block_pad;
 use super::env_cache::EnvCache;
 use super::pixel::{Colors, Coverage, PixelOp};
-use super::resolve::surplus;
 use super::tables::{RasterTables, SUBSAMPLES};
 
 /// A per-thread coverage (and colour) buffer over shared [`RasterTables`]. The coverage, mass
@@ -34,8 +30,8 @@ pub struct Raster {
     pub(super) has_near: bool,
     pub(super) span: Vec<f32>,
     /// Per pixel, the mass of the squares in it beyond what it can show, set at resolve where
-    /// the pixel is covered (`resolve`, [`super::resolve::surplus`]): the tent filter spilled
-    /// a share of it into the neighbours, which the resolve takes back. Padded as `cov`.
+    /// the pixel is covered (`resolve`): the tent filter spilled a share of it into the
+    /// neighbours, which the resolve takes back. Padded as `cov`.
     pub(super) surplus: Vec<f32>,
     /// Whether the borders are folded, the near disks merged and the surplus set (the
     /// resolve's first steps) since the clear.
@@ -130,14 +126,13 @@ impl Raster {
         }
     }
 
-    /// Merges the near disks' coverage into the coverage and mass, and sets each pixel's
-    /// [surplus](super::resolve::surplus) from its squares' coverage and mass and its near
-    /// disks' coverage (so a second call does nothing).
+    /// Merges the near disks' coverage into the coverage and mass (so a second call does
+    /// nothing), keeping each pixel's coverage before the merge (the squares') in `surplus`
+    /// for the resolve; returns whether there were near disks.
     #[inline]
-    pub(crate) fn merge_near(&mut self) {
+    pub(crate) fn merge_near(&mut self) -> bool {
         if !self.has_near {
-            self.set_surplus();
-            return;
+            return false;
         }
         self.has_near = false;
         let n = self.tables.pixels();
@@ -150,26 +145,13 @@ impl Raster {
             .zip(&mut self.surplus[..n])
         {
             let v = nr.max(b.count_ones() as f32 * (1.0 / SUBSAMPLES as f32));
-            *x = surplus(*w, *c, v, *m);
+            *x = *c;
             *c += v;
             *m += v * w;
             *nr = 0.0;
             *b = 0;
         }
-    }
-
-    /// Sets each pixel's [surplus](super::resolve::surplus) without near disks, eight pixels at
-    /// a time.
-    fn set_surplus(&mut self) {
-        let n = self.tables.pixels();
-        let zero = f32x8::ZERO;
-        let mut i = 0;
-        while i < n {
-            let w = load8(&self.tables.weight, i as isize);
-            let x = surplus(w, load8_within(&self.cov, i), zero, load8_within(&self.mass, i));
-            self.surplus[i..i + LANES].copy_from_slice(&x.to_array());
-            i += LANES;
-        }
+        true
     }
 
     /// Clears the colours (the coverage is cleared by [`Raster::clear`]).

@@ -64,12 +64,15 @@
 //! filter spilled a share of its squares' mass into its neighbours, and where the pixel is
 //! covered several times over (layers behind one another: a closed body's inner surfaces, the
 //! legs and tail of a scanned dragon, duplicated sheets) that spill is several layers deep,
-//! while only the nearest shows. So each covered pixel's *surplus*, the mass of its squares
-//! beyond the `min(1, (1 − v)/c_s)` share that can show (`c_s` the squares' coverage, `v` the
-//! near disks'), is taken back from its partial neighbours at the tent's mean shares (`1/9` to
-//! each edge neighbour, `1/36` to each corner one, for squares spread evenly over the pixel).
-//! On the full Stanford dragon scan on its ground plane this takes the ground's bias from
-//! +0.0021 to +0.0013 (`-sides both`) and the scene's RMSE from 0.0053 to 0.0042.
+//! while only the nearest shows. The number of layers over a pixel is the mean coverage of the
+//! covered pixels (at least [`FULL_COVERAGE`]) of the 3×3 block around it, at least 1: a single
+//! surface's squares ripple about 1 from pixel to pixel, a stack of `L` layers covers its
+//! neighbours `L` times too. Each covered pixel's *surplus*, the mass of its squares beyond the
+//! share of one layer's worth that can show (what its near disks leave of it), is taken back
+//! from its partial neighbours at the tent's mean shares (`1/9` to each edge neighbour, `1/36`
+//! to each corner one, for squares spread evenly over the pixel). On the full Stanford dragon
+//! scan on its ground plane this takes the ground's bias from +0.0021 to +0.0013 (`-sides
+//! both`) and the scene's RMSE from 0.0053 to 0.0040.
 //!
 //! The error against the ray-traced reference depends little on [`FULL_COVERAGE`] between 0.7
 //! and 0.9 (measured with the `mesh_profile` example, `RES=8 RMSE=4096`, on the bundled

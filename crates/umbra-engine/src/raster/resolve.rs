@@ -33,18 +33,19 @@ fn full<L: Lane>(c: L, nc: [L; 4], nw: [L; 4]) -> L::Mask {
     c.ge(L::splat(1.0)) | all
 }
 
-/// The mass of the squares in a pixel (weight `w`, squares' coverage `cs` and mass `m`, near
-/// disks' coverage `v`) that the pixel cannot show: where it is covered (`cs + v > 1`) its
-/// squares show at most the `1 − v` that the near disks leave, a share
-/// `min(1, max(0, 1 − v)/cs)` of them. The rest lies behind what covers the pixel, as do the
-/// inner surfaces of a closed body or a stack of layers; the pixel counts its weight whatever
-/// its mass, but the tent filter spilled the same share of that rest into its neighbours as of
-/// the rest, which the resolve takes back from those that are partial ([`spill_back`]).
+/// The mass of the squares in a pixel that the pixel cannot show. Where it is covered
+/// (coverage `c > 1`) by `layers` layers, its squares (coverage `cs`, mass `m`) show at most
+/// their share of the `1 − v` that its near disks (coverage `v`) leave of one layer's worth,
+/// `min(1, max(0, 1 − v)·c/(cs·layers))`: with `layers = c`, all the pixel's coverage stacked,
+/// `max(0, 1 − v)/cs`. The rest lies behind what covers the pixel: the inner surfaces of a closed
+/// body, a stack of sheets. The pixel counts its weight whatever its mass, but the tent filter
+/// spilled the same share of that rest into its neighbours as of the rest, which the resolve
+/// takes back from those that are partial ([`spill_back`]).
 #[inline(always)]
-pub(crate) fn surplus<L: Lane>(w: L, cs: L, v: L, m: L) -> L {
+fn surplus<L: Lane>(w: L, c: L, cs: L, v: L, m: L, layers: L) -> L {
     let (zero, one) = (L::splat(0.0), L::splat(1.0));
-    let shown = ((one - v).max(zero) / cs).min(one);
-    let covered = w.gt(zero) & cs.gt(zero) & (cs + v).gt(one);
+    let shown = ((one - v).max(zero) * c / (cs * layers)).min(one);
+    let covered = w.gt(zero) & cs.gt(zero) & c.gt(one);
     L::select(covered, m * (one - shown), zero)
 }
 
@@ -92,8 +93,60 @@ impl Raster {
         self.fold_borders();
         if !self.settled {
             self.settled = true;
-            self.merge_near();
+            let near = self.merge_near();
+            self.set_surplus(near);
         }
+    }
+
+    /// Sets each pixel's [`surplus`] from its coverage, its squares' coverage (`near`: kept in
+    /// `surplus` by the near disks' merge; else the coverage itself) and the number of layers
+    /// over it: the mean coverage of the covered pixels (at least [`FULL_COVERAGE`]) of the 3×3
+    /// block around it, at least 1. A single surface's squares ripple about 1 from pixel to
+    /// pixel, and a pixel above 1 beside troughs is one layer; a stack of layers covers its
+    /// neighbours as many times over. Eight pixels at a time.
+    fn set_surplus(&mut self, near: bool) {
+        let (n, st) = (self.tables.pixels() as isize, self.tables.stride() as isize);
+        let mut i = 0;
+        while i < n {
+            // Only a pixel covered more than once has a surplus.
+            let at = i as usize;
+            let over = load8_within(&self.cov, at).simd_gt(f32x8::ONE);
+            if over.none() {
+                self.surplus[at..at + LANES].fill(0.0);
+                i += LANES as isize;
+                continue;
+            }
+            let x = if i > st && i + st + 1 + LANES as isize <= n {
+                self.surplus8(i, near, |a, j| load8_within(a, j as usize))
+            } else {
+                self.surplus8(i, near, load8)
+            };
+            self.surplus[at..at + LANES].copy_from_slice(&x.to_array());
+            i += LANES as isize;
+        }
+    }
+
+    /// [`surplus`] of pixels `i..i + 8` (`ld` loads eight lanes of an array from an index).
+    #[inline(always)]
+    fn surplus8(&self, i: isize, near: bool, ld: impl Fn(&[f32], isize) -> f32x8) -> f32x8 {
+        let t = &*self.tables;
+        let st = t.stride() as isize;
+        let (zero, one) = (f32x8::ZERO, f32x8::ONE);
+        let f = f32x8::splat(FULL_COVERAGE);
+        let (mut sum, mut count) = (zero, zero);
+        for row in [i - st, i, i + st] {
+            for j in [row - 1, row, row + 1] {
+                let c = ld(&self.cov, j);
+                let covered = ld(&t.weight, j).simd_gt(zero) & c.simd_ge(f);
+                sum += covered.select(c, zero);
+                count += covered.select(one, zero);
+            }
+        }
+        let layers = (sum / count.max(one)).max(one);
+        let (c, w, m) = (ld(&self.cov, i), ld(&t.weight, i), ld(&self.mass, i));
+        let cs = if near { ld(&self.surplus, i) } else { c };
+        let v = c - cs;
+        surplus(w, c, cs, v, m - v * w, layers)
     }
 
     /// For real pixel `i` (weight above 0) of a resolved raster: whether it counts as fully
