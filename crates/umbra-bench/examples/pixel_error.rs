@@ -1,7 +1,8 @@
 //! Where in the cube raster the error of point-based occlusion lies, pixel by pixel, on a
 //! `bench scanned` scene: for the receivers of one class whose reference lies in a band, each
 //! pixel's occluded cosine-weighted solid angle as the resolve counts it (its weight where it
-//! counts as full, else its mass) beside the same pixel's share of rays that hit the disks
+//! counts as full, else its mass less the spill of its covered neighbours beyond their visible
+//! share) beside the same pixel's share of rays that hit the disks
 //! (umbra's disk tracer, one disk a triangle at `√2·√(A/π)`, two-sided: what the disks allow,
 //! [`scanned_floor`](scanned_floor.rs)'s `FLOOR`), summed by kind of pixel:
 //!

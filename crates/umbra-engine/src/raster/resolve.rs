@@ -151,7 +151,8 @@ impl Raster {
 
     /// For real pixel `i` (weight above 0) of a resolved raster: whether it counts as fully
     /// covered, and the occluded cosine-weighted solid angle the resolve counts for it (its
-    /// weight, or its mass). `None` for border pixels and those below the horizon.
+    /// weight, or its mass less what its covered neighbours spilled into it beyond their
+    /// visible share). `None` for border pixels and those below the horizon.
     pub fn pixel_occlusion(&self, i: usize) -> Option<(bool, f32)> {
         let w = *self.tables.weight.get(i)?;
         (w > 0.0).then(|| {
