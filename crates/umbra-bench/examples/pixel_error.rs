@@ -19,6 +19,8 @@
 //! the defaults (`front`, area-equivalent, 0.03). Each ray is counted in the pixel whose centre
 //! direction is nearest to it.
 
+mod common;
+
 use std::path::Path;
 
 use glam::Vec3;
@@ -29,12 +31,7 @@ use umbra_engine::sampling::{cosine_hemisphere, for_each_cmj};
 use umbra_engine::traversal::Scratch;
 use umbra_engine::{DiskBvh, HitSides, OcclusionSettings, Octree};
 
-fn env<T: std::str::FromStr>(name: &str, default: T) -> T {
-    std::env::var(name)
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
+use common::env;
 
 /// Sums over the receivers of one kind of pixel: pixels, the raster's occluded cosine-weighted
 /// solid angle, the rays'.

@@ -24,6 +24,8 @@
 //! (distance, height above its tangent plane, normal cosine, the receiver's depth behind the
 //! triangle's plane `m·v`, area-equivalent radius) instead.
 
+mod common;
+
 use std::path::Path;
 use std::time::Instant;
 
@@ -36,6 +38,8 @@ use umbra_engine::{
 };
 use umbra_pointcloud::mesh::Mesh;
 
+use common::env;
+
 /// Bands of the reference's occlusion.
 const BANDS: [(f32, f32); 6] = [
     (0.0, 0.01),
@@ -45,13 +49,6 @@ const BANDS: [(f32, f32); 6] = [
     (0.5, 0.9),
     (0.9, 1.01),
 ];
-
-fn env<T: std::str::FromStr>(name: &str, default: T) -> T {
-    std::env::var(name)
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
 
 /// A unit icosphere subdivided `levels` times, wound outwards.
 fn icosphere(levels: usize) -> Mesh {

@@ -369,6 +369,12 @@ pub(crate) struct DiskAt<'a> {
 }
 
 impl DiskAt<'_> {
+    /// Whether the disk shows the receiver its back (its normal points away from the receiver).
+    #[inline(always)]
+    pub fn shows_back(&self) -> bool {
+        self.dk.normal.dot(self.v) > 0.0
+    }
+
     /// Whether the disk is one side of a two-sided sheet ([`Octree::in_sheet`]), read only for
     /// the disks that are near or in the receiver's plane.
     #[inline(always)]
@@ -389,7 +395,7 @@ impl DiskAt<'_> {
     /// → 0.0100, the closed bunny's 0.0053 → 0.0041; `docs/performance.md`).
     #[inline(always)]
     pub fn near_radius(&self) -> f32 {
-        if self.sheet() || self.dk.normal.dot(self.v) > 0.0 {
+        if self.sheet() || self.shows_back() {
             area_radius(self.dk.area)
         } else {
             self.dk.near_radius()
@@ -459,7 +465,7 @@ pub(crate) fn emit_disk<S: Sink>(
             q,
             Src::Disk {
                 slot: at.slot as u32,
-                back: dk.normal.dot(at.v) > 0.0,
+                back: at.shows_back(),
             },
             at.v / d,
             d,

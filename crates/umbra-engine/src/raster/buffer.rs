@@ -31,7 +31,8 @@ pub struct Raster {
     pub(super) span: Vec<f32>,
     /// Per pixel, the mass of the squares in it beyond what it can show, set at resolve where
     /// the pixel is covered (`resolve`): the tent filter spilled a share of it into the
-    /// neighbours, which the resolve takes back. Padded as `cov`.
+    /// neighbours, which the resolve takes back. Between the near disks' merge and that step
+    /// it holds the squares' coverage before the merge. Padded as `cov`.
     pub(super) surplus: Vec<f32>,
     /// Whether the borders are folded, the near disks merged and the surplus set (the
     /// resolve's first steps) since the clear.

@@ -49,12 +49,15 @@ fn surplus<L: Lane>(w: L, c: L, cs: L, v: L, m: L, layers: L) -> L {
     L::select(covered, m * (one - shown), zero)
 }
 
-/// The surplus the tent filter spilled into a pixel from its neighbours (`edge`: the surpluses
-/// of the four sharing an edge with it; `corner`: of the four sharing a corner).
+/// The surplus the tent filter spilled into pixel `i` from its neighbours on its face (rows
+/// `st` apart), `x(j)` the surplus of pixel `j`: the four sharing an edge with it at
+/// [`EDGE_SHARE`], the four sharing a corner at [`CORNER_SHARE`].
 #[inline(always)]
-fn spill_back<L: Lane>(edge: [L; 4], corner: [L; 4]) -> L {
-    let sum = |a: [L; 4]| (a[0] + a[1]) + (a[2] + a[3]);
-    L::splat(EDGE_SHARE) * sum(edge) + L::splat(CORNER_SHARE) * sum(corner)
+fn spill_back<L: Lane>(x: impl Fn(isize) -> L, i: isize, st: isize) -> L {
+    let sum = |a: [isize; 4]| (x(a[0]) + x(a[1])) + (x(a[2]) + x(a[3]));
+    let edge = sum([i - 1, i + 1, i - st, i + st]);
+    let corner = sum([i - st - 1, i - st + 1, i + st - 1, i + st + 1]);
+    L::splat(EDGE_SHARE) * edge + L::splat(CORNER_SHARE) * corner
 }
 
 /// A real pixel's occluded cosine-weighted solid angle: its weight `w` where it is full, else its
@@ -78,12 +81,8 @@ impl Raster {
     /// tested): [`occluded_of`].
     #[inline(always)]
     fn occluded(&self, full: bool, i: usize, w: f32) -> f32 {
-        let st = self.tables.stride();
-        let x = &self.surplus;
-        let back = spill_back(
-            [x[i - 1], x[i + 1], x[i - st], x[i + st]],
-            [x[i - st - 1], x[i - st + 1], x[i + st - 1], x[i + st + 1]],
-        );
+        let st = self.tables.stride() as isize;
+        let back = spill_back(|j| self.surplus[j as usize], i as isize, st);
         occluded_of(full, w, self.mass[i], back)
     }
 
@@ -295,11 +294,7 @@ impl Sums {
             ld(&t.weight, d),
         ];
         let full = full(c, nc, nw);
-        let x = &r.surplus;
-        let back = spill_back(
-            [ld(x, l), ld(x, rt), ld(x, u), ld(x, d)],
-            [ld(x, u - 1), ld(x, u + 1), ld(x, d - 1), ld(x, d + 1)],
-        );
+        let back = spill_back(|j| ld(&r.surplus, j), i, st);
         let o = real.select(occluded_of(full, w, ld(&r.mass, i), back), zero);
         self.occ += o;
         if envdir {
