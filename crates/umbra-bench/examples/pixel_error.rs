@@ -15,9 +15,11 @@
 //!
 //! `REF` is a reference cached by `umbra bench scanned -cache dir` for the same scene and
 //! receiver count; `CLASS` is `ground`, `contact`, `near-ground` or `rest`; `LO`–`HI` the band of
-//! the reference. `SIDES=both`, `RADII=covering`, `MAXSA` and `RAYS` (a square, 4,096) override
-//! the defaults (`front`, area-equivalent, 0.03). Each ray is counted in the pixel whose centre
-//! direction is nearest to it.
+//! the reference. `SIDES=both` (or `back`), `RADII=covering`, `MAXSA` and `RAYS` (a square,
+//! 4,096) override the defaults (`front`, area-equivalent, 0.03). Each ray is counted in the
+//! pixel whose centre direction is nearest to it. `ONE=i` takes receiver `i` alone, whatever
+//! its class and band, and also prints its raster row by row beside the rays' share of each
+//! pixel (a digit for tenths, `#` for 1 or more, `.` outside the hemisphere).
 
 mod common;
 
@@ -73,11 +75,12 @@ fn main() -> anyhow::Result<()> {
         .find(|c| c.name().replace(' ', "-") == args[5])
         .ok_or_else(|| anyhow::anyhow!("unknown class {}", args[5]))?;
     let (lo, hi): (f32, f32) = (args[6].parse()?, args[7].parse()?);
-    let sides = if env("SIDES", String::new()) == "both" {
-        HitSides::Both
-    } else {
-        HitSides::Front
+    let sides = match env("SIDES", String::new()).as_str() {
+        "both" => HitSides::Both,
+        "back" => HitSides::Back,
+        _ => HitSides::Front,
     };
+    let one: usize = env("ONE", usize::MAX);
     let radii = if env("RADII", String::new()) == "covering" {
         Radii::Covering
     } else {
@@ -114,7 +117,9 @@ fn main() -> anyhow::Result<()> {
     let mut by_elevation = [Tally::default(); 10];
     let (mut n, mut sum_pb, mut sum_traced, mut sum_ref) = (0usize, 0f64, 0f64, 0f64);
     for (i, r) in scene.receivers(radii).iter().enumerate() {
-        if scene.classes[i] != class || !(lo..hi).contains(&reference[i]) {
+        if one != usize::MAX && i != one
+            || one == usize::MAX && (scene.classes[i] != class || !(lo..hi).contains(&reference[i]))
+        {
             continue;
         }
         n += 1;
@@ -140,6 +145,30 @@ fn main() -> anyhow::Result<()> {
             }
         });
         let per_ray = 1.0 / (side * side) as f32;
+        if one == i {
+            // The raster's coverage beside the rays' share of each pixel, row by row: a digit
+            // for tenths, `#` for 1 or more, `.` outside the hemisphere.
+            let mut traced_at = vec![f32::NAN; t.pixels()];
+            for (j, &k) in real.iter().enumerate() {
+                traced_at[k] = hits[j] as f32 * per_ray / t.weight[k];
+            }
+            let digit = |c: f32| match c {
+                c if c.is_nan() => '.',
+                c if c >= 1.0 => '#',
+                c => char::from(b'0' + (c * 10.0) as u8),
+            };
+            println!(
+                "receiver {i}: point-based {:.3}, reference {:.3}",
+                out.occlusion, reference[i]
+            );
+            for row in 0..t.pixels() / st {
+                let line: String = (row * st..(row + 1) * st)
+                    .map(|k| digit(if t.weight[k] > 0.0 { cov[k] } else { f32::NAN }))
+                    .collect();
+                let traced: String = (row * st..(row + 1) * st).map(|k| digit(traced_at[k])).collect();
+                println!("  {line}   {traced}");
+            }
+        }
         let mut traced_total = 0.0;
         for (j, &k) in real.iter().enumerate() {
             let Some((full, occluded)) = raster.pixel_occlusion(k) else {

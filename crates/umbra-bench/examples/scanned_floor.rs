@@ -19,7 +19,8 @@
 //! reference's tracer disagree); with the `embree` feature, `EMBREE_AT=i` traces receiver `i`
 //! with Embree, with and without its own triangle and its duplicates of either winding;
 //! `AT=i,j,...` prints, instead of the tables, each combination's occlusion at those receivers
-//! beside the reference (and, point-based, also `-sides back` alone: what `both` merges in);
+//! beside the reference (and, point-based or with `FLOOR`, also `-sides back` alone: what `both`
+//! merges in);
 //! `AROUND=i` lists the triangles within 0.01 (the object's within `WITHIN`) of receiver `i`
 //! (distance, height above its tangent plane, normal cosine, the receiver's depth behind the
 //! triangle's plane `m·v`, area-equivalent radius) instead.
@@ -297,7 +298,11 @@ fn main() -> anyhow::Result<()> {
                 .map(|a| k * (a / std::f32::consts::PI).sqrt())
                 .collect();
             let bvh = DiskBvh::build_with_radii(&disks, Some(&radii))?;
-            for sides in [HitSides::Front, HitSides::Both] {
+            let back = at.as_ref().map(|_| HitSides::Back);
+            for sides in [Some(HitSides::Front), Some(HitSides::Both), back]
+                .into_iter()
+                .flatten()
+            {
                 let s = OcclusionSettings {
                     hitsides: sides,
                     ..OcclusionSettings::default()
