@@ -290,12 +290,25 @@ pub(crate) struct DiskView<L> {
     pub d: L,
 }
 
+/// What the neighbour rules make of a disk, a mask over the lanes each.
+pub(crate) struct DiskRole<M> {
+    /// It counts as an occluder.
+    pub keep: M,
+    /// Dropped as the receiver's surface curving away but tilted by more than
+    /// [`NEIGHBOUR_COS`] and overlapping the receiver's disk: a surface crossing the receiver's
+    /// if the receiver's surface goes on in front of it ([`crate::crossing`]).
+    pub candidate: M,
+    /// A smooth neighbour on the receiver's own surface (tilted by less than [`NEIGHBOUR_COS`],
+    /// overlapping the receiver's disk), dropped as curving away.
+    pub own: M,
+}
+
 /// The disk's distance (`nd = m·v`), and whether it counts: it is not a neighbour on the
 /// receiver's own surface curving away seen from behind (overlapping the receiver's disk and
 /// tilted by less than [`NEIGHBOUR_COS`], or with its centre below the tangent plane: on a
 /// convex surface a disk's plane lies above the surface, so a neighbour's disk reaches over the
 /// receiver's tangent plane however far it is, and only its back shows), and (when `limited`)
-/// it reaches within `maxdist`.
+/// it reaches within `maxdist`; with the disks that [`crate::crossing`] looks at again.
 #[inline(always)]
 pub(crate) fn disk_view<L: Lane>(
     ql: &QueryLanes<L>,
@@ -303,7 +316,7 @@ pub(crate) fn disk_view<L: Lane>(
     pl: &DiskPlane<L>,
     nd: L,
     limited: bool,
-) -> (DiskView<L>, L::Mask) {
+) -> (DiskView<L>, DiskRole<L::Mask>) {
     let zero = L::splat(0.0);
     let r = L::splat(dk.radius);
     let d2 = dot(pl.v, pl.v);
@@ -312,16 +325,29 @@ pub(crate) fn disk_view<L: Lane>(
     // its plane on a concave surface, would otherwise be a ceiling over it.
     let lim = L::splat(dk.reach()) + ql.radius;
     let d = d2.sqrt();
-    let away =
-        nd.gt(zero) & pl.nn.gt(L::splat(NEIGHBOUR_COS)) & d2.lt(lim * lim) & nd.le(d * pl.sin + ql.plane_eps);
+    let (overlapping, smooth) = (d2.lt(lim * lim), pl.nn.gt(L::splat(NEIGHBOUR_COS)));
+    let away = nd.gt(zero) & smooth & overlapping & nd.le(d * pl.sin + ql.plane_eps);
     // Seen from behind with its centre below the tangent plane: a neighbour on a surface
-    // curving away whose disk reaches over the plane (not an occluder, whatever its size).
+    // curving away whose disk reaches over the plane (not an occluder, whatever its size), or
+    // a surface crossing the receiver's ([`crate::crossing`]).
     let behind_below = nd.gt(zero) & pl.h.lt(zero);
+    let own = (away | behind_below) & smooth & overlapping;
+    let mut candidate = behind_below & overlapping & !smooth;
     let mut keep = !(away | behind_below);
     if limited {
-        keep = keep & !(d - r).gt(ql.maxdist);
+        let within = !(d - r).gt(ql.maxdist);
+        keep = keep & within;
+        candidate = candidate & within;
     }
-    (DiskView { d2, d }, keep)
+    (DiskView { d2, d }, DiskRole { keep, candidate, own })
+}
+
+/// Of the disks in the receiver's plane, those parallel to it (its own flat surface)
+/// overlapping the receiver's disk: smooth neighbours for [`crate::crossing`].
+#[inline(always)]
+pub(crate) fn own_in_plane<L: Lane>(ql: &QueryLanes<L>, dk: &LeafDisk, pl: &DiskPlane<L>) -> L::Mask {
+    let lim = L::splat(dk.reach()) + ql.radius;
+    pl.nn.gt(L::splat(0.0)) & dot(pl.v, pl.v).lt(lim * lim)
 }
 
 /// The disk's solid angle `A·|m·ω|/d²` (`nd = m·v`).

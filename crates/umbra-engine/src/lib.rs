@@ -7,6 +7,7 @@
 
 pub mod bleeding;
 pub mod bounces;
+mod crossing;
 mod cull;
 pub mod envmap;
 mod lanes;

@@ -18,14 +18,15 @@
 
 use wide::f32x8;
 
+use crate::crossing::Crossings;
 use crate::cull::{
     disk_above, disk_plane, disk_solid_angle, disk_view, node_beyond, node_gap, node_lying, node_plane,
-    node_solid_angle, node_straddles, node_view, QueryLanes,
+    node_solid_angle, node_straddles, node_view, own_in_plane, QueryLanes,
 };
 use crate::lanes::{dot, each_lane, splat3, LANES};
 use crate::octree::{LeafDisk, Node, Octree};
 use crate::query::Query;
-use crate::settings::OcclusionSettings;
+use crate::settings::{HitSides, OcclusionSettings};
 use crate::traversal::{coplanar, emit_disk, emit_node, Counters, DiskAt, Sink};
 use crate::types::Receiver;
 use glam::Vec3;
@@ -35,6 +36,8 @@ use glam::Vec3;
 pub(crate) struct PacketStack {
     nodes: Vec<(u32, u32)>,
     lane: Vec<u32>,
+    /// What each lane's traversal noted for [`crate::crossing`].
+    crossings: [Crossings; LANES],
 }
 
 /// A subtree reached by at most this many lanes is traversed by each of them alone, in
@@ -110,7 +113,11 @@ impl Octree {
         let n = qs.len().min(LANES);
         let singles: [QueryLanes<f32>; LANES] =
             std::array::from_fn(|l| QueryLanes::new(std::slice::from_ref(&qs[l.min(n - 1)])));
-        let PacketStack { nodes: stack, lane } = stack;
+        let PacketStack {
+            nodes: stack,
+            lane,
+            crossings,
+        } = stack;
         // The distance tests run for every lane when any lane's maxdist may cut (they cut
         // nothing for the others).
         let limited = qs[..n].iter().any(|q| q.limited);
@@ -135,7 +142,8 @@ impl Octree {
                 // that of its own traversal either way, see the module docs).
                 counters.alone += u64::from(mask.count_ones());
                 for l in each_lane(mask) {
-                    self.traverse_from(&qs[l], &singles[l], s, i, lane, counters, &mut sinks[l]);
+                    let c = &mut crossings[l];
+                    self.traverse_from(&qs[l], &singles[l], s, i, lane, c, counters, &mut sinks[l]);
                 }
                 continue;
             }
@@ -194,18 +202,23 @@ impl Octree {
                 stack.extend(node.range().map(|c| (c as u32, open)));
                 continue;
             }
-            self.leaf_packet(&pk, s, node, open, counters, sinks);
+            self.leaf_packet(&pk, s, node, open, crossings, counters, sinks);
+        }
+        for l in 0..n {
+            self.emit_crossings(&qs[l], &singles[l], s, &mut crossings[l], counters, &mut sinks[l]);
         }
     }
 
     /// The disks of the leaf `node` for the lanes in `mask`, as [`Octree::traverse`]'s leaves
     /// hand them to each lane's sink, tested in SIMD lanes.
+    #[allow(clippy::too_many_arguments)]
     fn leaf_packet<S: Sink>(
         &self,
         pk: &Packet,
         s: &OcclusionSettings,
         node: &Node,
         mask: u32,
+        crossings: &mut [Crossings; LANES],
         counters: &mut Counters,
         sinks: &mut [S],
     ) {
@@ -232,6 +245,12 @@ impl Octree {
             let (pl, copl) = disk_plane(ql, dk);
             let copl = copl.to_bitmask() & active;
             if copl != 0 {
+                // Nothing seen from behind counts with `front`: no crossing to look for.
+                if q0.hitsides != HitSides::Front {
+                    for l in each_lane(own_in_plane(ql, dk, &pl).to_bitmask() & copl) {
+                        crossings[l].note(slot, false, true);
+                    }
+                }
                 let (v, h, nn) = (lanes3(&pl.v), pl.h.to_array(), pl.nn.to_array());
                 for l in each_lane(copl) {
                     let at = disk_at(self, slot, dk, &v, l);
@@ -249,8 +268,12 @@ impl Octree {
                 continue;
             }
             // A neighbour on the receiver's own surface curving away, seen from behind.
-            let (view, keep) = disk_view(ql, dk, &pl, nd, pk.limited);
-            active &= keep.to_bitmask();
+            let (view, role) = disk_view(ql, dk, &pl, nd, pk.limited);
+            let (candidate, own) = (role.candidate.to_bitmask(), role.own.to_bitmask());
+            for l in each_lane((candidate | own) & active) {
+                crossings[l].note(slot, candidate & (1 << l) != 0, own & (1 << l) != 0);
+            }
+            active &= role.keep.to_bitmask();
             if active == 0 {
                 continue;
             }

@@ -34,6 +34,13 @@ pub(crate) const COPLANAR_COS: f32 = 0.999;
 /// lets it reach over the tangent plane on a convex surface), not an occluder.
 pub(crate) const NEIGHBOUR_COS: f32 = 0.8;
 
+/// A disk dropped as the receiver's surface curving away counts after all where one of the
+/// receiver's smooth neighbours lies in front of its plane by more than this fraction of its
+/// radius: a surface crossing the receiver's, not a fold of it (the sagitta of a disk's chord
+/// of a convex surface stays below half its radius while the radius of curvature is at least
+/// the disk's; [`crate::crossing`]).
+pub(crate) const CROSSING_MARGIN: f32 = 0.5;
+
 /// An octree node lying in the receiver's tangent plane may hold facing disks in contact with
 /// the receiver unless its vector area points along the receiver's normal to within this share
 /// of its total area (`m·n ≥ LYING_COS · area`: all its disks are parallel to the receiver).

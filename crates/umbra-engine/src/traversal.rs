@@ -25,16 +25,17 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use glam::Vec3;
 use rayon::prelude::*;
 
+use crate::crossing::Crossings;
 use crate::cull::{
     disk_above, disk_plane, disk_solid_angle, disk_view, node_beyond, node_gap, node_lying, node_plane,
-    node_solid_angle, node_straddles, node_view, NodeSolidAngle, QueryLanes,
+    node_solid_angle, node_straddles, node_view, own_in_plane, NodeSolidAngle, QueryLanes,
 };
 use crate::lanes::{dot, splat3, Lane, LANES, V3};
 use crate::octree::{LeafDisk, Node, Octree};
 pub use crate::query::CLUSTER_EXTENT;
 pub(crate) use crate::query::{LobeSides, Query};
 use crate::raster::Raster;
-use crate::settings::OcclusionSettings;
+use crate::settings::{HitSides, OcclusionSettings};
 use crate::tolerance::TWIN_FRACTION;
 use crate::types::{area_radius, Receiver};
 
@@ -112,7 +113,7 @@ pub(crate) enum ItemKind {
 /// once the buffers have grown.
 #[derive(Debug, Clone)]
 pub struct Scratch {
-    pub(crate) stack: Vec<u32>,
+    pub(crate) stack: Stack,
     pub(crate) raster: Raster,
     /// The raster of what shows the receiver its back, with `-sides both` (see
     /// [`crate::occlusion`]), and one a lane for packets.
@@ -127,6 +128,13 @@ pub struct Scratch {
     pub(crate) lane_items: Vec<Items>,
     /// What the queries so far did (for profiling).
     pub counters: Counters,
+}
+
+/// The scalar traversal's stack of nodes, and the disks it noted for [`crate::crossing`].
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Stack {
+    pub nodes: Vec<u32>,
+    pub crossings: Crossings,
 }
 
 /// What the queries of a [`Scratch`] did, summed over its queries (for profiling; a packet
@@ -160,7 +168,7 @@ impl Scratch {
     /// Scratch for queries with `settings` (its raster resolution).
     pub fn new(settings: &OcclusionSettings) -> Scratch {
         Scratch {
-            stack: Vec::with_capacity(256),
+            stack: Stack::default(),
             raster: Raster::new(settings.rasterresolution),
             back: Raster::new(settings.rasterresolution),
             back_lanes: Vec::new(),
@@ -244,17 +252,48 @@ impl Octree {
         &self,
         q: &Query,
         s: &OcclusionSettings,
-        stack: &mut Vec<u32>,
+        stack: &mut Stack,
         counters: &mut Counters,
         sink: &mut S,
     ) {
         let ql = QueryLanes::<f32>::new(std::slice::from_ref(q));
-        stack.clear();
-        self.traverse_from(q, &ql, s, 0, stack, counters, sink);
+        let Stack { nodes, crossings } = stack;
+        nodes.clear();
+        self.traverse_from(q, &ql, s, 0, nodes, crossings, counters, sink);
+        self.emit_crossings(q, &ql, s, crossings, counters, sink);
+    }
+
+    /// Hands `sink` the disks noted in `crossings` that cross the receiver's own surface
+    /// ([`crate::crossing`]), as the leaves would have, and forgets the notes.
+    pub(crate) fn emit_crossings<S: Sink>(
+        &self,
+        q: &Query,
+        ql: &QueryLanes<f32>,
+        s: &OcclusionSettings,
+        crossings: &mut Crossings,
+        counters: &mut Counters,
+        sink: &mut S,
+    ) {
+        for slot in crossings.crossing(&self.disks) {
+            let dk = &self.disks[slot];
+            let (pl, _) = disk_plane(ql, dk);
+            let nd = dot(splat3(dk.normal), pl.v);
+            let (view, _) = disk_view(ql, dk, &pl, nd, q.limited);
+            let at = DiskAt {
+                tree: self,
+                slot,
+                dk,
+                v: Vec3::from_array(pl.v),
+            };
+            let omega = disk_solid_angle(dk, &view, nd);
+            emit_disk(q, s, &at, view.d, omega, counters, sink);
+        }
+        crossings.clear();
     }
 
     /// [`Octree::traverse`] of the subtree of node `root` only (`ql`: the constants of `q`),
-    /// with `stack` empty on entry.
+    /// with `stack` empty on entry, noting in `crossings` what [`crate::crossing`] looks at
+    /// again.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub(crate) fn traverse_from<S: Sink>(
@@ -264,6 +303,7 @@ impl Octree {
         s: &OcclusionSettings,
         root: u32,
         stack: &mut Vec<u32>,
+        crossings: &mut Crossings,
         counters: &mut Counters,
         sink: &mut S,
     ) {
@@ -308,12 +348,13 @@ impl Octree {
                 stack.extend(node.range().map(|c| c as u32));
                 continue;
             }
-            self.leaf(q, ql, s, node, counters, sink);
+            self.leaf(q, ql, s, node, crossings, counters, sink);
         }
     }
 
     /// Hands the disks of the leaf `node` that contribute at `q` (its constants `ql`) to
-    /// `sink`.
+    /// `sink`, noting in `crossings` what [`crate::crossing`] looks at again.
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn leaf<S: Sink>(
         &self,
@@ -321,6 +362,7 @@ impl Octree {
         ql: &QueryLanes<f32>,
         s: &OcclusionSettings,
         node: &Node,
+        crossings: &mut Crossings,
         counters: &mut Counters,
         sink: &mut S,
     ) {
@@ -338,6 +380,9 @@ impl Octree {
                 v: Vec3::from_array(pl.v),
             };
             if copl {
+                if q.hitsides != HitSides::Front {
+                    crossings.note(slot, false, own_in_plane(ql, dk, &pl));
+                }
                 coplanar(q, s, &at, pl.h, pl.nn, sink);
                 continue;
             }
@@ -350,8 +395,9 @@ impl Octree {
             }
             // A neighbour on the receiver's own surface curving away, seen from behind: not
             // an occluder (as in the ray-traced reference).
-            let (view, keep) = disk_view(ql, dk, &pl, nd, q.limited);
-            if keep {
+            let (view, role) = disk_view(ql, dk, &pl, nd, q.limited);
+            crossings.note(slot, role.candidate, role.own);
+            if role.keep {
                 let omega = disk_solid_angle(dk, &view, nd);
                 emit_disk(q, s, &at, view.d, omega, counters, sink);
             }

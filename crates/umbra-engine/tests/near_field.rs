@@ -5,7 +5,7 @@
 
 use glam::Vec3;
 use umbra_engine::testgeom::{plane, point_receiver, rectangle, sphere, Geometry};
-use umbra_engine::{HitSides, OcclusionSettings, Octree, OctreeSettings, Receiver, Scratch};
+use umbra_engine::{occlusion_batch, HitSides, OcclusionSettings, Octree, OctreeSettings, Receiver, Scratch};
 
 fn build(g: &Geometry) -> Octree {
     Octree::build(&g.disks(), &OctreeSettings::default()).unwrap()
@@ -344,4 +344,59 @@ fn spheres_hidden_inside_a_sphere_add_no_occlusion() {
         sum += got - want;
     }
     assert!((sum / 4.0).abs() < 0.0015, "mean error {}", sum / 4.0);
+}
+
+#[test]
+fn a_wall_through_the_receivers_surface_occludes_it_from_behind_with_both() {
+    // A ground z = 0 (disks facing +z, cells of 0.05) crossed by a wall x = a (disks facing +x,
+    // away from the receiver), which goes on below the ground as an interpenetrating part
+    // does. A receiver on the ground at x = 0 sees the wall's back: with `both` an infinite
+    // wall of height H at distance a occludes ½(1 − a/√(a² + H²)). The wall's lowest row of
+    // disks has its centres below the ground: seen from behind with the centre below the
+    // tangent plane, as the receiver's own surface curving away would be (a box's edge), and
+    // it alone covers the wall's first 0.009 above the ground, which the receiver, a fifth of a
+    // disk's radius from the wall, sees up to 57° above its horizon. The ground going on beyond
+    // the wall tells the two apart (`crossing.rs`). With `front` the wall's back does not count.
+    let cell = 0.05f32;
+    let mut g = rectangle(
+        Vec3::new(-1.5, -1.5, 0.0),
+        Vec3::new(3.0, 0.0, 0.0),
+        Vec3::new(0.0, 3.0, 0.0),
+        60,
+        60,
+    );
+    let (a, height) = (0.006f32, 1.5f32);
+    // Rows about a cell apart from z = −0.0127: the lowest above the ground at 0.0369.
+    let wall = rectangle(
+        Vec3::new(a, -1.5, -0.0375),
+        Vec3::new(0.0, 3.0, 0.0),
+        Vec3::new(0.0, 0.0, height + 0.0375),
+        60,
+        31,
+    );
+    assert!(wall.normals[0].x > 0.99);
+    g.append(&wall);
+    let t = build(&g);
+    let radius = cell / std::f32::consts::PI.sqrt();
+    let want = 0.5 * (1.0 - a / (a * a + height * height).sqrt());
+    let rs: Vec<Receiver> = [0.013f32, 0.021, 0.037]
+        .iter()
+        .map(|&y| Receiver {
+            radius,
+            ..receiver(Vec3::new(0.0, y, 0.0), Vec3::Z, false)
+        })
+        .collect();
+    // The packets of a batch find the same crossings as one receiver at a time.
+    let batch = occlusion_batch(&t, &rs, &settings(HitSides::Both), &|_| {});
+    for (r, b) in rs.iter().zip(&batch) {
+        let y = r.position.y;
+        let both = occ(&t, r, &settings(HitSides::Both));
+        assert_eq!(both.to_bits(), b.occlusion.to_bits(), "y {y}: batch");
+        let front = occ(&t, r, &settings(HitSides::Front));
+        // The wall's disks are seen from their back, where a near disk keeps the radius of its
+        // area and the gaps between area-equivalent disks show (0.445–0.475 here); without
+        // the crossing the lowest row is dropped and the receiver gets 0.21.
+        assert!((both - want).abs() < 0.06, "y {y}: both {both} against {want}");
+        assert!(front < 0.01, "y {y}: front {front}");
+    }
 }

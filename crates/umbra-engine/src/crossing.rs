@@ -1,0 +1,117 @@
+//! Surfaces crossing the receiver's own: the exception to the traversal's rule for a neighbour
+//! curving away ([`crate::cull`]'s `disk_view`).
+//!
+//! A disk seen from behind whose centre lies below the receiver's tangent plane is dropped: on
+//! a convex surface (a box's edge, a sphere tessellated coarsely) it is the receiver's own
+//! surface curving away, and the part of the disk that reaches above the plane lies where the
+//! surface does not. A surface that *crosses* the receiver's looks the same from one disk: a
+//! wall through the receiver's triangle, seen from behind, its centre below the plane. Meshes
+//! whose parts interpenetrate are made so (the Utah teapot's spout and handle pass through its
+//! body: a receiver on the spout inside the body sees the body's wall from inside, every ray of
+//! the reference meets it, and without this exception the point-based occlusion there was
+//! 0.39–0.71 against references of 0.97–1).
+//!
+//! What tells them apart is the receiver's surface going on beyond the other surface. The
+//! traversal notes the disks the rule drops that are tilted by more than [`NEIGHBOUR_COS`]
+//! (the candidates), and the receiver's smooth neighbours (within [`NEIGHBOUR_COS`], overlapping
+//! the receiver's disk, dropped as curving away); after the traversal a candidate counts after
+//! all if a smooth neighbour lies in front of its plane, `m·(x_n − x) > CROSSING_MARGIN·r` for
+//! the candidate's centre `x`, unit normal `m` and radius `r`. On a convex surface every point
+//! lies behind the tangent plane of every other, and a disk's plane (a chord of the surface) has
+//! the surface in front of it by at most the sagitta `r²/2R`, below `r/2` wherever the radius of
+//! curvature `R` is at least the disk's radius. With `-sides front` nothing is noted: a disk
+//! seen from behind never counts.
+
+use crate::octree::LeafDisk;
+use crate::tolerance::CROSSING_MARGIN;
+
+/// The disks one receiver's traversal noted (leaf-order slots), cleared for each receiver.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Crossings {
+    candidates: Vec<u32>,
+    own: Vec<u32>,
+}
+
+impl Crossings {
+    /// Forgets the notes.
+    #[inline(always)]
+    pub fn clear(&mut self) {
+        self.candidates.clear();
+        self.own.clear();
+    }
+
+    /// Notes disk `slot` as a candidate, or as a smooth neighbour of the receiver's.
+    #[inline(always)]
+    pub fn note(&mut self, slot: usize, candidate: bool, own: bool) {
+        if candidate {
+            self.candidates.push(slot as u32);
+        }
+        if own {
+            self.own.push(slot as u32);
+        }
+    }
+
+    /// The candidates (in the order noted) that a smooth neighbour lies in front of: surfaces
+    /// crossing the receiver's (`disks`: the octree's, in leaf order).
+    pub fn crossing<'a>(&'a self, disks: &'a [LeafDisk]) -> impl Iterator<Item = usize> + 'a {
+        let own: &[u32] = if self.candidates.is_empty() {
+            &[]
+        } else {
+            &self.own
+        };
+        self.candidates.iter().map(|&c| c as usize).filter(move |&c| {
+            let dk = &disks[c];
+            own.iter().any(|&n| {
+                dk.normal.dot(disks[n as usize].position - dk.position) > CROSSING_MARGIN * dk.radius
+            })
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    fn disk(position: Vec3, normal: Vec3, radius: f32) -> LeafDisk {
+        LeafDisk {
+            position,
+            area: std::f32::consts::PI * radius * radius,
+            normal,
+            radius,
+        }
+    }
+
+    #[test]
+    fn a_wall_is_crossing_only_where_the_surface_goes_on_in_front_of_it() {
+        // Slot 0: a wall through x = 0.1, normal +x; slot 1 a neighbour of the floor beyond it
+        // (x = 0.2), slot 2 one on the receiver's side (x = 0.05).
+        let disks = [
+            disk(Vec3::new(0.1, 0.0, -0.01), Vec3::X, 0.05),
+            disk(Vec3::new(0.2, 0.0, 0.0), Vec3::Z, 0.05),
+            disk(Vec3::new(0.05, 0.0, 0.0), Vec3::Z, 0.05),
+        ];
+        let mut c = Crossings::default();
+        c.note(0, true, false);
+        c.note(2, false, true);
+        assert_eq!(
+            c.crossing(&disks).count(),
+            0,
+            "a box's edge: the floor ends at the wall"
+        );
+        c.note(1, false, true);
+        assert_eq!(
+            c.crossing(&disks).collect::<Vec<_>>(),
+            [0],
+            "the floor goes on beyond it"
+        );
+        // Within the margin (a chord's sagitta): not crossing.
+        let near = [disks[0], disk(Vec3::new(0.12, 0.0, 0.0), Vec3::Z, 0.05)];
+        let mut c = Crossings::default();
+        c.note(0, true, false);
+        c.note(1, false, true);
+        assert_eq!(c.crossing(&near).count(), 0);
+        c.clear();
+        assert_eq!(c.crossing(&disks).count(), 0);
+    }
+}
