@@ -23,7 +23,9 @@
 //! merges in);
 //! `AROUND=i` lists the triangles within 0.01 (the object's within `WITHIN`) of receiver `i`
 //! (distance, height above its tangent plane, normal cosine, the receiver's depth behind the
-//! triangle's plane `m·v`, area-equivalent radius) instead.
+//! triangle's plane `m·v`, area-equivalent radius) instead. `DUMP=file` writes each point-based
+//! combination's results, one line a receiver (index, class, reference, result), to
+//! `file.radii-sides`.
 
 mod common;
 
@@ -349,6 +351,22 @@ fn main() -> anyhow::Result<()> {
                 print_at(&what, &out);
             } else {
                 report(&scene, &what, &out, &reference);
+            }
+            if let Ok(file) = std::env::var("DUMP") {
+                // One line a receiver: index, class, reference, result.
+                let lines: String = out
+                    .iter()
+                    .enumerate()
+                    .map(|(i, o)| {
+                        format!(
+                            "{i} {} {:.6} {:.6}\n",
+                            scene.classes[i].name(),
+                            reference[i],
+                            o.occlusion
+                        )
+                    })
+                    .collect();
+                std::fs::write(format!("{file}.{}-{sides:?}", radii.name()), lines)?;
             }
         }
     }

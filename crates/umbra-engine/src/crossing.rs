@@ -12,15 +12,22 @@
 //! 0.39–0.71 against references of 0.97–1).
 //!
 //! What tells them apart is the receiver's surface going on beyond the other surface. The
-//! traversal notes the disks the rule drops that are tilted by more than [`NEIGHBOUR_COS`]
-//! (the candidates), and the receiver's smooth neighbours (within [`NEIGHBOUR_COS`], overlapping
-//! the receiver's disk, dropped as curving away); after the traversal a candidate counts after
-//! all if a smooth neighbour lies in front of its plane, `m·(x_n − x) > CROSSING_MARGIN·r` for
+//! traversal notes the disks the rule drops that overlap the receiver's disk and are tilted by
+//! more than 60° ([`CROSSING_COS`]: the candidates), and the receiver's smooth neighbours (its
+//! flat surface in its plane, and the disks within [`NEIGHBOUR_COS`] of its normal that
+//! overlap its disk and are dropped as curving away). After the traversal a candidate counts
+//! after all if the line from the receiver to a smooth neighbour passes through the candidate's
+//! disk and the neighbour lies in front of its plane, `m·(x_n − x) > CROSSING_MARGIN·r` for
 //! the candidate's centre `x`, unit normal `m` and radius `r`. On a convex surface every point
 //! lies behind the tangent plane of every other, and a disk's plane (a chord of the surface) has
 //! the surface in front of it by at most the sagitta `r²/2R`, below `r/2` wherever the radius of
 //! curvature `R` is at least the disk's radius. With `-sides front` nothing is noted: a disk
 //! seen from behind never counts.
+//!
+//! [`NEIGHBOUR_COS`]: crate::tolerance::NEIGHBOUR_COS
+//! [`CROSSING_COS`]: crate::tolerance::CROSSING_COS
+
+use glam::Vec3;
 
 use crate::octree::LeafDisk;
 use crate::tolerance::CROSSING_MARGIN;
@@ -51,9 +58,10 @@ impl Crossings {
         }
     }
 
-    /// The candidates (in the order noted) that a smooth neighbour lies in front of: surfaces
-    /// crossing the receiver's (`disks`: the octree's, in leaf order).
-    pub fn crossing<'a>(&'a self, disks: &'a [LeafDisk]) -> impl Iterator<Item = usize> + 'a {
+    /// The candidates (in the order noted) that a smooth neighbour lies in front of, seen
+    /// from the receiver at `p` through the candidate's disk: surfaces crossing the receiver's
+    /// (`disks`: the octree's, in leaf order).
+    pub fn crossing<'a>(&'a self, disks: &'a [LeafDisk], p: Vec3) -> impl Iterator<Item = usize> + 'a {
         let own: &[u32] = if self.candidates.is_empty() {
             &[]
         } else {
@@ -61,8 +69,15 @@ impl Crossings {
         };
         self.candidates.iter().map(|&c| c as usize).filter(move |&c| {
             let dk = &disks[c];
+            let behind = dk.normal.dot(p - dk.position);
             own.iter().any(|&n| {
-                dk.normal.dot(disks[n as usize].position - dk.position) > CROSSING_MARGIN * dk.radius
+                let x = disks[n as usize].position;
+                let front = dk.normal.dot(x - dk.position);
+                // Where the line from the receiver to the neighbour meets the plane.
+                let at = p + (x - p) * (behind / (behind - front));
+                front > CROSSING_MARGIN * dk.radius
+                    && behind < 0.0
+                    && at.distance_squared(dk.position) <= dk.radius * dk.radius
             })
         })
     }
@@ -71,7 +86,6 @@ impl Crossings {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::Vec3;
 
     fn disk(position: Vec3, normal: Vec3, radius: f32) -> LeafDisk {
         LeafDisk {
@@ -84,24 +98,29 @@ mod tests {
 
     #[test]
     fn a_wall_is_crossing_only_where_the_surface_goes_on_in_front_of_it() {
-        // Slot 0: a wall through x = 0.1, normal +x; slot 1 a neighbour of the floor beyond it
-        // (x = 0.2), slot 2 one on the receiver's side (x = 0.05).
+        // The receiver at the origin on a floor z = 0. Slot 0: a wall through x = 0.1, normal
+        // +x (the receiver behind it); slot 1 a disk of the floor beyond it (x = 0.2), slot 2
+        // one on the receiver's side (x = 0.05), slot 3 one beyond the wall's plane but not
+        // behind the wall's disk as the receiver sees it.
+        let p = Vec3::ZERO;
         let disks = [
             disk(Vec3::new(0.1, 0.0, -0.01), Vec3::X, 0.05),
             disk(Vec3::new(0.2, 0.0, 0.0), Vec3::Z, 0.05),
             disk(Vec3::new(0.05, 0.0, 0.0), Vec3::Z, 0.05),
+            disk(Vec3::new(0.2, 0.5, 0.0), Vec3::Z, 0.05),
         ];
         let mut c = Crossings::default();
         c.note(0, true, false);
         c.note(2, false, true);
+        c.note(3, false, true);
         assert_eq!(
-            c.crossing(&disks).count(),
+            c.crossing(&disks, p).count(),
             0,
             "a box's edge: the floor ends at the wall"
         );
         c.note(1, false, true);
         assert_eq!(
-            c.crossing(&disks).collect::<Vec<_>>(),
+            c.crossing(&disks, p).collect::<Vec<_>>(),
             [0],
             "the floor goes on beyond it"
         );
@@ -110,8 +129,8 @@ mod tests {
         let mut c = Crossings::default();
         c.note(0, true, false);
         c.note(1, false, true);
-        assert_eq!(c.crossing(&near).count(), 0);
+        assert_eq!(c.crossing(&near, p).count(), 0);
         c.clear();
-        assert_eq!(c.crossing(&disks).count(), 0);
+        assert_eq!(c.crossing(&disks, p).count(), 0);
     }
 }

@@ -18,7 +18,7 @@ use crate::lanes::{abs, add, dot, max_element, max_s, scale, splat3, sub, Lane, 
 use crate::octree::{LeafDisk, Node};
 use crate::query::{LobeSides, Query};
 use crate::sh::ClusterLobe;
-use crate::tolerance::{COPLANAR_COS, LYING_COS, NEIGHBOUR_COS};
+use crate::tolerance::{COPLANAR_COS, CROSSING_COS, LYING_COS, NEIGHBOUR_COS};
 
 impl LobeSides<f32> {
     /// The same weights in every lane.
@@ -294,9 +294,9 @@ pub(crate) struct DiskView<L> {
 pub(crate) struct DiskRole<M> {
     /// It counts as an occluder.
     pub keep: M,
-    /// Dropped as the receiver's surface curving away but tilted by more than
-    /// [`NEIGHBOUR_COS`] and overlapping the receiver's disk: a surface crossing the receiver's
-    /// if the receiver's surface goes on in front of it ([`crate::crossing`]).
+    /// Dropped as the receiver's surface curving away but tilted by more than 60°
+    /// ([`CROSSING_COS`]) and overlapping the receiver's disk: a surface crossing the
+    /// receiver's if the receiver's surface goes on in front of it ([`crate::crossing`]).
     pub candidate: M,
     /// A smooth neighbour on the receiver's own surface (tilted by less than [`NEIGHBOUR_COS`],
     /// overlapping the receiver's disk), dropped as curving away.
@@ -332,7 +332,7 @@ pub(crate) fn disk_view<L: Lane>(
     // a surface crossing the receiver's ([`crate::crossing`]).
     let behind_below = nd.gt(zero) & pl.h.lt(zero);
     let own = (away | behind_below) & smooth & overlapping;
-    let mut candidate = behind_below & overlapping & !smooth;
+    let mut candidate = behind_below & overlapping & pl.nn.lt(L::splat(CROSSING_COS));
     let mut keep = !(away | behind_below);
     if limited {
         let within = !(d - r).gt(ql.maxdist);

@@ -41,6 +41,13 @@ pub(crate) const NEIGHBOUR_COS: f32 = 0.8;
 /// the disk's; [`crate::crossing`]).
 pub(crate) const CROSSING_MARGIN: f32 = 0.5;
 
+/// Only a disk tilted from the receiver's normal by more than 60° (`|cos| < CROSSING_COS`) may
+/// be a surface crossing the receiver's: at shallower angles a fold of a coarse curved surface
+/// also has neighbours in front of its plane by more than [`CROSSING_MARGIN`] (the Stanford
+/// bunny's, at 43°: 0.52–0.60 of a covering radius), while the crossings it is for are steep
+/// (the Utah teapot's body through its spout, at 74–78°).
+pub(crate) const CROSSING_COS: f32 = 0.5;
+
 /// An octree node lying in the receiver's tangent plane may hold facing disks in contact with
 /// the receiver unless its vector area points along the receiver's normal to within this share
 /// of its total area (`m·n ≥ LYING_COS · area`: all its disks are parallel to the receiver).

@@ -274,7 +274,7 @@ impl Octree {
         counters: &mut Counters,
         sink: &mut S,
     ) {
-        for slot in crossings.crossing(&self.disks) {
+        for slot in crossings.crossing(&self.disks, q.p) {
             let dk = &self.disks[slot];
             let (pl, _) = disk_plane(ql, dk);
             let nd = dot(splat3(dk.normal), pl.v);
