@@ -73,11 +73,12 @@ impl Crossings {
             own.iter().any(|&n| {
                 let x = disks[n as usize].position;
                 let front = dk.normal.dot(x - dk.position);
-                // Where the line from the receiver to the neighbour meets the plane.
-                let at = p + (x - p) * (behind / (behind - front));
-                front > CROSSING_MARGIN * dk.radius
-                    && behind < 0.0
-                    && at.distance_squared(dk.position) <= dk.radius * dk.radius
+                // The neighbour in front, the receiver behind, and the line from one to the
+                // other through the disk.
+                front > CROSSING_MARGIN * dk.radius && behind < 0.0 && {
+                    let at = p + (x - p) * (behind / (behind - front));
+                    at.distance_squared(dk.position) <= dk.radius * dk.radius
+                }
             })
         })
     }
