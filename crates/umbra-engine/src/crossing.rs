@@ -18,7 +18,8 @@
 //! overlap its disk and are dropped as curving away). After the traversal a candidate counts
 //! after all if the line from the receiver to a smooth neighbour passes through the candidate's
 //! disk and the neighbour lies in front of its plane, `m·(x_n − x) > CROSSING_MARGIN·r` for
-//! the candidate's centre `x`, unit normal `m` and radius `r`. On a convex surface every point
+//! the candidate's centre `x`, unit normal `m` and the radius of its area `r = √(A/π)` (the
+//! area is the surface's measure; the radius a cloud gives its disks is a convention). On a convex surface every point
 //! lies behind the tangent plane of every other, and a disk's plane (a chord of the surface) has
 //! the surface in front of it by at most the sagitta `r²/2R`, below `r/2` wherever the radius of
 //! curvature `R` is at least the disk's radius. With `-sides front` nothing is noted: a disk
@@ -31,6 +32,7 @@ use glam::Vec3;
 
 use crate::octree::LeafDisk;
 use crate::tolerance::CROSSING_MARGIN;
+use crate::types::area_radius;
 
 /// The disks one receiver's traversal noted (leaf-order slots), cleared for each receiver.
 #[derive(Debug, Clone, Default)]
@@ -59,8 +61,8 @@ impl Crossings {
     }
 
     /// The candidates (in the order noted) that a smooth neighbour lies in front of, seen
-    /// from the receiver at `p` through the candidate's disk: surfaces crossing the receiver's
-    /// (`disks`: the octree's, in leaf order).
+    /// from the receiver at `p` through the candidate's disk (at the radius of its area):
+    /// surfaces crossing the receiver's (`disks`: the octree's, in leaf order).
     pub fn crossing<'a>(&'a self, disks: &'a [LeafDisk], p: Vec3) -> impl Iterator<Item = usize> + 'a {
         let own: &[u32] = if self.candidates.is_empty() {
             &[]
@@ -69,15 +71,16 @@ impl Crossings {
         };
         self.candidates.iter().map(|&c| c as usize).filter(move |&c| {
             let dk = &disks[c];
+            let r = area_radius(dk.area);
             let behind = dk.normal.dot(p - dk.position);
             own.iter().any(|&n| {
                 let x = disks[n as usize].position;
                 let front = dk.normal.dot(x - dk.position);
                 // The neighbour in front, the receiver behind, and the line from one to the
                 // other through the disk.
-                front > CROSSING_MARGIN * dk.radius && behind < 0.0 && {
+                front > CROSSING_MARGIN * r && behind < 0.0 && {
                     let at = p + (x - p) * (behind / (behind - front));
-                    at.distance_squared(dk.position) <= dk.radius * dk.radius
+                    at.distance_squared(dk.position) <= r * r
                 }
             })
         })

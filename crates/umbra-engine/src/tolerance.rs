@@ -35,10 +35,10 @@ pub(crate) const COPLANAR_COS: f32 = 0.999;
 pub(crate) const NEIGHBOUR_COS: f32 = 0.8;
 
 /// A disk dropped as the receiver's surface curving away counts after all where one of the
-/// receiver's smooth neighbours lies in front of its plane by more than this fraction of its
-/// radius: a surface crossing the receiver's, not a fold of it (the sagitta of a disk's chord
-/// of a convex surface stays below half its radius while the radius of curvature is at least
-/// the disk's; [`crate::crossing`]).
+/// receiver's smooth neighbours lies in front of its plane by more than this fraction of the
+/// radius of its area: a surface crossing the receiver's, not a fold of it (the sagitta of a
+/// disk's chord of a convex surface stays below half its radius while the radius of curvature
+/// is at least the disk's; [`crate::crossing`]).
 pub(crate) const CROSSING_MARGIN: f32 = 0.5;
 
 /// Only a disk tilted from the receiver's normal by more than 60° (`|cos| < CROSSING_COS`) may
