@@ -24,20 +24,23 @@
 //! radii and flatness and stops.
 
 mod common;
+#[path = "common/rays.rs"]
+mod rays;
 
 use std::time::Instant;
 
 use glam::Vec3;
+use umbra_bench::scanned_run::decode_reference;
 use umbra_bench::scenes;
-use umbra_engine::raster::tangent_frame;
-use umbra_engine::sampling::{cosine_hemisphere, for_each_cmj};
 use umbra_engine::traversal::Scratch;
 use umbra_engine::{
-    bleeding_batch, raytrace_bleeding_batch, DiskBvh, OcclusionSettings, Octree, RadiosityTree, Receiver,
+    area_radius, bleeding_batch, raytrace_bleeding_batch, DiskBvh, OcclusionSettings, Octree, RadiosityTree,
+    Receiver,
 };
 use umbra_input::{receivers, subsample, SourceDisks};
 
 use common::env;
+use rays::Pixels;
 
 /// The part of the box a receiver lies on, from its normal's largest component.
 fn part(n: Vec3) -> usize {
@@ -112,20 +115,13 @@ fn pixels(
     let raster = scratch.raster();
     let t = raster.tables();
     let cov = raster.coverage();
-    let real: Vec<usize> = (0..t.pixels()).filter(|&k| t.weight[k] > 0.0).collect();
-    let centre = |k: usize| Vec3::new(t.dir[0][k], t.dir[1][k], t.dir[2][k]).normalize_or_zero();
-    let centres: Vec<Vec3> = real.iter().map(|&k| centre(k)).collect();
-    let (ta, ba) = tangent_frame(r.normal);
+    let pixels = Pixels::of(t);
+    let real = &pixels.real;
     let origin = DiskBvh::ray_origin(r, s);
     let mut traced = vec![Vec3::ZERO; real.len()];
     let mut hits = vec![0u32; real.len()];
     let side = 64;
-    for_each_cmj(side, side, r.seed, |uv| {
-        let l = cosine_hemisphere(uv.x, uv.y);
-        let d = ta * l.x + ba * l.y + r.normal * l.z;
-        let nearest = (0..centres.len())
-            .max_by(|&a, &b| centres[a].dot(l).total_cmp(&centres[b].dot(l)))
-            .unwrap_or(0);
+    pixels.for_each_ray(r, side, |nearest, d| {
         if let Some(h) = bvh.closest_hit(origin, d, f32::INFINITY, s.hitsides, r.skip) {
             traced[nearest] += radiosity[h.disk as usize];
             hits[nearest] += 1;
@@ -294,27 +290,21 @@ fn main() -> anyhow::Result<()> {
         ..OcclusionSettings::default()
     };
     let cache = std::env::temp_dir().join(format!(
-        "cornell-bleeding-{}-{n}-{rays}{}.f32{}",
+        "cornell-bleeding-{}-{n}-{rays}{}{}{}.f32",
         disks.len(),
         if white { "-white" } else { "" },
-        lit + &env("REFRADII", String::new())
+        lit,
+        env("REFRADII", String::new())
     ));
     let reference: Vec<Vec3> = match std::fs::read(&cache) {
-        Ok(b) if b.len() == 12 * recv.len() => b
-            .chunks_exact(12)
-            .map(|c| {
-                let f = |k: usize| f32::from_le_bytes(c[4 * k..4 * k + 4].try_into().expect("4 bytes"));
-                Vec3::new(f(0), f(1), f(2))
-            })
+        Ok(b) if b.len() == 12 * recv.len() => decode_reference(&b)
+            .chunks_exact(3)
+            .map(Vec3::from_slice)
             .collect(),
         _ => {
             // `REFRADII=area`: the reference's disks at the radius of their area.
             let d = disks.disks();
-            let area_radii: Vec<f32> = d
-                .areas
-                .iter()
-                .map(|a| (a / std::f32::consts::PI).sqrt())
-                .collect();
+            let area_radii: Vec<f32> = d.areas.iter().map(|&a| area_radius(a)).collect();
             let bvh = if env("REFRADII", String::new()) == "area" {
                 DiskBvh::build_with_radii(&d, Some(&area_radii))?
             } else {

@@ -22,18 +22,18 @@
 //! pixel (a digit for tenths, `#` for 1 or more, `.` outside the hemisphere).
 
 mod common;
+#[path = "common/rays.rs"]
+mod rays;
 
 use std::path::Path;
 
-use glam::Vec3;
 use umbra_bench::scanned::{Class, Radii, ScannedScene};
 use umbra_bench::scanned_run::read_reference;
-use umbra_engine::raster::tangent_frame;
-use umbra_engine::sampling::{cosine_hemisphere, for_each_cmj};
 use umbra_engine::traversal::Scratch;
 use umbra_engine::{DiskBvh, HitSides, OcclusionSettings, Octree};
 
 use common::env;
+use rays::Pixels;
 
 /// Sums over the receivers of one kind of pixel: pixels, the raster's occluded cosine-weighted
 /// solid angle, the rays'.
@@ -127,23 +127,16 @@ fn main() -> anyhow::Result<()> {
         let raster = scratch.raster();
         let t = raster.tables();
         let (cov, st) = (raster.coverage(), t.stride());
-        let real: Vec<usize> = (0..t.pixels()).filter(|&k| t.weight[k] > 0.0).collect();
-        let centre = |k: usize| Vec3::new(t.dir[0][k], t.dir[1][k], t.dir[2][k]).normalize_or_zero();
-        let centres: Vec<Vec3> = real.iter().map(|&k| centre(k)).collect();
+        let pixels = Pixels::of(t);
         // Each ray's hit, counted in the pixel of the nearest centre.
-        let (ta, ba) = tangent_frame(r.normal);
         let origin = DiskBvh::ray_origin(r, &s);
-        let mut hits = vec![0u32; real.len()];
-        for_each_cmj(side, side, r.seed, |uv| {
-            let l = cosine_hemisphere(uv.x, uv.y);
-            let d = ta * l.x + ba * l.y + r.normal * l.z;
+        let mut hits = vec![0u32; pixels.real.len()];
+        pixels.for_each_ray(r, side, |nearest, d| {
             if bvh.occluded(origin, d, f32::INFINITY, HitSides::Both, r.skip) {
-                let nearest = (0..centres.len())
-                    .max_by(|&a, &b| centres[a].dot(l).total_cmp(&centres[b].dot(l)))
-                    .unwrap_or(0);
                 hits[nearest] += 1;
             }
         });
+        let Pixels { real, centres } = pixels;
         let per_ray = 1.0 / (side * side) as f32;
         if one == i {
             // The raster's coverage beside the rays' share of each pixel, row by row: a digit

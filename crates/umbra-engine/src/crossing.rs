@@ -64,11 +64,7 @@ impl Crossings {
     /// from the receiver at `p` through the candidate's disk (at the radius of its area):
     /// surfaces crossing the receiver's (`disks`: the octree's, in leaf order).
     pub fn crossing<'a>(&'a self, disks: &'a [LeafDisk], p: Vec3) -> impl Iterator<Item = usize> + 'a {
-        let own: &[u32] = if self.candidates.is_empty() {
-            &[]
-        } else {
-            &self.own
-        };
+        let own = &self.own;
         self.candidates.iter().map(|&c| c as usize).filter(move |&c| {
             let dk = &disks[c];
             let r = area_radius(dk.area);
